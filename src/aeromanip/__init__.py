@@ -1,0 +1,1 @@
+"""aeromanip: trajectory control of multirotor aerial manipulators."""

@@ -1,0 +1,1 @@
+"""The ``aeromanip`` command line."""

@@ -1,0 +1,1 @@
+"""Closed-loop and open-loop simulation as compiled CasADi loops."""

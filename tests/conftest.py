@@ -1,0 +1,44 @@
+"""Shared fixtures: models are built once per session (building their CasADi functions costs time)."""
+
+from functools import cache
+from pathlib import Path
+
+import pytest
+
+from aeromanip.model import load_urdf
+from aeromanip.model.presets import hexrotor_arm, quadrotor_arm
+
+DATA = Path(__file__).parent / "data"
+TEST_URDFS = {"branching": DATA / "branching.urdf", "chain4": DATA / "chain4.urdf"}
+
+
+@cache
+def get_model(name: str):
+    """A model by name: the presets and the test URDFs, each built once."""
+    if name == "hexrotor":
+        return hexrotor_arm()
+    if name == "quadrotor":
+        return quadrotor_arm()
+    return load_urdf(TEST_URDFS[name])
+
+
+@pytest.fixture(scope="session")
+def hexrotor():
+    return get_model("hexrotor")
+
+
+@pytest.fixture(scope="session")
+def quadrotor():
+    return get_model("quadrotor")
+
+
+@pytest.fixture(scope="session", params=sorted(TEST_URDFS))
+def test_urdf(request):
+    """(path, model) for each of the test URDFs."""
+    return TEST_URDFS[request.param], get_model(request.param)
+
+
+@pytest.fixture(scope="session", params=["hexrotor", "quadrotor", *sorted(TEST_URDFS)])
+def any_model(request):
+    """Every model: presets and test URDFs."""
+    return get_model(request.param)

@@ -1,0 +1,88 @@
+"""The CoM change of coordinates (28) and the reduced dynamics (29)-(33) against the full model."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from aeromanip.dynamics import com
+
+
+@pytest.fixture
+def model(any_model):
+    return any_model
+
+
+def state(rng, model):
+    R = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    R *= np.sign(np.linalg.det(R))
+    return R, rng.uniform(-2, 2, model.n), rng.normal(size=model.nv)
+
+
+def split(model, xi_s):
+    """xi_s = (omega, v0, r_dot) -> (v0, xi = (omega, r_dot))."""
+    return xi_s[3:6], np.r_[xi_s[:3], xi_s[6:]]
+
+
+def test_S_gives_the_com_velocity(model):
+    """v = v0 + S xi (28) is R^T times the world CoM velocity, found by finite differences."""
+    rng = np.random.default_rng(0)
+    S = com.com_map(model)
+    for _ in range(10):
+        R, r, xi_s = state(rng, model)
+        v0, xi = split(model, xi_s)
+        h = 1e-6
+        # base-frame CoM velocity: v0 + omega x c(r) + dc/dr r_dot
+        c_dot = (model.com(r + h * xi[3:]) - model.com(r - h * xi[3:])) / (2 * h)
+        expected = v0 + np.cross(xi[:3], model.com(r)) + c_dot
+        np.testing.assert_allclose(v0 + np.array(S(r)) @ xi, expected, atol=1e-8)
+
+
+def test_lagrangians_agree(model):
+    """L_s(q_s, xi_s) = L(p, q, v, xi) of (33)."""
+    rng = np.random.default_rng(1)
+    S, L = com.com_map(model), com.reduced_lagrangian(model)
+    m, g = model.total_mass, model.gravity
+    for _ in range(20):
+        R, r, xi_s = state(rng, model)
+        p0 = rng.normal(size=3)
+        v0, xi = split(model, xi_s)
+        p = p0 + R @ model.com(r)
+        Ls = model.kinetic_energy(r, xi_s) + m * g * p[2]  # -sum m_i a_g^T p_i = m g p_z
+        v = v0 + np.array(S(r)) @ xi
+        assert float(L(p, r, v, xi)) == pytest.approx(Ls, rel=1e-13, abs=1e-13)
+
+
+def test_momentum_dynamics_32_hold_along_the_full_dynamics(model):
+    """d/dt (M(r) xi) from the full forward dynamics equals the right-hand side of (32)."""
+    rng = np.random.default_rng(2)
+    M, Mdot = com.reduced_mass_matrix(model), com.mass_matrix_rate(model)
+    rates = com.momentum_rates(model)
+    for _ in range(20):
+        R, r, xi_s = state(rng, model)
+        u, tau = rng.uniform(5, 30), rng.normal(size=3 + model.n)
+        xidot_s = model.forward_dynamics(R, r, xi_s, u, tau)
+        _, xi = split(model, xi_s)
+        _, xidot = split(model, xidot_s)
+        lhs = np.array(M(r)) @ xidot + np.array(Mdot(r, xi)).ravel()
+        rhs = np.array(rates(r, xi, u, tau)).ravel()
+        np.testing.assert_allclose(lhs, rhs, atol=1e-10 * max(1, np.abs(rhs).max()))
+
+
+def test_position_dynamics_29(model):
+    """m p'' = m a_g + R e3 u: the CoM acceleration from the full dynamics (29)."""
+    rng = np.random.default_rng(3)
+    S = com.com_map(model)
+    r_, xi_ = ca.SX.sym("r", model.n), ca.SX.sym("xi", 3 + model.n)
+    Sdot = ca.Function("Sdot", [r_, xi_], [ca.jtimes(S(r_) @ xi_, r_, xi_[3:])])
+    for _ in range(10):
+        R, r, xi_s = state(rng, model)
+        u, tau = rng.uniform(5, 30), rng.normal(size=3 + model.n)
+        xidot_s = model.forward_dynamics(R, r, xi_s, u, tau)
+        v0, xi = split(model, xi_s)
+        v0dot, xidot = split(model, xidot_s)
+        v = v0 + np.array(S(r)) @ xi
+        vdot = v0dot + np.array(S(r)) @ xidot + np.array(Sdot(r, xi)).ravel()
+        # p_dot = R v, so p'' = R (v_dot + omega x v)
+        pdd = R @ (vdot + np.cross(xi[:3], v))
+        expected = np.array([0, 0, -model.gravity]) + R @ np.array([0, 0, u]) / model.total_mass
+        np.testing.assert_allclose(pdd, expected, atol=1e-10)

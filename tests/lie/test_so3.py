@@ -1,0 +1,133 @@
+"""Property tests of the SO(3) toolkit: round trips, orthogonality, C-maps, differentials."""
+
+import casadi as ca
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from aeromanip.lie import RETRACTIONS, hat, quat_from_rot, rot_from_quat, vee
+from aeromanip.lie import so3
+
+_v = ca.SX.sym("v", 3)
+_R = ca.SX.sym("R", 3, 3)
+
+
+def vec_fn(expr_of_v):
+    f = ca.Function("f", [_v], [expr_of_v(_v)])
+    return lambda x: np.array(f(np.asarray(x, float)))
+
+
+def rot_fn(expr_of_R):
+    f = ca.Function("f", [_R], [expr_of_R(_R)])
+    return lambda R: np.array(f(np.asarray(R, float)))
+
+
+EXP = vec_fn(so3.exp)
+vectors = arrays(np.float64, 3, elements=st.floats(-3.0, 3.0))
+small_vectors = arrays(np.float64, 3, elements=st.floats(-1e-4, 1e-4))
+
+
+def rotation_of_angle(axis, angle):
+    axis = np.asarray(axis, float)
+    n = axis / np.linalg.norm(axis)
+    return EXP(n * angle)
+
+
+@given(vectors, vectors)
+def test_hat_is_cross_product_and_vee_inverts_it(w, x):
+    H = vec_fn(hat)(w)
+    np.testing.assert_allclose(H @ x, np.cross(w, x), atol=1e-14)
+    np.testing.assert_array_equal(vec_fn(lambda v: vee(hat(v)))(w).ravel(), w)
+
+
+@pytest.mark.parametrize("name", sorted(RETRACTIONS))
+@given(rho=vectors)
+def test_retraction_is_a_rotation_and_inverts(name, rho):
+    ret = RETRACTIONS[name]
+    R = vec_fn(ret.fwd)(rho)
+    np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-13)
+    assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-13)
+    back = rot_fn(ret.inv)(R).ravel()
+    # The inverses return the principal parameter; compare the rotations they encode.
+    np.testing.assert_allclose(vec_fn(ret.fwd)(back), R, atol=1e-10)
+    if name != "rod2" or np.linalg.norm(rho) < 4.0:  # |s| <= 1 is rod2's principal set
+        if name != "exp" or np.linalg.norm(rho) < np.pi - 1e-6:
+            np.testing.assert_allclose(back, rho, atol=1e-9 * (1 + np.linalg.norm(rho) ** 2))
+
+
+@pytest.mark.parametrize("name", sorted(RETRACTIONS))
+@given(rho=vectors)
+def test_cmap_identity(name, rho):
+    """Definition 4.2: theta(rho) = I + hat(rho) C(rho)."""
+    ret = RETRACTIONS[name]
+    lhs = vec_fn(ret.fwd)(rho)
+    rhs = np.eye(3) + vec_fn(hat)(rho) @ vec_fn(ret.cmap)(rho)
+    np.testing.assert_allclose(lhs, rhs, atol=1e-13)
+
+
+@pytest.mark.parametrize("name", sorted(RETRACTIONS))
+@given(rho=vectors, d=arrays(np.float64, 3, elements=st.floats(-1.0, 1.0)))
+@settings(max_examples=50)
+def test_body_differential_matches_finite_differences(name, rho, d):
+    """(theta^T d theta/dt)^vee = dtheta(rho) rho_dot, and G = dtheta^{-1}."""
+    ret = RETRACTIONS[name]
+    fwd = vec_fn(ret.fwd)
+    h = 1e-6
+    Rdot = (fwd(rho + h * d) - fwd(rho - h * d)) / (2 * h)
+    omega = rot_fn(vee)(fwd(rho).T @ Rdot).ravel()
+    np.testing.assert_allclose(vec_fn(ret.dtheta)(rho) @ d, omega, atol=1e-8)
+    np.testing.assert_allclose(vec_fn(ret.G)(rho) @ vec_fn(ret.dtheta)(rho), np.eye(3), atol=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(RETRACTIONS))
+def test_retractions_agree_with_exp_to_first_order(name):
+    rho = np.array([1e-4, -2e-4, 3e-4])
+    R = vec_fn(RETRACTIONS[name].fwd)(rho)
+    np.testing.assert_allclose(R, EXP(rho), atol=1e-7)
+    np.testing.assert_allclose(vec_fn(RETRACTIONS[name].G)(np.zeros(3)), np.eye(3), atol=0)
+
+
+@given(small_vectors)
+def test_series_branches_match_closed_forms_near_zero(rho):
+    """The Taylor branches below the switch agree with the closed forms above it."""
+    for name, ret in RETRACTIONS.items():
+        R = vec_fn(ret.fwd)(rho)
+        np.testing.assert_allclose(rot_fn(ret.inv)(R).ravel(), rho, atol=1e-15, err_msg=name)
+    np.testing.assert_allclose(vec_fn(so3.dexp)(rho) @ vec_fn(so3.dexp_inv)(rho), np.eye(3), atol=1e-15)
+
+
+@pytest.mark.parametrize("angle", [np.pi, np.pi - 1e-9, np.pi - 1e-5, np.pi - 1e-2])
+@pytest.mark.parametrize("axis", [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, -2, 0.5), (-0.3, 0.1, 2)])
+def test_log_is_accurate_near_pi(angle, axis):
+    n = np.asarray(axis, float) / np.linalg.norm(axis)
+    R = rotation_of_angle(axis, angle)
+    rho = rot_fn(so3.log)(R).ravel()
+    assert np.linalg.norm(rho) == pytest.approx(angle, abs=1e-12)
+    # at exactly pi both signs are valid logs
+    sign = np.sign(rho @ n)
+    np.testing.assert_allclose(rho, sign * angle * n, atol=1e-12)
+    if angle < np.pi:
+        assert sign == 1
+
+
+def test_rod2_covers_rotations_beyond_pi():
+    """rod2 is defined (and smooth) for rotation angles up to 2 pi, where exp's inverse is not."""
+    n = np.array([0.0, 0.6, 0.8])
+    for angle in (1.5 * np.pi, 1.99 * np.pi):
+        rho = 4 * np.tan(angle / 4) * n
+        np.testing.assert_allclose(vec_fn(RETRACTIONS["rod2"].fwd)(rho), rotation_of_angle(n, angle), atol=1e-12)
+
+
+@given(arrays(np.float64, 4, elements=st.floats(-1, 1)).filter(lambda q: np.linalg.norm(q) > 0.1))
+def test_quaternion_round_trip(q):
+    q = q / np.linalg.norm(q)
+    q = q if q[0] >= 0 else -q
+    qs = ca.SX.sym("q", 4)
+    Rq = np.array(ca.Function("r", [qs], [rot_from_quat(qs)])(q))
+    back = rot_fn(quat_from_rot)(Rq).ravel()
+    if q[0] > 1e-9:
+        np.testing.assert_allclose(back, q, atol=1e-12)
+    else:
+        np.testing.assert_allclose(np.abs(back), np.abs(q), atol=1e-12)

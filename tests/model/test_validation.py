@@ -1,0 +1,96 @@
+"""Every bad-input case names the file and the offending element."""
+
+import re
+
+import pytest
+
+from aeromanip.model import ModelError, load_urdf
+
+BASE = '<link name="base"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>'
+ARM = '<link name="arm"><inertial><mass value="0.1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>'
+
+
+def joint(name="j", parent="base", child="arm", type_="revolute", axis="0 1 0"):
+    return (
+        f'<joint name="{name}" type="{type_}"><parent link="{parent}"/><child link="{child}"/>'
+        f'<axis xyz="{axis}"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+    )
+
+
+def robot(*parts):
+    return '<?xml version="1.0"?><robot name="bad">' + "".join(parts) + "</robot>"
+
+
+CASES = {
+    "negative_mass": (robot(BASE.replace('value="1"', 'value="-1"'), ARM, joint()), r"link 'base': mass must be positive"),
+    "zero_mass": (robot(BASE, ARM.replace('value="0.1"', 'value="0"'), joint()), r"link 'arm': mass must be positive"),
+    "not_positive_definite": (
+        robot(BASE.replace('izz="0.01"', 'izz="-0.01"'), ARM, joint()),
+        r"link 'base': inertia is not positive definite",
+    ),
+    "triangle_inequality": (
+        robot(BASE.replace('izz="0.01"', 'izz="0.03"'), ARM, joint()),
+        r"link 'base': principal moments .* break the triangle inequality",
+    ),
+    "zero_axis": (robot(BASE, ARM, joint(axis="0 0 0")), r"joint 'j': axis .* has zero length"),
+    "unknown_parent": (robot(BASE, ARM, joint(parent="nowhere")), r"joint 'j': unknown parent link 'nowhere'"),
+    "unknown_child": (robot(BASE, ARM, joint(child="ghost")), r"joint 'j': unknown child link 'ghost'"),
+    "cycle": (
+        robot(BASE, ARM, ARM.replace('"arm"', '"arm2"'), joint(), joint("k", "arm", "arm2"), joint("back", "arm2", "base")),
+        r"cycle",
+    ),
+    "two_parents": (
+        robot(BASE, ARM, ARM.replace('"arm"', '"arm2"'), joint(), joint("k", "arm2", "arm")),
+        r"link 'arm' has two parent joints \('j' and 'k'\)",
+    ),
+    "duplicate_link": (robot(BASE, ARM, ARM, joint()), r"duplicate link name 'arm'"),
+    "duplicate_joint": (
+        robot(BASE, ARM, ARM.replace('"arm"', '"arm2"'), joint(), joint(child="arm2")),
+        r"duplicate joint name 'j'",
+    ),
+    "prismatic": (robot(BASE, ARM, joint(type_="prismatic")), r"joint 'j': type 'prismatic' is not supported"),
+    "floating": (robot(BASE, ARM, joint(type_="floating")), r"joint 'j': type 'floating' is not supported"),
+    "unknown_type": (robot(BASE, ARM, joint(type_="bogus")), r"invalid URDF: .*Invalid joint type: bogus"),
+    "massless_joint": (robot(BASE, '<link name="arm"/>', joint()), r"joint 'j' moves no mass"),
+    "two_roots": (robot(BASE, ARM), r"several roots \('base', 'arm'\)"),
+    "malformed_xml": ('<robot name="x"><link name="a"></robot>', r"not well-formed XML: mismatched tag: line 1"),
+    "no_links": (robot(), r"the robot has no links"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_model_is_reported_with_file_and_element(tmp_path, case):
+    text, pattern = CASES[case]
+    path = tmp_path / f"{case}.urdf"
+    path.write_text(text)
+    with pytest.raises(ModelError) as err:
+        load_urdf(path)
+    msg = str(err.value)
+    assert msg.startswith(str(path) + ":"), msg
+    assert re.search(pattern, msg), msg
+
+
+def test_missing_file_is_named(tmp_path):
+    path = tmp_path / "absent.urdf"
+    with pytest.raises(ModelError, match=re.escape(f"{path}: file not found")):
+        load_urdf(path)
+
+
+def test_base_link_must_be_the_root(tmp_path):
+    path = tmp_path / "ok.urdf"
+    path.write_text(robot(BASE, ARM, joint()))
+    with pytest.raises(ModelError, match=r"base_link 'arm' is not the root of the tree \(it is the child of joint 'j'\)"):
+        load_urdf(path, base_link="arm")
+    with pytest.raises(ModelError, match=r"base_link 'hull' is not a link"):
+        load_urdf(path, base_link="hull")
+    assert load_urdf(path, base_link="base").joint_names == ["j"]
+
+
+def test_unnormalized_axis_is_normalized(tmp_path):
+    """URDF axes need not be unit vectors; the dynamics use the unit axis, as Pinocchio does."""
+    a, b = tmp_path / "a.urdf", tmp_path / "b.urdf"
+    a.write_text(robot(BASE, ARM, joint(axis="0 3 4")))
+    b.write_text(robot(BASE, ARM, joint(axis="0 0.6 0.8")))
+    import numpy as np
+
+    np.testing.assert_allclose(load_urdf(a).mass_matrix([0.4]), load_urdf(b).mass_matrix([0.4]), atol=1e-15)
