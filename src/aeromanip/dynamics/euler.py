@@ -37,12 +37,19 @@ def rot_xyz(eta):
     return rot_x(eta[0]) @ rot_y(eta[1]) @ rot_z(eta[2])
 
 
-def euler_rate_map(eta):
-    """T(eta) with base angular velocity ``omega = T(eta) eta_dot`` in base coordinates (AD)."""
-    eta_dot = ca.SX.sym("eta_dot", 3)
+def _euler_rate_fn() -> ca.Function:
+    eta, eta_dot = ca.SX.sym("eta", 3), ca.SX.sym("eta_dot", 3)
     R = rot_xyz(eta)
     omega = vee(R.T @ ca.reshape(ca.jtimes(ca.vec(R), eta, eta_dot), 3, 3))
-    return ca.substitute(ca.jacobian(omega, eta_dot), eta_dot, ca.DM.zeros(3))
+    return ca.Function("T", [eta], [ca.substitute(ca.jacobian(omega, eta_dot), eta_dot, ca.DM.zeros(3))])
+
+
+_EULER_RATE = _euler_rate_fn()
+
+
+def euler_rate_map(eta):
+    """T(eta) with base angular velocity ``omega = T(eta) eta_dot`` in base coordinates (AD)."""
+    return _EULER_RATE(eta)
 
 
 def euler_angles(R):

@@ -44,32 +44,36 @@ class StateLayout:
         return np.concatenate([np.ravel(p0), np.ravel(R, order="F"), np.ravel(r), np.ravel(xi)])
 
 
-def _local_rates(model: Model, R0, x_loc, w):
-    """Rates of the local state (p0, theta, r, xi) with R = R0 exp(theta)."""
-    n = model.n
-    p0, th, r, xi = x_loc[0:3], x_loc[3:6], x_loc[6 : 6 + n], x_loc[6 + n :]
-    R = R0 @ so3.exp(th)
-    omega, v0 = xi[0:3], xi[3:6]
-    xidot = model.f_forward_dynamics(R, r, xi, w[0], w[1:])
-    return ca.vertcat(R @ v0, so3.G_exp(th) @ omega, xi[6:], xidot)
+def plant_rates(model: Model, x, w):
+    """Rates of the plant state in local form: (dp0/dt, omega0, dr/dt, dxi/dt).
 
-
-def rkmk4(model: Model, x, w, dt: float, rates=None):
-    """One RKMK4 step of the plant from state x under input w held over ``dt`` (s).
-
-    ``rates(R0, x_loc, w)`` gives the local-state rates; the default is the free plant.
+    The attitude entry is the body angular velocity; :func:`rkmk4` turns it into ``dR/dt = R hat(omega)``.
     """
     layout = StateLayout(model.n)
-    rates = rates or (lambda R0, xl, ww: _local_rates(model, R0, xl, ww))
-    p0, R0, r, xi = layout.split(x)
-    y0 = ca.vertcat(p0, ca.SX.zeros(3), r, xi)
-    k1 = rates(R0, y0, w)
-    k2 = rates(R0, y0 + dt / 2 * k1, w)
-    k3 = rates(R0, y0 + dt / 2 * k2, w)
-    k4 = rates(R0, y0 + dt * k3, w)
+    _, R, r, xi = layout.split(x)
+    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics(R, r, xi, w[0], w[1:]))
+
+
+def rkmk4(x, t, dt: float, rates):
+    """One RKMK4 step of ``dt`` seconds from state x at time t.
+
+    x is ``(p0, vec(R), rest)``; ``rates(t, x)`` returns ``(dp0/dt, omega, d rest/dt)`` with omega the
+    body angular velocity. The attitude is advanced as ``R exp(theta)``, with theta integrated by
+    ``dtheta/dt = dexp(-theta)^{-1} omega``.
+    """
+    p0, R0, rest = x[0:3], ca.reshape(x[3:12], 3, 3), x[12:]
+
+    def f(tt, y):
+        d = rates(tt, ca.vertcat(y[0:3], ca.vec(R0 @ so3.exp(y[3:6])), y[6:]))
+        return ca.vertcat(d[0:3], so3.G_exp(y[3:6]) @ d[3:6], d[6:])
+
+    y0 = ca.vertcat(p0, ca.SX.zeros(3), rest)
+    k1 = f(t, y0)
+    k2 = f(t + dt / 2, y0 + dt / 2 * k1)
+    k3 = f(t + dt / 2, y0 + dt / 2 * k2)
+    k4 = f(t + dt, y0 + dt * k3)
     y = y0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    n = model.n
-    return layout.join(y[0:3], R0 @ so3.exp(y[3:6]), y[6 : 6 + n], y[6 + n :])
+    return ca.vertcat(y[0:3], ca.vec(R0 @ so3.exp(y[3:6])), y[6:])
 
 
 @cache
@@ -77,7 +81,8 @@ def plant_step(model: Model, dt: float) -> ca.Function:
     """CasADi function (x, w) -> x after one RKMK4 step of ``dt`` seconds."""
     layout = StateLayout(model.n)
     x, w = ca.SX.sym("x", layout.size), ca.SX.sym("w", 4 + model.n)
-    return ca.Function("plant_step", [x, w], [rkmk4(model, x, w, dt)], ["x", "w"], ["x_next"])
+    x_next = rkmk4(x, 0.0, dt, lambda t, xx: plant_rates(model, xx, w))
+    return ca.Function("plant_step", [x, w], [x_next], ["x", "w"], ["x_next"])
 
 
 @cache

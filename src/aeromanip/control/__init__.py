@@ -1,0 +1,81 @@
+"""Backstepping trajectory-tracking controllers: ``euler`` (Prop. 1) and ``geometric`` (Prop. 3)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from aeromanip.control.core import Check, Reference, com_coordinates
+from aeromanip.control.gains import GainError, Gains
+from aeromanip.dynamics import euler as ed
+from aeromanip.model import Model
+from aeromanip.sim.plant import StateLayout
+
+KINDS = ("euler", "geometric")
+RETRACTION_NAMES = ("exp", "cay", "rod2")
+LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values"]
+
+
+@dataclass(eq=False)
+class Controller:
+    """A control law as a CasADi function of (t, x, u, u_dot) with x the plant state.
+
+    ``law`` outputs: ``uddot`` (N/s^2), ``tau = (tau_R, tau_r)`` (N m), ``V``, ``Vdot_design``, the CoM
+    and its reference (world, m), the joint reference (rad), and the margins and values of ``checks``.
+    """
+
+    kind: str
+    retraction: str | None
+    model: Model
+    reference: Reference
+    gains: Gains
+    law: ca.Function
+    checks: list[Check]
+
+    def __call__(self, t, x, u, udot) -> dict:
+        out = self.law(t, np.asarray(x, float), u, udot)
+        return {k: np.array(v).ravel() if np.array(v).size > 1 else float(v) for k, v in zip(LAW_OUTPUTS, out)}
+
+
+def make_controller(
+    model: Model,
+    reference: Reference,
+    kind: str = "geometric",
+    retraction: str = "cay",
+    gains: Gains | None = None,
+    targets=None,
+    cross_sign: float = 1.0,
+) -> Controller:
+    """Build the ``kind`` controller for ``model`` tracking ``reference``."""
+    from aeromanip.control.euler import euler_law
+    from aeromanip.control.geometric import geometric_law
+
+    if kind not in KINDS:
+        raise ValueError(f"controller.kind: unknown kind '{kind}' (known: {', '.join(KINDS)})")
+    gains = gains or Gains.build(model)
+    L = StateLayout(model.n)
+    x = ca.SX.sym("x", L.size)
+    t, u, udot = ca.SX.sym("t"), ca.SX.sym("u"), ca.SX.sym("udot")
+    p0, R, r, xi_s = L.split(x)
+    p, pdot = com_coordinates(model, R, r, xi_s, p0)
+    omega, rdot = xi_s[0:3], xi_s[6:]
+    if kind == "geometric":
+        if retraction not in RETRACTION_NAMES:
+            raise ValueError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
+        _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign)
+        args = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
+    else:
+        retraction = None
+        _, sym, law = euler_law(model, reference, gains)
+        eta = ed.euler_angles(R)
+        args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
+    names = list(sym)
+    outs = [getattr(law, k) for k in ("uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values")]
+    inner = ca.Function(f"{kind}_inner", [sym[k] for k in names], outs)
+    f = ca.Function(f"{kind}_law", [t, x, u, udot], inner(*[args[k] for k in names]), ["t", "x", "u", "udot"], LAW_OUTPUTS)
+    return Controller(kind, retraction, model, reference, gains, f, law.checks)
+
+
+__all__ = ["Controller", "GainError", "Gains", "KINDS", "RETRACTION_NAMES", "Reference", "make_controller"]

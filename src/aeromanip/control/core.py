@@ -1,0 +1,133 @@
+"""Shared pieces of the backstepping controllers: the symbolic flow, references, the position stage.
+
+Time derivatives of desired quantities are CasADi AD along the closed-loop flow, written in the
+controller's own coordinates (CoM position and velocity, attitude, joints, lift). In those
+coordinates the CoM acceleration (29) depends on the state only, so derivatives of every desired
+quantity are explicit in the state; :meth:`Flow.d` checks that no input leaks in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from aeromanip.control.gains import Gains
+from aeromanip.model import Model
+from aeromanip.reference import MinSnap
+
+E3 = ca.DM([0.0, 0.0, 1.0])
+
+
+class Flow:
+    """Symbolic state ``X``, its rate ``Xdot`` (with input symbols ``W``) and time ``t``."""
+
+    def __init__(self, t, pairs, inputs):
+        self.t = t
+        self.X = ca.vertcat(*[ca.vec(s) for s, _ in pairs])
+        self.Xdot = ca.vertcat(*[ca.vec(r) for _, r in pairs])
+        self.W = inputs
+
+    def d(self, expr, allow_inputs: bool = False):
+        """Total time derivative of ``expr(t, X)`` along the flow (AD).
+
+        Unless ``allow_inputs``, raise if the result depends on the inputs: the laws must be explicit.
+        """
+        e = ca.vec(expr)
+        de = ca.jacobian(e, self.t) + ca.jtimes(e, self.X, self.Xdot)
+        if not allow_inputs and self.W.numel() and ca.depends_on(de, self.W):
+            raise RuntimeError("a desired quantity's time derivative depends on the inputs")
+        return ca.reshape(de, expr.shape[0], expr.shape[1])
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Desired system CoM (world, m), heading (yaw of the base x axis, rad) and joints (rad), of t."""
+
+    com: MinSnap
+    yaw: MinSnap
+    joints: MinSnap
+    tip: MinSnap | None = None
+
+    def com_expr(self, t):
+        return self.com.expr(t)
+
+    def yaw_expr(self, t):
+        return self.yaw.expr(t)[0]
+
+    def joints_expr(self, t):
+        return self.joints.expr(t)
+
+
+@dataclass(frozen=True)
+class Check:
+    """A run-time condition: the law outputs a margin (stop when <= 0) and the value it names."""
+
+    name: str
+    message: str  # formatted with value=...
+
+
+@dataclass
+class Law:
+    """A control law as CasADi expressions of (t, x_plant, u, u_dot), plus its monitored conditions."""
+
+    uddot: ca.SX
+    tau: ca.SX
+    V: ca.SX
+    Vdot_design: ca.SX
+    com: ca.SX
+    com_ref: ca.SX
+    joints_ref: ca.SX
+    margins: ca.SX
+    values: ca.SX
+    checks: list[Check] = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
+
+
+def position_stage(model: Model, gains: Gains, flow: Flow, p, pdot, p_d):
+    """z0 = x - x_d, b_d (13) and the pieces of V0 (14), V0_dot (15) for the CoM subsystem (11)."""
+    m = model.total_mass
+    pd_dot = flow.d(p_d)
+    pd_ddot = flow.d(pd_dot)
+    z0 = ca.vertcat(p - p_d, pdot - pd_dot)
+    f = ca.DM([0.0, 0.0, -m * model.gravity])
+    b_d = m * pd_ddot - ca.DM(gains.K) @ z0 - f
+    BtPz0 = (ca.DM(gains.P) @ z0)[3:] / m  # B^T P z0 with B = [0; I/m]
+    return z0, b_d, BtPz0
+
+
+def desired_attitude(b_d, yaw):
+    """R_d of (43): third column b_d/|b_d|, first column closest to the heading (cos yaw, sin yaw, 0).
+
+    Returns ``(R_d, u_d, s)`` with ``s = |c3 x h|``, which must stay away from zero.
+    """
+    u_d = ca.norm_2(b_d)
+    c3 = b_d / u_d
+    h = ca.vertcat(ca.cos(yaw), ca.sin(yaw), 0)
+    c2u = ca.cross(c3, h)
+    s = ca.norm_2(c2u)
+    c2 = c2u / s
+    return ca.horzcat(ca.cross(c2, c3), c2, c3), u_d, s
+
+
+def desired_attitude_fn(model: Model, reference: Reference, gains: Gains) -> ca.Function:
+    """CasADi function (t, p, p_dot) -> R_d of (43) from b_d (13) and the reference heading."""
+    t, p, pdot = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("pdot", 3)
+    flow = Flow(t, [(p, pdot)], ca.SX.zeros(0, 1))  # R_d at an instant needs p_d's t-derivatives only
+    _, b_d, _ = position_stage(model, gains, flow, p, pdot, reference.com_expr(t))
+    return ca.Function("R_d", [t, p, pdot], [desired_attitude(b_d, reference.yaw_expr(t))[0]])
+
+
+def com_coordinates(model: Model, R, r, xi_s, p0):
+    """CoM position (5) in the world and its velocity R v (28) from the plant state."""
+    from aeromanip.dynamics.com import com_map
+
+    xi = ca.vertcat(xi_s[0:3], xi_s[6:])
+    p = p0 + R @ model.f_com(r)
+    pdot = R @ (xi_s[3:6] + com_map(model)(r) @ xi)
+    return p, pdot
+
+
+def as_array(x) -> np.ndarray:
+    return np.array(ca.DM(x)).ravel()

@@ -1,0 +1,74 @@
+"""Coordinate-based backstepping tracking law with XYZ Euler angles (paper §3.2, Prop. 1, ERRATA 5-6).
+
+Errors: ``z0 = (p - p_d, p_dot - p_d_dot)``, ``z1 = (b - b_d, gamma - gamma_d, r - r_d)`` with
+``b = R(eta) e3 u`` (11), ``z2 = Y - Y_d`` with ``Y = (b_dot, gamma_dot, r_dot)`` and
+``Y_d = (b_d_dot - B^T P z0, gamma_d_dot, r_d_dot) - K1 z1``; ``Z_d = Y_d_dot - z1 - K2 z2`` (20).
+``Y_dot = Z_d`` is solved for ``(u_ddot, eta_ddot, r_ddot)`` (23: b_ddot is linear in them through
+D, singular at beta = pi/2 or u = 0), and the torques follow from (7):
+``tau = B^{-1}(M q_ddot + C q_dot + N + S^T b)`` (24). Then
+``V2_dot = -1/2 z0^T Q z0 - z1^T K1 z1 - z2^T K2 z2``.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from aeromanip.control.core import E3, Check, Flow, Law, position_stage
+from aeromanip.control.gains import Gains
+from aeromanip.dynamics import euler as ed
+from aeromanip.model import Model
+
+MIN_LIFT_FRACTION = 1e-3  # of m g
+MIN_COS_BETA = 0.05  # stop when beta is within about 0.05 rad of +-pi/2
+
+
+def euler_law(model: Model, reference, gains: Gains):
+    """Build Prop. 1 in the controller's coordinates; return ``(flow, symbols, Law)``."""
+    n, m = model.n, model.total_mass
+    t = ca.SX.sym("t")
+    p, pdot = ca.SX.sym("p", 3), ca.SX.sym("pdot", 3)
+    eta, etadot = ca.SX.sym("eta", 3), ca.SX.sym("etadot", 3)
+    r, rdot = ca.SX.sym("r", n), ca.SX.sym("rdot", n)
+    u, udot = ca.SX.sym("u"), ca.SX.sym("udot")
+    W = ca.SX.sym("W", 4 + n)  # (u_ddot, eta_ddot, r_ddot)
+    b = ed.rot_xyz(eta) @ E3 * u
+    pddot = ca.DM([0, 0, -model.gravity]) + b / m  # (6)
+    flow = Flow(
+        t,
+        [(p, pdot), (pdot, pddot), (eta, etadot), (r, rdot), (etadot, W[1:4]), (rdot, W[4:]), (u, udot), (udot, W[0])],
+        W,
+    )
+
+    z0, b_d, BtPz0 = position_stage(model, gains, flow, p, pdot, reference.com_expr(t))
+    gamma_d, r_d = reference.yaw_expr(t), reference.joints_expr(t)
+    k1, k2 = ca.DM(gains.k1), ca.DM(gains.k2)
+
+    z1 = ca.vertcat(b - b_d, eta[2] - gamma_d, r - r_d)
+    Y = ca.vertcat(flow.d(b), etadot[2], rdot)
+    Y_d = ca.vertcat(flow.d(b_d) - BtPz0, flow.d(gamma_d), flow.d(r_d)) - k1 * z1
+    z2 = Y - Y_d
+    Z_d = flow.d(Y_d) - z1 - k2 * z2  # (20)
+
+    # Y_dot is affine in the inputs W; solve Y_dot = Z_d (23)
+    Ydot = flow.d(Y, allow_inputs=True)
+    J = ca.jacobian(Ydot, W)
+    Wsol = ca.solve(J, Z_d - ca.substitute(Ydot, W, ca.DM.zeros(4 + n)))
+
+    q, qd = ca.vertcat(eta, r), ca.vertcat(etadot, rdot)
+    S, M, h, B = ed.reduced_form(model)(q, qd)
+    tau = ca.solve(B, M @ Wsol[1:] + h + S.T @ b)  # (24)
+
+    P, Q = ca.DM(gains.P), ca.DM(gains.Q)
+    V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (17)
+    Vdot = -0.5 * ca.bilin(Q, z0, z0) - ca.dot(k1 * z1, z1) - ca.dot(k2 * z2, z2)
+
+    mg = m * model.gravity
+    checks = [
+        Check("beta", "pitch beta = {value:.4f} rad is near pi/2, the singularity of the XYZ Euler angles (10)"),
+        Check("u", "lift u = {value:.4g} N is not positive (Prop. 1, assumption 1)"),
+    ]
+    margins = ca.vertcat(ca.fabs(ca.cos(eta[1])) - MIN_COS_BETA, u - MIN_LIFT_FRACTION * mg)
+    values = ca.vertcat(eta[1], u)
+    symbols = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=etadot, r=r, rdot=rdot, u=u, udot=udot)
+    law = Law(Wsol[0], tau, V, Vdot, p, reference.com_expr(t), r_d, margins, values, checks)
+    return flow, symbols, law

@@ -1,0 +1,106 @@
+"""Controller gains, their defaults from the model, and the Lyapunov pair (P, Q) of §3.2 (ERRATA 6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from aeromanip.model import Model
+
+# Default closed-loop rates (1/s). The control laws cancel the model exactly, so the error
+# dynamics are model independent once the position gains scale with the mass.
+POSITION_RATE = 4.0  # natural frequency of the CoM error, critically damped
+INNER_RATE = 8.0  # K1 and K2: decay rates of the attitude/lift/joint errors
+EPS_FRACTION = 0.7  # eps as a fraction of its bound; it also sets how hard attitude corrects position
+
+
+class GainError(ValueError):
+    """A gain is invalid; the message names it (as ``controller.gains.<name>``)."""
+
+
+def _vector(name: str, value, size: int) -> np.ndarray:
+    v = np.asarray(value, float)
+    if v.ndim == 0:
+        v = np.full(size, float(v))
+    if v.shape != (size,):
+        raise GainError(f"controller.gains.{name}: expected a number or a list of {size}, got {np.asarray(value).tolist()}")
+    if not np.all(np.isfinite(v)) or np.any(v <= 0):
+        raise GainError(f"controller.gains.{name}: every entry must be positive, got {v.tolist()}")
+    return v
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Gains of the backstepping laws.
+
+    ``kp`` (N/m) and ``kd`` (N s/m): K = [Kp, Kd] of (13); ``eps`` (1/s): the cross weight of P (14);
+    ``k1``, ``k2`` (1/s): diagonals of K1 and K2, over the 4 + n entries of z1 and z2.
+    """
+
+    kp: np.ndarray
+    kd: np.ndarray
+    eps: float
+    k1: np.ndarray
+    k2: np.ndarray
+    mass: float
+
+    @classmethod
+    def build(cls, model: Model, **given) -> "Gains":
+        """Gains from ``given`` (names as in the scenario's ``[controller.gains]``), defaults elsewhere.
+
+        Defaults: ``kp = m w^2``, ``kd = 2 m w`` (w = POSITION_RATE), ``eps`` = EPS_FRACTION of its
+        largest value for which P, Q > 0, and ``k1 = k2 = INNER_RATE``.
+        """
+        unknown = sorted(set(given) - {"kp", "kd", "eps", "k1", "k2"})
+        if unknown:
+            raise GainError(f"controller.gains.{unknown[0]}: unknown gain (known: kp, kd, eps, k1, k2)")
+        m, nz = model.total_mass, 4 + model.n
+        kp = _vector("kp", given.get("kp", m * POSITION_RATE**2), 3)
+        kd = _vector("kd", given.get("kd", 2 * m * POSITION_RATE), 3)
+        if "eps" in given:
+            eps = float(_vector("eps", given["eps"], 1)[0])
+        else:
+            # P > 0 iff eps^2 m < kp; Q > 0 iff eps (kd^2 + 4 kp m) < 4 kp kd (per axis)
+            eps = EPS_FRACTION * float(min(np.min(np.sqrt(kp / m)), np.min(4 * kp * kd / (kd**2 + 4 * kp * m))))
+        g = cls(kp, kd, eps, _vector("k1", given.get("k1", INNER_RATE), nz), _vector("k2", given.get("k2", INNER_RATE), nz), m)
+        g.check()
+        return g
+
+    @property
+    def K(self) -> np.ndarray:
+        """K = [Kp, Kd], 3x6."""
+        return np.hstack([np.diag(self.kp), np.diag(self.kd)])
+
+    @property
+    def P(self) -> np.ndarray:
+        """P = [[Kp, eps m I], [eps m I, m I]] of (14)."""
+        m, I = self.mass, np.eye(3)
+        return np.block([[np.diag(self.kp), self.eps * m * I], [self.eps * m * I, m * I]])
+
+    @property
+    def A_cl(self) -> np.ndarray:
+        """A - B K with A, B of (12)."""
+        A = np.block([[np.zeros((3, 3)), np.eye(3)], [np.zeros((3, 6))]])
+        B = np.vstack([np.zeros((3, 3)), np.eye(3) / self.mass])
+        return A - B @ self.K
+
+    @property
+    def Q(self) -> np.ndarray:
+        """Q = -(P A_cl + A_cl^T P), computed rather than printed (ERRATA 6)."""
+        return -(self.P @ self.A_cl + self.A_cl.T @ self.P)
+
+    def check(self) -> None:
+        """Raise :class:`GainError` unless P and Q are positive definite."""
+        for name, Mx in (("P", self.P), ("Q", self.Q)):
+            lo = np.linalg.eigvalsh(0.5 * (Mx + Mx.T))[0]
+            if lo <= 0:
+                bound_p = float(np.min(np.sqrt(self.kp / self.mass)))
+                bound_q = float(np.min(4 * self.kp * self.kd / (self.kd**2 + 4 * self.kp * self.mass)))
+                raise GainError(
+                    f"controller.gains.eps = {self.eps:g}: {name} is not positive definite (smallest eigenvalue "
+                    f"{lo:.3g}); with these kp, kd eps must be below {min(bound_p, bound_q):.4g}"
+                )
+
+    def as_dict(self) -> dict:
+        return {"kp": self.kp.tolist(), "kd": self.kd.tolist(), "eps": self.eps, "k1": self.k1.tolist(), "k2": self.k2.tolist()}

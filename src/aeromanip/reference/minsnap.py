@@ -1,0 +1,115 @@
+"""Minimum-snap piecewise polynomials through waypoints, rest to rest, as CasADi functions of t.
+
+Each segment is a polynomial of degree 9 in normalized time; the coefficients minimize the
+integral of the squared snap subject to: the waypoints, velocity, acceleration, jerk and snap
+zero at both ends (so the trajectory is C^4 also where it starts and stops holding), and
+continuity of derivatives 1 to 6 at interior waypoints. The equality-constrained quadratic
+program is one linear (KKT) solve in numpy, at the edge. Before the first time and after the
+last the trajectory holds the end points. Time derivatives come from CasADi AD.
+"""
+
+from __future__ import annotations
+
+from math import factorial
+
+import casadi as ca
+import numpy as np
+
+_DEG = 9
+_NC = _DEG + 1
+_REST = 4  # derivatives 1.._REST vanish at both ends
+_SMOOTH = 6  # derivatives 1.._SMOOTH are continuous at interior waypoints
+
+
+def _dpoly_row(k: int, tau: float) -> np.ndarray:
+    """Row of d^k/dtau^k of sum_j c_j tau^j at tau."""
+    row = np.zeros(_NC)
+    for j in range(k, _NC):
+        row[j] = factorial(j) / factorial(j - k) * tau ** (j - k)
+    return row
+
+
+class MinSnap:
+    """Minimum-snap spline through ``points`` (m x d) at increasing ``times`` (m,), in seconds.
+
+    ``expr(t)`` gives the d-vector value as a CasADi expression of the scalar t.
+    """
+
+    def __init__(self, times, points, name: str = "reference"):
+        times = np.asarray(times, float).ravel()
+        points = np.asarray(points, float)
+        if points.ndim == 1:
+            points = points[:, None]
+        if len(times) < 2:
+            raise ValueError(f"{name}: needs at least two times, got {len(times)}")
+        if points.shape[0] != len(times):
+            raise ValueError(f"{name}: {len(times)} times but {points.shape[0]} points")
+        if np.any(np.diff(times) <= 0):
+            k = int(np.argmax(np.diff(times) <= 0))
+            raise ValueError(f"{name}: times must increase (times[{k}] = {times[k]} >= times[{k + 1}] = {times[k + 1]})")
+        if not np.all(np.isfinite(points)):
+            raise ValueError(f"{name}: points must be finite")
+        self.times, self.points, self.name = times, points, name
+        self.coeffs = self._solve()  # (segments, 8, d), in normalized time tau = (t - t_i)/h_i
+
+    def constraints(self) -> tuple[np.ndarray, np.ndarray]:
+        """Linear constraints ``A c = b`` on the stacked coefficients (segments x 10, points' width)."""
+        S, h = len(self.times) - 1, np.diff(self.times)
+        rows, rhs = [], []
+
+        def constraint(terms, value):
+            row = np.zeros(_NC * S)
+            for seg, k, tau, scale in terms:
+                row[_NC * seg : _NC * (seg + 1)] += scale * _dpoly_row(k, tau) / h[seg] ** k
+            rows.append(row)
+            rhs.append(value)
+
+        d = self.points.shape[1]
+        zero = np.zeros(d)
+        for s in range(S):
+            constraint([(s, 0, 0.0, 1.0)], self.points[s])
+            constraint([(s, 0, 1.0, 1.0)], self.points[s + 1])
+        for k in range(1, _REST + 1):
+            constraint([(0, k, 0.0, 1.0)], zero)
+            constraint([(S - 1, k, 1.0, 1.0)], zero)
+        for s in range(S - 1):
+            for k in range(1, _SMOOTH + 1):
+                constraint([(s, k, 1.0, 1.0), (s + 1, k, 0.0, -1.0)], zero)
+        return np.array(rows), np.array(rhs)
+
+    def _solve(self) -> np.ndarray:
+        S, h = len(self.times) - 1, np.diff(self.times)
+        d = self.points.shape[1]
+        A, b = self.constraints()
+        # cost: sum over segments of int_0^h (d^4 p/dt^4)^2 dt, in normalized time
+        H = np.zeros((_NC * S, _NC * S))
+        for s in range(S):
+            for i in range(4, _NC):
+                for j in range(4, _NC):
+                    ci = factorial(i) / factorial(i - 4)
+                    cj = factorial(j) / factorial(j - 4)
+                    H[_NC * s + i, _NC * s + j] = ci * cj / (i + j - 7) / h[s] ** 7
+        nc = A.shape[0]
+        KKT = np.block([[H, A.T], [A, np.zeros((nc, nc))]])
+        sol = np.linalg.solve(KKT, np.vstack([np.zeros((_NC * S, d)), b]))
+        return sol[: _NC * S].reshape(S, _NC, d)
+
+    def expr(self, t):
+        """Value at time t (CasADi scalar) as a column vector expression."""
+        S = len(self.times) - 1
+        d = self.points.shape[1]
+        out = ca.DM(self.points[-1]) if d else ca.DM.zeros(0, 1)
+        for s in reversed(range(S)):
+            t0, h = self.times[s], self.times[s + 1] - self.times[s]
+            tau = (t - t0) / h
+            poly = ca.DM(self.coeffs[s, _DEG])
+            for j in range(_DEG - 1, -1, -1):
+                poly = poly * tau + ca.DM(self.coeffs[s, j])
+            out = ca.if_else(t < self.times[s + 1], poly, out)
+        return ca.if_else(t < self.times[0], ca.DM(self.points[0]), out)
+
+    @staticmethod
+    def hold(value, name: str = "reference") -> "MinSnap":
+        """A constant reference."""
+        value = np.atleast_1d(np.asarray(value, float))
+        return MinSnap([0.0, 1.0], np.vstack([value, value]), name)

@@ -1,0 +1,238 @@
+"""Scenario files (TOML): model, controller, reference and initial offsets; validated up front.
+
+Every error is a :class:`ScenarioError` that names the file and the key, raised before any
+symbolic work or simulation. Paths inside a scenario are relative to the file.
+"""
+
+from __future__ import annotations
+
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from aeromanip.control import KINDS, RETRACTION_NAMES, GainError, Gains, Reference, make_controller
+from aeromanip.control.core import desired_attitude_fn
+from aeromanip.dynamics.euler import rot_xyz
+from aeromanip.model import Model, ModelError, load_urdf
+from aeromanip.model.presets import PRESETS
+from aeromanip.reference import MinSnap
+from aeromanip.sim.closed_loop import run
+from aeromanip.sim.plant import StateLayout
+from aeromanip.sim.result import Result
+
+import casadi as ca
+
+
+class ScenarioError(ValueError):
+    """A scenario is invalid; the message names the file and the key."""
+
+
+_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial"}
+_SECTIONS = {
+    "model": {"preset", "urdf", "base_link", "tip_frame"},
+    "controller": {"kind", "retraction", "gains"},
+    "reference": {"com_times", "com_points", "yaw_times", "yaw_values", "joint_times", "joint_values"},
+    "initial": {"com_offset", "rpy_offset", "joint_offset"},
+}
+
+
+@dataclass
+class Scenario:
+    """A validated scenario. ``model`` is built; the controller is built by :func:`simulate`."""
+
+    path: Path
+    duration: float
+    dt: float
+    control_dt: float | None
+    model: Model
+    model_name: str
+    tip_frame: str | None
+    kind: str
+    retraction: str | None
+    gains: Gains
+    reference: Reference
+    com_offset: np.ndarray
+    rpy_offset: np.ndarray
+    joint_offset: np.ndarray
+    raw: dict = field(repr=False, default_factory=dict)
+
+
+class _Reader:
+    def __init__(self, path: Path, data: dict):
+        self.path, self.data = path, data
+
+    def fail(self, key: str, msg: str):
+        raise ScenarioError(f"{self.path}: {key}: {msg}")
+
+    def section(self, name: str, required: bool) -> dict:
+        if name not in self.data:
+            if required:
+                self.fail(f"[{name}]", "missing section")
+            return {}
+        sec = self.data[name]
+        if not isinstance(sec, dict):
+            self.fail(name, "must be a table")
+        for k in sec:
+            if k not in _SECTIONS[name] and not (name == "controller" and k == "gains"):
+                self.fail(f"{name}.{k}", f"unknown key (known: {', '.join(sorted(_SECTIONS[name]))})")
+        return sec
+
+    def number(self, sec: dict, key: str, where: str, default=None, positive=True) -> float | None:
+        if key not in sec:
+            if default is None:
+                self.fail(where, "missing key")
+            return default
+        v = sec[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            self.fail(where, f"must be a number, got {v!r}")
+        if positive and v <= 0:
+            self.fail(where, f"must be positive, got {v}")
+        return float(v)
+
+    def array(self, sec: dict, key: str, where: str, shape) -> np.ndarray:
+        v = sec[key]
+        try:
+            a = np.array(v, dtype=float)
+        except (TypeError, ValueError):
+            self.fail(where, f"must be numbers, got {v!r}")
+        want = tuple(s if s is not None else a.shape[i] if i < a.ndim else -1 for i, s in enumerate(shape))
+        if a.shape != want or not np.all(np.isfinite(a)):
+            desc = {1: "a list of {0} numbers", 2: "a list of {1}-vectors"}[len(shape)]
+            self.fail(where, f"expected {desc.format(*shape)}, got {v!r}")
+        return a
+
+    def waypoints(self, sec: dict, tkey: str, vkey: str, width: int, name: str):
+        if (tkey in sec) != (vkey in sec):
+            missing = vkey if tkey in sec else tkey
+            self.fail(f"reference.{missing}", f"missing key (given together with reference.{tkey if missing == vkey else vkey})")
+        if tkey not in sec:
+            return None
+        times = self.array(sec, tkey, f"reference.{tkey}", (None,))
+        if vkey == "yaw_values":
+            values = self.array(sec, vkey, f"reference.{vkey}", (None,)).reshape(-1, 1)
+        else:
+            values = self.array(sec, vkey, f"reference.{vkey}", (None, width))
+        if len(times) < 2:
+            self.fail(f"reference.{tkey}", f"needs at least two times, got {len(times)}")
+        if values.shape[0] != len(times):
+            self.fail(f"reference.{vkey}", f"has {values.shape[0]} entries but reference.{tkey} has {len(times)}")
+        bad = np.flatnonzero(np.diff(times) <= 0)
+        if bad.size:
+            k = int(bad[0])
+            self.fail(f"reference.{tkey}", f"times must increase (entry {k} = {times[k]} is followed by {times[k + 1]})")
+        return MinSnap(times, values, name)
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario TOML file; build its model. Raises :class:`ScenarioError`."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: file not found") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    rd = _Reader(path, data)
+    for k in data:
+        if k not in _TOP:
+            rd.fail(k, f"unknown key (known: {', '.join(sorted(_TOP))})")
+    duration = rd.number(data, "duration", "duration")
+    dt = rd.number(data, "dt", "dt")
+    control_dt = rd.number(data, "control_dt", "control_dt", default=0.0) or None
+    if control_dt is not None:
+        ratio = control_dt / dt
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            rd.fail("control_dt", f"must be a whole multiple of dt = {dt}, got {control_dt}")
+    if dt > duration:
+        rd.fail("dt", f"is longer than duration = {duration}")
+
+    msec = rd.section("model", True)
+    if ("preset" in msec) == ("urdf" in msec):
+        rd.fail("model", "give exactly one of model.preset and model.urdf")
+    if "preset" in msec:
+        name = msec["preset"]
+        if name not in PRESETS:
+            rd.fail("model.preset", f"unknown preset {name!r} (known: {', '.join(PRESETS)})")
+        if "base_link" in msec:
+            rd.fail("model.base_link", "applies to model.urdf only")
+        model, model_name = PRESETS[name](), name
+    else:
+        urdf = path.parent / str(msec["urdf"])
+        try:
+            model = load_urdf(urdf, base_link=msec.get("base_link"))
+        except ModelError as e:
+            rd.fail("model.urdf", str(e))
+        model_name = str(urdf)
+    tip_frame = msec.get("tip_frame", "tip" if "tip" in model.frame_names else None)
+    if tip_frame is not None and tip_frame not in model.frame_names:
+        rd.fail("model.tip_frame", f"no frame {tip_frame!r} in the model (frames: {', '.join(model.frame_names)})")
+
+    csec = rd.section("controller", False)
+    kind = csec.get("kind", "geometric")
+    if kind not in KINDS:
+        rd.fail("controller.kind", f"unknown kind {kind!r} (known: {', '.join(KINDS)})")
+    retraction = csec.get("retraction", "cay" if kind == "geometric" else None)
+    if kind == "geometric" and retraction not in RETRACTION_NAMES:
+        rd.fail("controller.retraction", f"unknown retraction {retraction!r} (known: {', '.join(RETRACTION_NAMES)})")
+    if kind == "euler" and "retraction" in csec:
+        rd.fail("controller.retraction", "applies to kind = 'geometric' only")
+    gsec = csec.get("gains", {})
+    if not isinstance(gsec, dict):
+        rd.fail("controller.gains", "must be a table")
+    try:
+        gains = Gains.build(model, **gsec)
+    except GainError as e:
+        raise ScenarioError(f"{path}: {e}") from None
+
+    rsec = rd.section("reference", True)
+    n = model.n
+    for key in ("com_times", "com_points"):
+        if key not in rsec:
+            rd.fail(f"reference.{key}", "missing key")
+    com = rd.waypoints(rsec, "com_times", "com_points", 3, "com")
+    yaw = rd.waypoints(rsec, "yaw_times", "yaw_values", 1, "yaw") or MinSnap.hold([0.0], "yaw")
+
+    isec = rd.section("initial", False)
+    offs = {}
+    for key, size in (("com_offset", 3), ("rpy_offset", 3), ("joint_offset", n)):
+        offs[key] = rd.array(isec, key, f"initial.{key}", (size,)) if key in isec else np.zeros(size)
+    joints = rd.waypoints(rsec, "joint_times", "joint_values", n, "joints")
+    if joints is None:
+        joints = MinSnap.hold(np.zeros(n), "joints")
+    reference = Reference(com, yaw, joints)
+    return Scenario(path, duration, dt, control_dt, model, model_name, tip_frame, kind, retraction, gains, reference,
+                    offs["com_offset"], offs["rpy_offset"], offs["joint_offset"], data)
+
+
+def initial_state(scenario: Scenario) -> np.ndarray:
+    """Plant state at t = 0: at rest, CoM, attitude and joints offset from the reference."""
+    model, ref = scenario.model, scenario.reference
+    t0 = 0.0
+    f = lambda e: np.array(ca.Function("f", [], [e])()["o0"]).ravel()  # noqa: E731
+    com0 = f(ref.com.expr(ca.DM(t0))) + scenario.com_offset
+    r0 = f(ref.joints.expr(ca.DM(t0))) + scenario.joint_offset
+    R_d = np.array(desired_attitude_fn(model, ref, scenario.gains)(t0, com0, np.zeros(3)))
+    R0 = R_d @ np.array(ca.Function("R", [], [rot_xyz(ca.DM(scenario.rpy_offset))])()["o0"])
+    p0 = com0 - R0 @ model.com(r0)
+    return StateLayout(model.n).join(p0, R0, r0, np.zeros(model.nv))
+
+
+def simulate(scenario: Scenario) -> Result:
+    """Run the scenario's closed loop; return a :class:`Result` (raises SimulationError on a failed check)."""
+    t0 = time.perf_counter()
+    controller = make_controller(scenario.model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains)
+    traj = run(controller, initial_state(scenario), scenario.duration, scenario.dt, scenario.control_dt, scenario.tip_frame)
+    meta = {
+        "scenario": str(scenario.path),
+        "model": scenario.model_name,
+        "controller": scenario.kind,
+        "retraction": scenario.retraction,
+        "duration_s": scenario.duration,
+        "dt_s": scenario.dt,
+        "control_dt_s": scenario.control_dt,
+        "gains": scenario.gains.as_dict(),
+    }
+    return Result.from_trajectory(traj, scenario.model.joint_names, time.perf_counter() - t0, meta)

@@ -1,0 +1,137 @@
+"""The closed loop: plant (original coordinates, RKMK4) with the controller and the dynamic extension.
+
+Loop state ``X = (x, u, u_dot, halted)``: plant state, lift and its rate (controller states of the
+dynamic extension), and a flag set when a monitored condition fails; from then on the state is
+frozen, so no NaN spreads, and the Python layer reports the condition with its time and value.
+By default the law is evaluated at every integrator stage (the continuous-time closed loop);
+with ``control_dt`` its outputs are held over each control period (zero-order hold).
+The whole run is one CasADi ``mapaccum`` loop.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import casadi as ca
+import numpy as np
+
+from aeromanip.control import Controller
+from aeromanip.lie import quat_from_rot
+from aeromanip.sim.plant import StateLayout, plant_rates, rkmk4
+
+
+class SimulationError(RuntimeError):
+    """A monitored condition failed during a run; the message names the time and the condition."""
+
+
+def record_names(controller: Controller, tip_frame: str | None) -> list[str]:
+    model = controller.model
+    names = ["t", "com_x", "com_y", "com_z", "com_ref_x", "com_ref_y", "com_ref_z", "qw", "qx", "qy", "qz", "u"]
+    names += ["tau_x", "tau_y", "tau_z", "V", "Vdot_design"]
+    for j in model.joint_names:
+        names += [f"r_{j}", f"r_ref_{j}", f"tau_{j}"]
+    if tip_frame:
+        names += ["tip_x", "tip_y", "tip_z"]
+    names += [f"margin_{c.name}" for c in controller.checks] + [f"value_{c.name}" for c in controller.checks]
+    return names
+
+
+def _record(controller: Controller, tip_frame, t, x, u, udot, out):
+    model = controller.model
+    n = model.n
+    L = StateLayout(n)
+    p0, R, r, _ = L.split(x)
+    uddot, tau, V, Vdot, com, com_ref, r_ref, margins, values = out
+    joints = [ca.vertcat(r[i], r_ref[i], tau[3 + i]) for i in range(n)]
+    parts = [t, com, com_ref, quat_from_rot(R), u, tau[:3], V, Vdot, *joints]
+    if tip_frame:
+        T = model.f_frame_pose(tip_frame)(r)
+        parts.append(p0 + R @ T[:3, 3])
+    return ca.vertcat(*parts, margins, values)
+
+
+@cache
+def loop_step(controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None) -> ca.Function:
+    """CasADi function (X, t) -> (X_next, record at t) for one control period."""
+    model, law = controller.model, controller.law
+    L = StateLayout(model.n)
+    X = ca.SX.sym("X", L.size + 3)
+    t = ca.SX.sym("t")
+    x, u, udot, halted = X[: L.size], X[L.size], X[L.size + 1], X[L.size + 2]
+    out0 = law(t, x, u, udot)
+    stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
+
+    def rates_with(uddot, tau):
+        def rates(tt, z):
+            xz = z[: L.size]
+            return ca.vertcat(plant_rates(model, xz, ca.vertcat(z[L.size], tau)), z[L.size + 1], uddot)
+
+        return rates
+
+    def rates_live(tt, z):
+        o = law(tt, z[: L.size], z[L.size], z[L.size + 1])
+        return rates_with(o[0], o[1])(tt, z)
+
+    z = X[: L.size + 2]
+    if control_dt is None:
+        z = rkmk4(z, t, dt, rates_live)
+    else:
+        substeps = int(round(control_dt / dt))
+        held = rates_with(out0[0], out0[1])
+        for k in range(substeps):
+            z = rkmk4(z, t + k * dt, dt, held)
+    X_next = ca.vertcat(ca.if_else(stop, X[: L.size + 2], z), stop)
+    rec = _record(controller, tip_frame, t, x, u, udot, out0)
+    return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"])
+
+
+@dataclass
+class Trajectory:
+    """Samples of a closed-loop run: ``data[name]`` arrays over time, columns as in ``names``."""
+
+    names: list[str]
+    data: dict[str, np.ndarray]
+    final_state: np.ndarray
+
+
+def run(controller: Controller, x0, duration: float, dt: float, control_dt: float | None = None, tip_frame: str | None = None) -> Trajectory:
+    """Simulate the closed loop from plant state x0 with hover lift ``u = m g``, ``u_dot = 0``.
+
+    Raises :class:`SimulationError` naming the time and condition if a monitored check fails.
+    """
+    model = controller.model
+    L = StateLayout(model.n)
+    period = dt if control_dt is None else control_dt
+    steps = int(round(duration / period))
+    step = loop_step(controller, float(dt), None if control_dt is None else float(control_dt), tip_frame)
+    loop = _loop(step, steps)
+    X0 = np.r_[np.asarray(x0, float), model.total_mass * model.gravity, 0.0, 0.0]
+    ts = np.arange(steps) * period
+    X_all, recs = loop(X0, ts.reshape(1, -1))
+    X_end = np.array(X_all)[:, -1]
+    last = np.array(step(X_end, steps * period)[1]).ravel()
+    recs = np.hstack([np.array(recs), last[:, None]]).T
+    names = record_names(controller, tip_frame)
+    data = {k: recs[:, i] for i, k in enumerate(names)}
+    _raise_on_failed_check(controller, data)
+    return Trajectory(names, data, X_end[: L.size])
+
+
+@cache
+def _loop(step: ca.Function, steps: int) -> ca.Function:
+    return step.mapaccum("closed_loop", steps)
+
+
+def _raise_on_failed_check(controller: Controller, data) -> None:
+    first = None
+    for c in controller.checks:
+        bad = np.flatnonzero(~(data[f"margin_{c.name}"] > 0))
+        if bad.size and (first is None or bad[0] < first[0]):
+            first = (bad[0], c)
+    if first is not None:
+        k, c = first
+        t, value = data["t"][k], data[f"value_{c.name}"][k]
+        if not np.isfinite(value):
+            raise SimulationError(f"t = {t:.4f} s: the closed-loop state became non-finite during the step before; the run was stopped there")
+        raise SimulationError(f"t = {t:.4f} s: {c.message.format(value=value)}; the run was stopped there")
