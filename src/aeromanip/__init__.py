@@ -2,5 +2,20 @@
 
 from aeromanip.model import GRAVITY, Model, ModelError, load_urdf
 from aeromanip.model import presets
+from aeromanip.scenario import Scenario, ScenarioError, load_scenario, simulate
+from aeromanip.sim.closed_loop import SimulationError
+from aeromanip.sim.result import Result
 
-__all__ = ["GRAVITY", "Model", "ModelError", "load_urdf", "presets"]
+__all__ = [
+    "GRAVITY",
+    "Model",
+    "ModelError",
+    "Result",
+    "Scenario",
+    "ScenarioError",
+    "SimulationError",
+    "load_scenario",
+    "load_urdf",
+    "presets",
+    "simulate",
+]

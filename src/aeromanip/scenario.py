@@ -94,14 +94,15 @@ class _Reader:
 
     def array(self, sec: dict, key: str, where: str, shape) -> np.ndarray:
         v = sec[key]
+        desc = {1: "a list of {0} numbers", 2: "a list of {1}-vectors"}[len(shape)].format(*shape)
+        desc = desc.replace("a list of None numbers", "a list of numbers")
         try:
             a = np.array(v, dtype=float)
         except (TypeError, ValueError):
-            self.fail(where, f"must be numbers, got {v!r}")
+            self.fail(where, f"expected {desc}, got {v!r}")
         want = tuple(s if s is not None else a.shape[i] if i < a.ndim else -1 for i, s in enumerate(shape))
         if a.shape != want or not np.all(np.isfinite(a)):
-            desc = {1: "a list of {0} numbers", 2: "a list of {1}-vectors"}[len(shape)]
-            self.fail(where, f"expected {desc.format(*shape)}, got {v!r}")
+            self.fail(where, f"expected {desc}, got {v!r}")
         return a
 
     def waypoints(self, sec: dict, tkey: str, vkey: str, width: int, name: str):

@@ -1,0 +1,1 @@
+"""Figures: time histories (Fig. 3) and vehicle frames (Fig. 2)."""

@@ -1,0 +1,102 @@
+"""Time-history figure in the spirit of the paper's Fig. 3: states, inputs and V over time."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from aeromanip.sim.result import Result  # noqa: E402
+
+_COLORS = {"x": "tab:red", "y": "tab:green", "z": "tab:blue"}
+
+
+def _rpy(d):
+    """XYZ angles (10) from the sampled quaternions, rad."""
+    w, x, y, z = d["qw"], d["qx"], d["qy"], d["qz"]
+    R02 = 2 * (x * z + w * y)
+    R12, R22 = 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
+    R01, R00 = 2 * (x * y - w * z), 1 - 2 * (y * y + z * z)
+    return np.arctan2(-R12, R22), np.arcsin(np.clip(R02, -1, 1)), np.arctan2(-R01, R00)
+
+
+def history_figure(result: Result, joint_names, title: str = ""):
+    """Return a matplotlib figure: CoM (and tip), attitude, joints, lift, torques, V."""
+    d, t = result.data, result.data["t"]
+    extra = [c for c in ("w_1",) if c in d]
+    rows = 4 if not extra else 5
+    fig, ax = plt.subplots(rows, 2, figsize=(12, 2.6 * rows), sharex=True, constrained_layout=True)
+    a = ax[0, 0]
+    for k in "xyz":
+        a.plot(t, d[f"com_{k}"], color=_COLORS[k], label=f"CoM {k}")
+        a.plot(t, d[f"com_ref_{k}"], color=_COLORS[k], ls="--", lw=1, label=f"ref {k}")
+    a.set_ylabel("CoM position [m]")
+    a.legend(ncol=3, fontsize=7)
+    a = ax[0, 1]
+    err = np.sqrt(sum((d[f"com_{k}"] - d[f"com_ref_{k}"]) ** 2 for k in "xyz"))
+    a.semilogy(t, np.maximum(err, 1e-16), color="k", label="|CoM error|")
+    if "tip_ref_x" in d:
+        terr = np.sqrt(sum((d[f"tip_{k}"] - d[f"tip_ref_{k}"]) ** 2 for k in "xyz"))
+        a.semilogy(t, np.maximum(terr, 1e-16), color="tab:purple", label="|tip error|")
+    a.set_ylabel("tracking error [m]")
+    a.legend(fontsize=7)
+    a = ax[1, 0]
+    for lab, ang, c in zip(("roll α", "pitch β", "yaw γ"), _rpy(d), ("tab:red", "tab:green", "tab:blue")):
+        a.plot(t, ang, color=c, label=lab)
+    a.set_ylabel("base XYZ angles [rad]")
+    a.legend(ncol=3, fontsize=7)
+    a = ax[1, 1]
+    for i, j in enumerate(joint_names):
+        c = f"C{i}"
+        a.plot(t, d[f"r_{j}"], color=c, label=j)
+        a.plot(t, d[f"r_ref_{j}"], color=c, ls="--", lw=1, label=f"{j} ref")
+    a.set_ylabel("joint angles [rad]")
+    if joint_names:
+        a.legend(ncol=2, fontsize=7)
+    a = ax[2, 0]
+    a.plot(t, d["u"], color="k")
+    a.set_ylabel("lift u [N]")
+    a = ax[2, 1]
+    for k in "xyz":
+        a.plot(t, d[f"tau_{k}"], color=_COLORS[k], label=f"τ_R {k}")
+    a.set_ylabel("base torque [N m]")
+    a.legend(ncol=3, fontsize=7)
+    a = ax[3, 0]
+    for i, j in enumerate(joint_names):
+        a.plot(t, d[f"tau_{j}"], color=f"C{i}", label=j)
+    a.set_ylabel("joint torque [N m]")
+    if joint_names:
+        a.legend(fontsize=7)
+    a = ax[3, 1]
+    a.semilogy(t, np.maximum(d["V"], 1e-300), color="k", label="V")
+    a.semilogy(t, np.maximum(-d["Vdot_design"], 1e-300), color="tab:orange", ls="--", label="−V̇ (design)")
+    a.set_ylabel("Lyapunov function")
+    a.legend(fontsize=7)
+    if extra:
+        a = ax[4, 0]
+        k = 1
+        while f"w_{k}" in d:
+            a.plot(t, d[f"w_{k}"], label=f"rotor {k}")
+            k += 1
+        a.set_ylabel("rotor speed [rad/s]")
+        a.legend(ncol=3, fontsize=7)
+        ax[4, 1].axis("off")
+    for a in ax[-1]:
+        a.set_xlabel("time [s]")
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def write_history(result: Result, joint_names, path, title: str = "") -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig = history_figure(result, joint_names, title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

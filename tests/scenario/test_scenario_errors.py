@@ -1,0 +1,104 @@
+"""Bad scenarios fail before any simulation, with a message naming the file and the key."""
+
+import re
+
+import pytest
+from typer.testing import CliRunner
+
+from aeromanip.cli.main import app
+from aeromanip.scenario import ScenarioError, load_scenario
+
+GOOD = {
+    "top": 'duration = 2.0\ndt = 0.001\n',
+    "model": '[model]\npreset = "hexrotor-arm"\n',
+    "controller": '[controller]\nkind = "geometric"\nretraction = "cay"\n',
+    "reference": '[reference]\ncom_times = [0.0, 2.0]\ncom_points = [[0,0,0], [0.5,0.2,0.3]]\n',
+}
+
+
+def text(**replace):
+    parts = dict(GOOD, **replace)
+    return "".join(parts.values())
+
+
+CASES = {
+    "missing_duration": (text(top="dt = 0.001\n"), r"duration: missing key"),
+    "unknown_top_key": (text(top=GOOD["top"] + "speed = 3\n"), r"speed: unknown key"),
+    "unknown_section_key": (text(model='[model]\npreset = "hexrotor-arm"\ncolour = "red"\n'), r"model.colour: unknown key"),
+    "unknown_preset": (text(model='[model]\npreset = "blimp"\n'), r"model.preset: unknown preset 'blimp'"),
+    "both_model_kinds": (text(model='[model]\npreset = "hexrotor-arm"\nurdf = "x.urdf"\n'), r"model: give exactly one"),
+    "missing_urdf_file": (text(model='[model]\nurdf = "absent.urdf"\n'), r"model.urdf: .*absent.urdf: file not found"),
+    "unknown_kind": (text(controller='[controller]\nkind = "pid"\n'), r"controller.kind: unknown kind 'pid'"),
+    "unknown_retraction": (
+        text(controller='[controller]\nkind = "geometric"\nretraction = "quat"\n'),
+        r"controller.retraction: unknown retraction 'quat'",
+    ),
+    "retraction_for_euler": (
+        text(controller='[controller]\nkind = "euler"\nretraction = "cay"\n'),
+        r"controller.retraction: applies to kind = 'geometric' only",
+    ),
+    "bad_gain": (text(controller='[controller]\n[controller.gains]\neps = 100.0\n'), r"controller.gains.eps = 100: P is not"),
+    "missing_com_points": (text(reference="[reference]\ncom_times = [0.0, 2.0]\n"), r"reference.com_points: missing key"),
+    "wrong_length_point": (
+        text(reference="[reference]\ncom_times = [0.0, 2.0]\ncom_points = [[0,0,0], [0.5,0.2]]\n"),
+        r"reference.com_points: expected a list of 3-vectors",
+    ),
+    "count_mismatch": (
+        text(reference="[reference]\ncom_times = [0.0, 1.0, 2.0]\ncom_points = [[0,0,0], [0.5,0.2,0.3]]\n"),
+        r"reference.com_points: has 2 entries but reference.com_times has 3",
+    ),
+    "non_increasing_times": (
+        text(reference="[reference]\ncom_times = [0.0, 2.0, 2.0]\ncom_points = [[0,0,0], [1,0,0], [2,0,0]]\n"),
+        r"reference.com_times: times must increase \(entry 1 = 2.0 is followed by 2.0\)",
+    ),
+    "joint_values_wrong_width": (
+        text(reference=GOOD["reference"] + "joint_times = [0.0, 2.0]\njoint_values = [[0.0], [0.5]]\n"),
+        r"reference.joint_values: expected a list of 2-vectors",
+    ),
+    "yaw_without_times": (text(reference=GOOD["reference"] + "yaw_values = [0.0, 1.0]\n"), r"reference.yaw_times: missing key"),
+    "bad_joint_offset": (text(reference=GOOD["reference"] + "[initial]\njoint_offset = [0.1]\n"), r"initial.joint_offset: expected a list of 2 numbers"),
+    "negative_dt": (text(top="duration = 2.0\ndt = -0.001\n"), r"dt: must be positive"),
+    "control_dt_not_multiple": (text(top=GOOD["top"] + "control_dt = 0.0015\n"), r"control_dt: must be a whole multiple of dt"),
+    "unknown_tip_frame": (text(model='[model]\npreset = "hexrotor-arm"\ntip_frame = "gripper"\n'), r"model.tip_frame: no frame 'gripper'"),
+    "not_toml": ("duration = = 2", r"not valid TOML"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_scenario_names_the_key(tmp_path, case):
+    body, pattern = CASES[case]
+    path = tmp_path / "s.toml"
+    path.write_text(body)
+    with pytest.raises(ScenarioError) as err:
+        load_scenario(path)
+    msg = str(err.value)
+    assert msg.startswith(str(path) + ":"), msg
+    assert re.search(pattern, msg), msg
+
+
+def test_missing_scenario_file(tmp_path):
+    with pytest.raises(ScenarioError, match="file not found"):
+        load_scenario(tmp_path / "none.toml")
+
+
+def test_track_command_writes_outputs_and_rejects_bad_scenarios(tmp_path):
+    good = tmp_path / "good.toml"
+    good.write_text(text(top="duration = 0.5\ndt = 0.001\n"))
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["track", str(good), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    expected = "t,com_x,com_y,com_z,com_ref_x,com_ref_y,com_ref_z,qw,qx,qy,qz,u,tau_x,tau_y,tau_z,V,Vdot_design".split(",")
+    expected += ["r_shoulder", "r_ref_shoulder", "tau_shoulder", "r_elbow", "r_ref_elbow", "tau_elbow", "tip_x", "tip_y", "tip_z"]
+    assert header == expected
+    assert (out / "history.png").stat().st_size > 10000
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert {"final_com_error_m", "max_com_error_m", "final_joint_error_rad", "wall_time_s"} <= set(summary)
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text(controller='[controller]\nkind = "pid"\n'))
+    res = CliRunner().invoke(app, ["track", str(bad), "--out", str(out)])
+    assert res.exit_code == 2
+    assert "controller.kind: unknown kind 'pid'" in res.output
