@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 
 from aeromanip.control import KINDS, RETRACTION_NAMES, GainError, Gains, Reference, make_controller
-from aeromanip.control.core import desired_attitude_fn
+from aeromanip.control.core import target_fn
+from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.model import Model, ModelError, load_urdf
 from aeromanip.model.presets import PRESETS
@@ -34,7 +35,10 @@ _TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "ini
 _SECTIONS = {
     "model": {"preset", "urdf", "base_link", "tip_frame"},
     "controller": {"kind", "retraction", "gains"},
-    "reference": {"com_times", "com_points", "yaw_times", "yaw_values", "joint_times", "joint_values"},
+    "reference": {
+        "com_times", "com_points", "yaw_times", "yaw_values", "joint_times", "joint_values",
+        "tip_times", "tip_points", "c2_sign", "elbow_sign",
+    },
     "initial": {"com_offset", "rpy_offset", "joint_offset"},
 }
 
@@ -57,7 +61,16 @@ class Scenario:
     com_offset: np.ndarray
     rpy_offset: np.ndarray
     joint_offset: np.ndarray
+    tip_ik: PlanarTwoLinkIK | None = None
+    branch: tuple[float, float] | None = None  # (c2_sign, elbow_sign) of the tip IK
     raw: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def targets(self):
+        """The controllers' ``targets`` hook: tip IK, or None for heading and joint references."""
+        if self.tip_ik is None:
+            return None
+        return tip_targets(self.tip_ik, self.reference, *self.branch)
 
 
 class _Reader:
@@ -201,30 +214,110 @@ def load_scenario(path) -> Scenario:
     for key, size in (("com_offset", 3), ("rpy_offset", 3), ("joint_offset", n)):
         offs[key] = rd.array(isec, key, f"initial.{key}", (size,)) if key in isec else np.zeros(size)
     joints = rd.waypoints(rsec, "joint_times", "joint_values", n, "joints")
+    tip = rd.waypoints(rsec, "tip_times", "tip_points", 3, "tip")
+    tip_ik, branch = None, None
+    if tip is None:
+        for key in ("c2_sign", "elbow_sign"):
+            if key in rsec:
+                rd.fail(f"reference.{key}", "applies with tip_times and tip_points only")
+    else:
+        for key in ("joint_times", "yaw_times"):
+            if key in rsec:
+                rd.fail(f"reference.{key}", "cannot be given with tip tracking: the tip IK sets the joints and heading")
+        if tip_frame is None:
+            rd.fail("model.tip_frame", "tip tracking needs a tip frame")
+        try:
+            tip_ik = PlanarTwoLinkIK.from_model(model, tip_frame)
+        except TipError as e:
+            rd.fail("reference.tip_points", str(e))
+        signs = {}
+        for key in ("c2_sign", "elbow_sign"):
+            v = rsec.get(key, "auto")
+            if v not in ("auto", 1, -1):
+                rd.fail(f"reference.{key}", f"must be 1, -1 or \"auto\", got {v!r}")
+            signs[key] = v
+        ts = np.linspace(0.0, duration, int(round(duration / dt)) + 1)
+        tt = ca.SX.sym("t")
+        dist = ca.Function("d", [tt], [ca.norm_2(tip.expr(tt) - com.expr(tt))]).map(len(ts))
+        try:
+            tip_ik.check_reach(ts, np.array(dist(ts.reshape(1, -1))).ravel())
+        except TipError as e:
+            rd.fail("reference.tip_points", str(e))
     if joints is None:
         joints = MinSnap.hold(np.zeros(n), "joints")
-    reference = Reference(com, yaw, joints)
+    reference = Reference(com, yaw, joints, tip)
+    if tip_ik is not None:
+        branch = _choose_branch(model, reference, gains, tip_ik, signs, offs["com_offset"])
     return Scenario(path, duration, dt, control_dt, model, model_name, tip_frame, kind, retraction, gains, reference,
-                    offs["com_offset"], offs["rpy_offset"], offs["joint_offset"], data)
+                    offs["com_offset"], offs["rpy_offset"], offs["joint_offset"], tip_ik, branch, data)
+
+
+def _evaluate(expr) -> np.ndarray:
+    return np.array(ca.Function("f", [], [expr])()["o0"])
+
+
+def _start_targets(model, reference, gains, com_offset, targets=None):
+    """(R_d, r_d) at t = 0 with the vehicle at rest at the offset CoM."""
+    com0 = _evaluate(reference.com.expr(ca.DM(0.0))).ravel() + com_offset
+    R_d, r_d = target_fn(model, reference, gains, targets)(0.0, com0, np.zeros(3))
+    return np.array(R_d), np.array(r_d).ravel()
+
+
+def _choose_branch(model, reference, gains, ik, signs, com_offset):
+    """Fixed IK branch for the run: the given signs, else nearest to the level zero-joint pose."""
+    R_seed, _ = _start_targets(model, reference, gains, com_offset)
+    best = None
+    for c2 in ([signs["c2_sign"]] if signs["c2_sign"] != "auto" else [1.0, -1.0]):
+        for el in ([signs["elbow_sign"]] if signs["elbow_sign"] != "auto" else [1.0, -1.0]):
+            R_d, r_d = _start_targets(model, reference, gains, com_offset, tip_targets(ik, reference, c2, el))
+            angle = np.arccos(np.clip((np.trace(R_seed.T @ R_d) - 1) / 2, -1, 1))
+            cost = angle + np.linalg.norm(np.angle(np.exp(1j * r_d)))
+            if best is None or cost < best[0]:
+                best = (cost, (float(c2), float(el)))
+    return best[1]
 
 
 def initial_state(scenario: Scenario) -> np.ndarray:
-    """Plant state at t = 0: at rest, CoM, attitude and joints offset from the reference."""
+    """Plant state at t = 0: at rest, CoM, attitude and joints offset from the reference.
+
+    With tip tracking the reference attitude and joints are the IK solution of the run's branch.
+    """
     model, ref = scenario.model, scenario.reference
-    t0 = 0.0
-    f = lambda e: np.array(ca.Function("f", [], [e])()["o0"]).ravel()  # noqa: E731
-    com0 = f(ref.com.expr(ca.DM(t0))) + scenario.com_offset
-    r0 = f(ref.joints.expr(ca.DM(t0))) + scenario.joint_offset
-    R_d = np.array(desired_attitude_fn(model, ref, scenario.gains)(t0, com0, np.zeros(3)))
-    R0 = R_d @ np.array(ca.Function("R", [], [rot_xyz(ca.DM(scenario.rpy_offset))])()["o0"])
+    com0 = _evaluate(ref.com.expr(ca.DM(0.0))).ravel() + scenario.com_offset
+    R_d, r_d = _start_targets(model, ref, scenario.gains, scenario.com_offset, scenario.targets)
+    r0 = r_d + scenario.joint_offset
+    R0 = R_d @ _evaluate(rot_xyz(ca.DM(scenario.rpy_offset)))
     p0 = com0 - R0 @ model.com(r0)
     return StateLayout(model.n).join(p0, R0, r0, np.zeros(model.nv))
+
+
+def shipped_scenario(name: str) -> Path:
+    """Path of a scenario shipped in the package (``reach``)."""
+    from importlib.resources import files
+
+    return Path(str(files("aeromanip") / "scenarios" / f"{name}.toml"))
+
+
+def reach_clearance(model: Model, result: Result) -> float:
+    """Final horizontal distance of the tip beyond the propeller discs, along the base-to-tip direction, m."""
+    from aeromanip.viz.frames import vehicle_pose
+
+    k = len(result.data["t"]) - 1
+    p0, R, r = vehicle_pose(model, result, k)
+    tip = np.array([result.data[f"tip_{a}"][k] for a in "xyz"])
+    d_world = (tip - p0) * np.array([1.0, 1.0, 0.0])
+    dist = np.linalg.norm(d_world)
+    direction = R.T @ (d_world / dist)  # in base coordinates
+    extent = model.rotors.outer_extent(direction / max(np.linalg.norm(direction[:2]), 1e-12)) if model.rotors else 0.0
+    return float(dist - extent)
 
 
 def simulate(scenario: Scenario) -> Result:
     """Run the scenario's closed loop; return a :class:`Result` (raises SimulationError on a failed check)."""
     t0 = time.perf_counter()
-    controller = make_controller(scenario.model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains)
+    controller = make_controller(
+        scenario.model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets
+    )
     traj = run(controller, initial_state(scenario), scenario.duration, scenario.dt, scenario.control_dt, scenario.tip_frame)
     meta = {
         "scenario": str(scenario.path),
@@ -236,4 +329,6 @@ def simulate(scenario: Scenario) -> Result:
         "control_dt_s": scenario.control_dt,
         "gains": scenario.gains.as_dict(),
     }
+    if scenario.branch is not None:
+        meta["tip_branch"] = {"c2_sign": scenario.branch[0], "elbow_sign": scenario.branch[1]}
     return Result.from_trajectory(traj, scenario.model.joint_names, time.perf_counter() - t0, meta)

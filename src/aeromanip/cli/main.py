@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import numpy as np
@@ -56,21 +55,52 @@ def track(
 
 
 @app.command()
-def hover(duration: float = typer.Option(2.0, help="simulated time, s"), dt: float = typer.Option(1e-3, help="step, s")):
-    """Open-loop hover of the hexrotor preset: lift m g, arm hanging, one compiled loop."""
-    from aeromanip.model.presets import hexrotor_arm
-    from aeromanip.sim.plant import StateLayout, simulate_plant
+def reach(
+    out: Path = typer.Option(Path("aeromanip-out/reach"), "--out", help="output folder"),
+    controller: str = typer.Option("geometric", "--controller", help="geometric | euler"),
+    retraction: str = typer.Option("cay", "--retraction", help="exp | cay | rod2 (geometric only)"),
+    gif: bool = typer.Option(True, "--gif/--no-gif", help="write reach.gif"),
+):
+    """The paper's aggressive reaching manoeuvre (§5) on the hexrotor: CoM and tip tracked together.
 
-    if duration <= 0 or dt <= 0:
-        raise typer.BadParameter("duration and dt must be positive")
-    t0 = time.perf_counter()
-    model = hexrotor_arm()
-    L = StateLayout(model.n)
-    steps = int(round(duration / dt))
-    w = np.r_[model.total_mass * model.gravity, np.zeros(3 + model.n)]
-    xs = simulate_plant(model, L.join(np.zeros(3), np.eye(3), np.zeros(model.n), np.zeros(model.nv)), np.tile(w, (steps, 1)), dt)
-    p, R, r, _ = L.split(xs[-1])
-    typer.echo(f"{model!r}")
-    typer.echo(f"hover for {steps * dt:.3f} s at u = {w[0]:.4f} N: final base position {np.array2string(p, precision=3)} m, "
-               f"attitude error {np.linalg.norm(R - np.eye(3)):.2e}, joints {np.array2string(r, precision=3)} rad "
-               f"({time.perf_counter() - t0:.2f} s wall)")
+    Writes trajectory.csv, summary.json, history.png (Fig. 3), frames.png (Fig. 2) and reach.gif.
+    """
+    from aeromanip.control import KINDS, RETRACTION_NAMES
+    from aeromanip.scenario import load_scenario, reach_clearance, shipped_scenario, simulate
+    from aeromanip.sim.closed_loop import SimulationError
+    from aeromanip.viz.frames import write_animation, write_frames
+    from aeromanip.viz.history import write_history
+
+    if controller not in KINDS:
+        _fail(f"--controller: unknown controller {controller!r} (known: {', '.join(KINDS)})")
+    if retraction not in RETRACTION_NAMES:
+        _fail(f"--retraction: unknown retraction {retraction!r} (known: {', '.join(RETRACTION_NAMES)})")
+    sc = load_scenario(shipped_scenario("reach"))
+    sc.kind, sc.retraction = controller, (retraction if controller == "geometric" else None)
+    label = f"{controller}" + (f" ({retraction})" if controller == "geometric" else "")
+    typer.echo(f"reach: {label} controller, {sc.duration:g} s at dt = {sc.dt:g} s ...", err=True)
+    try:
+        result = simulate(sc)
+    except SimulationError as e:
+        _fail(str(e), 1)
+    result.summary["tip_beyond_propellers_m"] = reach_clearance(sc.model, result)
+    out.mkdir(parents=True, exist_ok=True)
+    result.to_csv(out / "trajectory.csv")
+    result.write_summary(out / "summary.json")
+    names = sc.model.joint_names
+    write_history(result, names, out / "history.png", title=f"Aggressive reach, {label}: states, inputs and V")
+    write_frames(sc.model, result, out / "frames.png", title=f"Aggressive reach, {label}")
+    written = ["trajectory.csv", "summary.json", "history.png", "frames.png"]
+    if gif:
+        with typer.progressbar(length=1, label="reach.gif", file=__import__("sys").stderr) as bar:
+            def progress(i, n):
+                bar.length = n
+                bar.update(1)
+            write_animation(sc.model, result, out / "reach.gif", progress=progress)
+        written.append("reach.gif")
+    s = result.summary
+    typer.echo(f"final error: CoM {s['final_com_error_m']:.2e} m, tip {s['final_tip_error_m']:.2e} m; "
+               f"max error: CoM {s['max_com_error_m']:.2e} m, tip {s['max_tip_error_m']:.2e} m")
+    typer.echo(f"peak tilt {np.degrees(s['peak_tilt_rad']):.1f} deg; tip ends {s['tip_beyond_propellers_m']:.3f} m "
+               f"beyond the propellers; simulation wall time {s['wall_time_s']:.2f} s")
+    typer.echo(f"wrote {', '.join(written)} to {out}")

@@ -68,7 +68,7 @@ def make_controller(
         args = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
     else:
         retraction = None
-        _, sym, law = euler_law(model, reference, gains)
+        _, sym, law = euler_law(model, reference, gains, targets)
         eta = ed.euler_angles(R)
         args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
     names = list(sym)

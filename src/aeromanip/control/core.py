@@ -111,12 +111,16 @@ def desired_attitude(b_d, yaw):
     return ca.horzcat(ca.cross(c2, c3), c2, c3), u_d, s
 
 
-def desired_attitude_fn(model: Model, reference: Reference, gains: Gains) -> ca.Function:
-    """CasADi function (t, p, p_dot) -> R_d of (43) from b_d (13) and the reference heading."""
+def target_fn(model: Model, reference: Reference, gains: Gains, targets=None) -> ca.Function:
+    """CasADi function (t, p, p_dot) -> (R_d, r_d): (43) and the joint reference, or ``targets``."""
     t, p, pdot = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("pdot", 3)
-    flow = Flow(t, [(p, pdot)], ca.SX.zeros(0, 1))  # R_d at an instant needs p_d's t-derivatives only
+    flow = Flow(t, [(p, pdot)], ca.SX.zeros(0, 1))  # at an instant only p_d's t-derivatives are needed
     _, b_d, _ = position_stage(model, gains, flow, p, pdot, reference.com_expr(t))
-    return ca.Function("R_d", [t, p, pdot], [desired_attitude(b_d, reference.yaw_expr(t))[0]])
+    if targets is None:
+        R_d, r_d = desired_attitude(b_d, reference.yaw_expr(t))[0], reference.joints_expr(t)
+    else:
+        R_d, r_d, _ = targets(t, b_d, flow)
+    return ca.Function("targets", [t, p, pdot], [R_d, r_d])
 
 
 def com_coordinates(model: Model, R, r, xi_s, p0):

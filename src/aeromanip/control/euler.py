@@ -22,8 +22,12 @@ MIN_LIFT_FRACTION = 1e-3  # of m g
 MIN_COS_BETA = 0.05  # stop when beta is within about 0.05 rad of +-pi/2
 
 
-def euler_law(model: Model, reference, gains: Gains):
-    """Build Prop. 1 in the controller's coordinates; return ``(flow, symbols, Law)``."""
+def euler_law(model: Model, reference, gains: Gains, targets=None):
+    """Build Prop. 1 in the controller's coordinates; return ``(flow, symbols, Law)``.
+
+    With ``targets(t, b_d, flow) -> (R_d, r_d, checks)`` (tip tracking) the heading gamma_d is the
+    third XYZ angle of R_d: with b = b_d and gamma = gamma_d the attitude is R_d.
+    """
     n, m = model.n, model.total_mass
     t = ca.SX.sym("t")
     p, pdot = ca.SX.sym("p", 3), ca.SX.sym("pdot", 3)
@@ -40,7 +44,12 @@ def euler_law(model: Model, reference, gains: Gains):
     )
 
     z0, b_d, BtPz0 = position_stage(model, gains, flow, p, pdot, reference.com_expr(t))
-    gamma_d, r_d = reference.yaw_expr(t), reference.joints_expr(t)
+    target_checks = []
+    if targets is None:
+        gamma_d, r_d = reference.yaw_expr(t), reference.joints_expr(t)
+    else:
+        R_d, r_d, target_checks = targets(t, b_d, flow)
+        gamma_d = ed.euler_angles(R_d)[2]
     k1, k2 = ca.DM(gains.k1), ca.DM(gains.k2)
 
     z1 = ca.vertcat(b - b_d, eta[2] - gamma_d, r - r_d)
@@ -67,8 +76,13 @@ def euler_law(model: Model, reference, gains: Gains):
         Check("beta", "pitch beta = {value:.4f} rad is near pi/2, the singularity of the XYZ Euler angles (10)"),
         Check("u", "lift u = {value:.4g} N is not positive (Prop. 1, assumption 1)"),
     ]
-    margins = ca.vertcat(ca.fabs(ca.cos(eta[1])) - MIN_COS_BETA, u - MIN_LIFT_FRACTION * mg)
-    values = ca.vertcat(eta[1], u)
+    margins = [ca.fabs(ca.cos(eta[1])) - MIN_COS_BETA, u - MIN_LIFT_FRACTION * mg]
+    values = [eta[1], u]
+    for check, margin, value in target_checks:
+        checks.append(check)
+        margins.append(margin)
+        values.append(value)
+    margins, values = ca.vertcat(*margins), ca.vertcat(*values)
     symbols = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=etadot, r=r, rdot=rdot, u=u, udot=udot)
     law = Law(Wsol[0], tau, V, Vdot, p, reference.com_expr(t), r_d, margins, values, checks)
     return flow, symbols, law

@@ -32,7 +32,8 @@ MIN_HEADING_SINE = 0.02  # |c3 x h|: about 1.1 degrees; large enough to stop bef
 def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay", targets=None, cross_sign: float = 1.0):
     """Build Prop. 3 in the controller's coordinates; return ``(flow, symbols, Law)``.
 
-    ``targets(t, b_d, flow)`` returns ``(R_d, r_d)``; by default R_d comes from b_d and the reference
+    ``targets(t, b_d, flow)`` returns ``(R_d, r_d, checks)`` with checks as (Check, margin, value);
+    by default R_d comes from b_d and the reference
     heading by (43) and r_d from the joint reference. ``cross_sign = -1`` reproduces the printed
     sign of (45), which breaks the Lyapunov identity (kept to demonstrate ERRATA 7 in a test).
     """
@@ -55,9 +56,9 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     yaw = reference.yaw_expr(t)
     R_heading, u_d, heading_sine = desired_attitude(b_d, yaw)
     if targets is None:
-        R_d, r_d = R_heading, reference.joints_expr(t)
+        R_d, r_d, target_checks = R_heading, reference.joints_expr(t), []
     else:
-        R_d, r_d = targets(t, b_d, flow)
+        R_d, r_d, target_checks = targets(t, b_d, flow)
 
     E = R_d.T @ R
     rho = ret.inv(E)
@@ -91,12 +92,18 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
         Check("u", "lift u = {value:.4g} N is not positive (Prop. 3, assumption 1)"),
         Check("u_d", "desired lift u_d = {value:.4g} N vanishes: the desired attitude (43) is undefined"),
         Check("rotation_error", "attitude error {value:.4f} rad reached pi (Prop. 3, assumption 2)"),
-        Check("heading", "desired thrust axis is parallel to the heading direction (|c3 x h| = {value:.2e})"),
     ]
-    margins = ca.vertcat(
-        u - MIN_LIFT_FRACTION * mg, u_d - MIN_LIFT_FRACTION * mg, (trace + 1) / 2 - MIN_ONE_PLUS_COS, heading_sine - MIN_HEADING_SINE
-    )
-    values = ca.vertcat(u, u_d, ca.acos(ca.fmin(ca.fmax((trace - 1) / 2, -1), 1)), heading_sine)
+    margins = [u - MIN_LIFT_FRACTION * mg, u_d - MIN_LIFT_FRACTION * mg, (trace + 1) / 2 - MIN_ONE_PLUS_COS]
+    values = [u, u_d, ca.acos(ca.fmin(ca.fmax((trace - 1) / 2, -1), 1))]
+    if targets is None:
+        checks.append(Check("heading", "desired thrust axis is parallel to the heading direction (|c3 x h| = {value:.2e})"))
+        margins.append(heading_sine - MIN_HEADING_SINE)
+        values.append(heading_sine)
+    for check, margin, value in target_checks:
+        checks.append(check)
+        margins.append(margin)
+        values.append(value)
+    margins, values = ca.vertcat(*margins), ca.vertcat(*values)
     symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
     law = Law(Z_d[0], tau, V, Vdot, p, p_d, r_d, margins, values, checks, extra={"R_d": R_d})
     return flow, symbols, law

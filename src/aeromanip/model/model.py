@@ -47,6 +47,8 @@ class Model:
         self.nv = 6 + self.n
         self.frame_names: list[str] = list(description.bodies)
         self.total_mass = description.total_mass
+        #: RotorLayout of the base, or None (presets carry one; see aeromanip.rotors)
+        self.rotors = None
         self._kd = KinDynComputations(
             description.urdf_text,
             self.joint_names,

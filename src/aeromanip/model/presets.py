@@ -12,12 +12,20 @@ def hexrotor_arm(gravity: float = GRAVITY) -> Model:
 
     Parameters and their sources are documented in ``data/hexrotor_arm.urdf``.
     """
-    return load_urdf(_DATA / "hexrotor_arm.urdf", gravity=gravity)
+    from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
+
+    model = load_urdf(_DATA / "hexrotor_arm.urdf", gravity=gravity)
+    model.rotors = RotorLayout.preset(**HEXROTOR_Y6)
+    return model
 
 
 def quadrotor_arm(gravity: float = GRAVITY) -> Model:
     """Quadrotor with a 3-joint arm (yaw, shoulder, elbow) below the base; tip frame ``tip``."""
-    return load_urdf(_DATA / "quadrotor_arm.urdf", gravity=gravity)
+    from aeromanip.rotors import RotorLayout
+
+    model = load_urdf(_DATA / "quadrotor_arm.urdf", gravity=gravity)
+    model.rotors = RotorLayout.preset("quad-x", arm_length=0.225, kt=1.0e-5, km=1.3e-7, min_speed=100.0, max_speed=1100.0, radius=0.12)
+    return model
 
 
 PRESETS = {"hexrotor-arm": hexrotor_arm, "quadrotor-arm": quadrotor_arm}

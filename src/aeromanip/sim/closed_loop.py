@@ -33,6 +33,8 @@ def record_names(controller: Controller, tip_frame: str | None) -> list[str]:
         names += [f"r_{j}", f"r_ref_{j}", f"tau_{j}"]
     if tip_frame:
         names += ["tip_x", "tip_y", "tip_z"]
+    if controller.reference.tip is not None:
+        names += ["tip_ref_x", "tip_ref_y", "tip_ref_z"]
     names += [f"margin_{c.name}" for c in controller.checks] + [f"value_{c.name}" for c in controller.checks]
     return names
 
@@ -48,6 +50,8 @@ def _record(controller: Controller, tip_frame, t, x, u, udot, out):
     if tip_frame:
         T = model.f_frame_pose(tip_frame)(r)
         parts.append(p0 + R @ T[:3, 3])
+    if controller.reference.tip is not None:
+        parts.append(controller.reference.tip.expr(t))
     return ca.vertcat(*parts, margins, values)
 
 

@@ -1,0 +1,147 @@
+"""Vehicle drawings: several 3-D frames along a run (the paper's Fig. 2) and an animation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+
+from aeromanip.sim.result import Result  # noqa: E402
+
+
+def _rot(q):
+    w, x, y, z = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def vehicle_pose(model, result: Result, k: int):
+    """(p0, R, r) of the base at sample k, from the recorded CoM, quaternion and joints."""
+    d = result.data
+    R = _rot([d[c][k] for c in ("qw", "qx", "qy", "qz")])
+    r = np.array([d[f"r_{j}"][k] for j in model.joint_names])
+    com = np.array([d[f"com_{a}"][k] for a in "xyz"])
+    return com - R @ model.com(r), R, r
+
+
+def draw_vehicle(ax, model, p0, R, r, color="k", alpha=1.0):
+    """Draw base spokes, rotor discs and the arm's links (joint to joint) in world coordinates."""
+    artists = []
+    w = lambda v: p0 + R @ v  # noqa: E731
+    rotors = model.rotors
+    if rotors is not None:
+        ang = np.linspace(0, 2 * np.pi, 40)
+        for rot in rotors.rotors:
+            c = w(rot.position)
+            artists += ax.plot(*np.c_[p0, c], color="0.35", lw=2, alpha=alpha)
+            ring = np.array([rot.position + rot.radius * np.array([np.cos(a), np.sin(a), 0.0]) for a in ang])
+            artists += ax.plot(*np.array([w(v) for v in ring]).T, color="tab:blue", lw=0.8, alpha=alpha)
+    desc = model.description
+    for j in desc.joints:
+        a = model.frame_pose(j.parent, r)[:3, 3] if j.parent != desc.base else np.zeros(3)
+        b = model.frame_pose(j.child, r)[:3, 3]
+        artists += ax.plot(*np.c_[w(a), w(b)], color=color, lw=2.5, alpha=alpha, solid_capstyle="round")
+    artists += ax.plot(*w(np.zeros(3))[:, None], "o", color=color, ms=4, alpha=alpha)
+    return artists
+
+
+def _setup(ax, result: Result):
+    d = result.data
+    pts = [np.c_[d["com_x"], d["com_y"], d["com_z"]]]
+    if "tip_x" in d:
+        pts.append(np.c_[d["tip_x"], d["tip_y"], d["tip_z"]])
+    P = np.vstack(pts)
+    lo, hi = P.min(0) - 0.45, P.max(0) + 0.45
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(hi - lo)  # to scale
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.view_init(elev=14, azim=-72)
+
+
+def _paths(ax, result: Result):
+    d = result.data
+    ax.plot(d["com_ref_x"], d["com_ref_y"], d["com_ref_z"], "--", color="tab:green", lw=1, label="desired CoM path")
+    ax.plot(d["com_x"], d["com_y"], d["com_z"], color="tab:green", lw=1.5, alpha=0.6, label="CoM")
+    if "tip_ref_x" in d:
+        ax.plot(d["tip_ref_x"], d["tip_ref_y"], d["tip_ref_z"], "--", color="tab:red", lw=1.2, label="desired tip path")
+    if "tip_x" in d:
+        ax.plot(d["tip_x"], d["tip_y"], d["tip_z"], color="tab:red", lw=1.5, alpha=0.6, label="tip")
+
+
+def _frames_by_arclength(result: Result, count: int) -> np.ndarray:
+    """Sample indices evenly spaced along the distance travelled by CoM and tip, so that frames
+    spread over the motion rather than over time spent hovering."""
+    d = result.data
+    P = np.c_[d["com_x"], d["com_y"], d["com_z"]]
+    step = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    if "tip_x" in d:
+        T = np.c_[d["tip_x"], d["tip_y"], d["tip_z"]]
+        step = step + np.linalg.norm(np.diff(T, axis=0), axis=1)
+    s = np.r_[0.0, np.cumsum(step)]
+    if s[-1] <= 0:
+        return np.linspace(0, len(s) - 1, count).astype(int)
+    return np.unique(np.searchsorted(s, np.linspace(0, s[-1], count)).clip(0, len(s) - 1))
+
+
+def write_frames(model, result: Result, path, count: int = 7, title: str = "") -> None:
+    """Fig. 2: ``count`` vehicle frames along the run, with the desired and actual paths."""
+    fig = plt.figure(figsize=(10, 6.5), constrained_layout=True)
+    ax = fig.add_subplot(projection="3d")
+    _setup(ax, result)
+    _paths(ax, result)
+    ks = _frames_by_arclength(result, count)
+    for i, k in enumerate(ks):
+        p0, R, r = vehicle_pose(model, result, k)
+        draw_vehicle(ax, model, p0, R, r, alpha=0.35 + 0.65 * i / max(1, count - 1))
+        ax.text(*(p0 + np.array([0, 0, 0.12])), f"{result.data['t'][k]:.2f} s", fontsize=7, ha="center")
+    ax.legend(loc="upper left", fontsize=8)
+    if title:
+        ax.set_title(title)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_animation(model, result: Result, path, fps: int = 20, seconds_per_second: float = 1.0, progress=None) -> None:
+    """Animated GIF of the run in real time (``seconds_per_second`` = 1), drawn to scale."""
+    d = result.data
+    t = d["t"]
+    times = np.arange(t[0], t[-1] + 1e-12, seconds_per_second / fps)
+    ks = np.searchsorted(t, times).clip(0, len(t) - 1)
+    fig = plt.figure(figsize=(6.4, 4.8))
+    ax = fig.add_subplot(projection="3d")
+    _setup(ax, result)
+    _paths(ax, result)
+    ax.legend(loc="upper left", fontsize=7)
+    drawn: list = []
+    label = ax.text2D(0.02, 0.02, "", transform=ax.transAxes)
+
+    def frame(i):
+        for a in drawn:
+            a.remove()
+        drawn.clear()
+        p0, R, r = vehicle_pose(model, result, ks[i])
+        drawn.extend(draw_vehicle(ax, model, p0, R, r))
+        label.set_text(f"t = {t[ks[i]]:.2f} s")
+        if progress:
+            progress(i + 1, len(ks))
+        return drawn
+
+    anim = FuncAnimation(fig, frame, frames=len(ks), blit=False)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    anim.save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)

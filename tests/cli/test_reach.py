@@ -1,0 +1,26 @@
+"""`aeromanip reach` writes every output and prints the summary."""
+
+import json
+
+from typer.testing import CliRunner
+
+from aeromanip.cli.main import app
+
+
+def test_reach_command(tmp_path):
+    out = tmp_path / "reach"
+    res = CliRunner().invoke(app, ["reach", "--out", str(out), "--controller", "euler"])
+    assert res.exit_code == 0, res.output
+    for name in ("trajectory.csv", "summary.json", "history.png", "frames.png", "reach.gif"):
+        assert (out / name).stat().st_size > 200, name
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert header[-6:] == ["tip_x", "tip_y", "tip_z", "tip_ref_x", "tip_ref_y", "tip_ref_z"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["controller"] == "euler" and summary["final_tip_error_m"] < 1e-3
+    assert "peak tilt" in res.output and "beyond the propellers" in res.output
+
+
+def test_reach_rejects_unknown_options(tmp_path):
+    res = CliRunner().invoke(app, ["reach", "--retraction", "quat", "--out", str(tmp_path)])
+    assert res.exit_code == 2
+    assert "unknown retraction 'quat'" in res.output
