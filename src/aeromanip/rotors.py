@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+from itertools import combinations, product
 
+import casadi as ca
 import numpy as np
 
 
@@ -11,7 +14,7 @@ class LayoutError(ValueError):
     """A rotor layout is invalid; the message names the rotor or the missing axis."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Rotor:
     """One rotor: position (m, base frame), thrust axis (unit, base frame), spin (+1 counter-clockwise
     about the axis, -1 clockwise), thrust constant kt (N/(rad/s)^2), drag-torque constant km
@@ -27,7 +30,7 @@ class Rotor:
     radius: float = 0.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class RotorLayout:
     """A set of rotors fixed to the base."""
 
@@ -71,6 +74,37 @@ class RotorLayout:
             cols.append(np.r_[f[2], tau])
         return np.array(cols).T
 
+    @property
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the squared speeds, (rad/s)^2."""
+        return (np.array([r.min_speed**2 for r in self.rotors]), np.array([r.max_speed**2 for r in self.rotors]))
+
+    @cached_property
+    def f_allocate(self) -> ca.Function:
+        """CasADi function (u, tau_R) -> (speeds, achieved (u, tau), stage): see :meth:`allocate`."""
+        return _allocation_function(self)
+
+    def allocate(self, u, tau_R) -> "Allocation":
+        """Rotor speeds (rad/s) for lift u (N) and base torque tau_R (N m), one request or arrays.
+
+        A request that the speed limits allow is met exactly (squared speeds as close to mid-range
+        as possible). Otherwise lift and roll/pitch torque are kept and yaw torque is given up as
+        little as the limits allow; if that too is impossible, roll/pitch torque is scaled down
+        (same direction) as little as possible, lift first clipped to its achievable range.
+        """
+        u = np.asarray(u, float)
+        tau = np.asarray(tau_R, float)
+        single = u.ndim == 0
+        U, T = np.atleast_1d(u), np.atleast_2d(tau)
+        if T.shape[-1] != 3 or T.shape[0] != U.shape[0]:
+            raise ValueError(f"allocate: tau_R must be 3 values per request, got shape {tau.shape} for {U.size} lifts")
+        f = self.f_allocate.map(U.size)
+        speeds, achieved, stage = (np.array(v) for v in f(U.reshape(1, -1), T.T))
+        speeds, achieved, stage = speeds.T, achieved.T, stage.ravel()
+        request = np.c_[U, T]
+        res = Allocation(speeds, achieved[:, 0], achieved[:, 1:], stage > 1, request - achieved)
+        return res.first() if single else res
+
     def outer_extent(self, direction) -> float:
         """How far the propeller discs reach along a unit direction in the base x-y plane, m."""
         d = np.asarray(direction, float)
@@ -99,6 +133,136 @@ class RotorLayout:
         else:
             raise LayoutError(f"unknown layout preset {name!r} (known: quad-plus, quad-x, hex, y6)")
         return cls(tuple(rotors), name)
+
+
+@dataclass(frozen=True)
+class Allocation:
+    """Result of :meth:`RotorLayout.allocate`: speeds (rad/s), achieved lift (N) and torque (N m),
+    ``saturated`` (the request could not be met exactly) and the residual request - achieved."""
+
+    speeds: np.ndarray
+    u: np.ndarray
+    tau: np.ndarray
+    saturated: np.ndarray
+    residual: np.ndarray
+
+    def first(self) -> "Allocation":
+        return Allocation(self.speeds[0], float(self.u[0]), self.tau[0], bool(self.saturated[0]), self.residual[0])
+
+
+_FEAS_TOL = 1e-12
+
+
+def _allocation_function(layout: RotorLayout) -> ca.Function:
+    """Prioritized allocation as one CasADi expression, exact by enumeration of active sets.
+
+    In scaled variables ``y = (s - mid)/(hi - lo)`` (s the squared speeds), ``|y_i| <= 1/2``:
+
+    1. min |y|^2 s.t. ``B y = c`` (all four rows): the optimum is the min-norm point with some set
+       of bounds active, so every active set of size <= k - 4 is a candidate;
+    2. else keep (u, tau_x, tau_y) exactly and make the yaw torque as close as possible: an LP,
+       optimal at a vertex (k - 3 bounds active);
+    3. else maximize the roll/pitch scale lambda in [0, 1] with lift kept: an LP in (y, lambda).
+
+    The layout is fixed, so every candidate's linear solve is a constant matrix computed here;
+    the expression is a few multiplications per candidate and a selection.
+    """
+    A = layout.allocation_matrix()
+    k = A.shape[1]
+    lo, hi = layout.bounds
+    mid, span = (lo + hi) / 2, hi - lo
+    B = A * span  # B y = w - A mid
+    u, tau = ca.SX.sym("u"), ca.SX.sym("tau", 3)
+    u_min, u_max = float(A[0] @ lo), float(A[0] @ hi)
+    u_c = ca.fmin(ca.fmax(u, u_min), u_max)
+    c = ca.vertcat(u_c, tau) - A @ mid
+
+    def feasible(y, extra=None):
+        ok = ca.mmax(ca.fabs(y)) <= 0.5 + _FEAS_TOL
+        return ok if extra is None else ca.logic_and(ok, extra)
+
+    def select(cands):
+        """cands: list of (y, ok, cost); return the feasible y with least cost and whether any was feasible."""
+        best_y, best_cost, best_ok = ca.DM.zeros(k), ca.inf, 0
+        for y, ok, cost in cands:
+            better = ca.logic_and(ok, cost < best_cost)
+            best_y = ca.if_else(better, y, best_y)
+            best_cost = ca.if_else(better, cost, best_cost)
+            best_ok = ca.logic_or(best_ok, ok)
+        return best_y, best_ok
+
+    def fixed(S, signs):
+        y = ca.SX.zeros(k)
+        for i, sg in zip(S, signs):
+            y[i] = 0.5 * sg
+        return y
+
+    # stage 1
+    cands = []
+    for size in range(0, k - 3):
+        for S in combinations(range(k), size):
+            F = [i for i in range(k) if i not in S]
+            BF = B[:, F]
+            if np.linalg.matrix_rank(BF) < 4:
+                continue
+            K = BF.T @ np.linalg.inv(BF @ BF.T)
+            for signs in product((-1, 1), repeat=size):
+                y = fixed(S, signs)
+                rhs = c - (B[:, list(S)] @ (0.5 * np.array(signs)) if S else 0)
+                y[F] = K @ rhs
+                cands.append((y, feasible(y), ca.dot(y, y)))
+    y1, ok1 = select(cands)
+
+    # stage 2: rows u, tau_x, tau_y exact; yaw as close as possible
+    B3, Bz = B[:3], B[3]
+    cands = []
+    for F in combinations(range(k), 3):
+        if abs(np.linalg.det(B3[:, F])) < 1e-12 * np.abs(B3).max() ** 3:
+            continue
+        Kinv = np.linalg.inv(B3[:, F])
+        S = [i for i in range(k) if i not in F]
+        for signs in product((-1, 1), repeat=len(S)):
+            y = fixed(S, signs)
+            y[list(F)] = Kinv @ (c[:3] - B3[:, S] @ (0.5 * np.array(signs)))
+            cands.append((y, feasible(y), ca.fabs(ca.dot(ca.DM(Bz), y) - c[3])))
+    y2, ok2 = select(cands)
+
+    # stage 3: max lambda with B3 y = (c_u, lambda tau_xy - (A mid)_xy)
+    d = ca.vertcat(0, tau[0], tau[1])  # direction of the torque request
+    base = c[:3] - d
+    cands = []
+    for F in combinations(range(k), 2):  # lambda free, two free y
+        S = [i for i in range(k) if i not in F]
+        for signs in product((-1, 1), repeat=len(S)):
+            y = fixed(S, signs)
+            rhs = base - B3[:, S] @ (0.5 * np.array(signs))
+            # [B3_F, -d] (y_F, lambda) = rhs, solved symbolically since d depends on the request
+            Msym = ca.horzcat(ca.DM(B3[:, F]), -d)
+            sol = ca.solve(Msym, rhs)
+            y[list(F)] = sol[:2]
+            lam = sol[2]
+            ok = feasible(y, ca.logic_and(lam >= -_FEAS_TOL, lam <= 1 + _FEAS_TOL))
+            ok = ca.logic_and(ok, ca.fabs(ca.det(Msym)) > 1e-12)
+            cands.append((y, ok, -lam))
+    for F in combinations(range(k), 3):  # lambda = 0
+        if abs(np.linalg.det(B3[:, F])) < 1e-12 * np.abs(B3).max() ** 3:
+            continue
+        Kinv = np.linalg.inv(B3[:, F])
+        S = [i for i in range(k) if i not in F]
+        for signs in product((-1, 1), repeat=len(S)):
+            y = fixed(S, signs)
+            y[list(F)] = Kinv @ (base - B3[:, S] @ (0.5 * np.array(signs)))
+            cands.append((y, feasible(y), ca.DM(0.0)))
+    y3, ok3 = select(cands)
+
+    fallback = ca.fmin(ca.fmax(ca.DM(np.linalg.pinv(B)) @ c, -0.5), 0.5)
+    y = ca.if_else(ok1, y1, ca.if_else(ok2, y2, ca.if_else(ok3, y3, fallback)))
+    stage = ca.if_else(ok1, 1, ca.if_else(ok2, 2, ca.if_else(ok3, 3, 4)))
+    stage = ca.if_else(ca.logic_and(stage == 1, u_c != u), 2, stage)  # lift clipped: not met exactly
+    s_sq = mid + span * y
+    speeds = ca.sqrt(ca.fmax(s_sq, 0))
+    achieved = ca.DM(A) @ s_sq
+    return ca.Function("allocate", [u, tau], [speeds, achieved, stage], ["u", "tau_R"], ["speeds", "achieved", "stage"])
 
 
 # Hexrotor preset (paper §5: Y6, three spokes at 120 degrees): 0.275 m spokes and 10-inch

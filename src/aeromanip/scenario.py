@@ -20,7 +20,8 @@ from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.model import Model, ModelError, load_urdf
 from aeromanip.model.presets import PRESETS
 from aeromanip.reference import MinSnap
-from aeromanip.sim.closed_loop import run
+from aeromanip.rotors import LayoutError, Rotor, RotorLayout
+from aeromanip.sim.closed_loop import Actuators, run
 from aeromanip.sim.plant import StateLayout
 from aeromanip.sim.result import Result
 
@@ -31,7 +32,7 @@ class ScenarioError(ValueError):
     """A scenario is invalid; the message names the file and the key."""
 
 
-_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial"}
+_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators"}
 _SECTIONS = {
     "model": {"preset", "urdf", "base_link", "tip_frame"},
     "controller": {"kind", "retraction", "gains"},
@@ -40,7 +41,9 @@ _SECTIONS = {
         "tip_times", "tip_points", "c2_sign", "elbow_sign",
     },
     "initial": {"com_offset", "rpy_offset", "joint_offset"},
+    "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
 }
+_ROTOR_KEYS = {"position", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius"}
 
 
 @dataclass
@@ -61,6 +64,7 @@ class Scenario:
     com_offset: np.ndarray
     rpy_offset: np.ndarray
     joint_offset: np.ndarray
+    actuators: Actuators | None = None
     tip_ik: PlanarTwoLinkIK | None = None
     branch: tuple[float, float] | None = None  # (c2_sign, elbow_sign) of the tip IK
     raw: dict = field(repr=False, default_factory=dict)
@@ -248,8 +252,61 @@ def load_scenario(path) -> Scenario:
     reference = Reference(com, yaw, joints, tip)
     if tip_ik is not None:
         branch = _choose_branch(model, reference, gains, tip_ik, signs, offs["com_offset"])
+    actuators = _actuators(rd, model) if "actuators" in data else None
     return Scenario(path, duration, dt, control_dt, model, model_name, tip_frame, kind, retraction, gains, reference,
-                    offs["com_offset"], offs["rpy_offset"], offs["joint_offset"], tip_ik, branch, data)
+                    offs["com_offset"], offs["rpy_offset"], offs["joint_offset"], actuators, tip_ik, branch, data)
+
+
+def _actuators(rd: _Reader, model: Model) -> Actuators:
+    """[actuators]: a layout preset, an explicit list of rotors, or the model's own layout."""
+    sec = rd.section("actuators", False)
+    tc = rd.number(sec, "time_constant", "actuators.time_constant", default=0.0, positive=False)
+    if tc < 0:
+        rd.fail("actuators.time_constant", f"must not be negative, got {tc}")
+    if "layout" in sec and "rotors" in sec:
+        rd.fail("actuators", "give actuators.layout or actuators.rotors, not both")
+    try:
+        if "rotors" in sec:
+            if not isinstance(sec["rotors"], list) or not sec["rotors"]:
+                rd.fail("actuators.rotors", "must be a non-empty array of tables")
+            rotors = []
+            for i, rs in enumerate(sec["rotors"], 1):
+                where = f"actuators.rotors[{i}]"
+                for k in rs:
+                    if k not in _ROTOR_KEYS:
+                        rd.fail(f"{where}.{k}", f"unknown key (known: {', '.join(sorted(_ROTOR_KEYS))})")
+                for k in ("position", "spin", "kt", "km", "min_speed", "max_speed"):
+                    if k not in rs:
+                        rd.fail(f"{where}.{k}", "missing key")
+                axis = rd.array(rs, "axis", f"{where}.axis", (3,)) if "axis" in rs else np.array([0.0, 0.0, 1.0])
+                rotors.append(Rotor(rd.array(rs, "position", f"{where}.position", (3,)), axis, int(rs["spin"]),
+                                    rd.number(rs, "kt", f"{where}.kt"), rd.number(rs, "km", f"{where}.km", positive=False),
+                                    rd.number(rs, "min_speed", f"{where}.min_speed", positive=False),
+                                    rd.number(rs, "max_speed", f"{where}.max_speed"),
+                                    rd.number(rs, "radius", f"{where}.radius", default=0.0, positive=False)))
+            layout = RotorLayout(tuple(rotors))
+        elif "layout" in sec:
+            args = {k: rd.number(sec, k, f"actuators.{k}", positive=k not in ("km", "min_speed"))
+                    for k in ("arm_length", "kt", "km", "min_speed", "max_speed")}
+            args["radius"] = rd.number(sec, "radius", "actuators.radius", default=0.0, positive=False)
+            layout = RotorLayout.preset(str(sec["layout"]), **args)
+        else:
+            if model.rotors is None:
+                rd.fail("actuators", "the model has no rotor layout: give actuators.layout or actuators.rotors")
+            layout = model.rotors
+            for k in ("arm_length", "kt", "km", "radius"):
+                if k in sec:
+                    rd.fail(f"actuators.{k}", "applies with actuators.layout only")
+            if "min_speed" in sec or "max_speed" in sec:
+                from dataclasses import replace
+
+                lo = rd.number(sec, "min_speed", "actuators.min_speed", default=-1.0, positive=False)
+                hi = rd.number(sec, "max_speed", "actuators.max_speed", default=-1.0, positive=False)
+                layout = RotorLayout(tuple(replace(r, min_speed=r.min_speed if lo < 0 else lo, max_speed=r.max_speed if hi < 0 else hi)
+                                           for r in layout.rotors), layout.name)
+    except LayoutError as e:
+        rd.fail("actuators", str(e))
+    return Actuators(layout, tc)
 
 
 def _evaluate(expr) -> np.ndarray:
@@ -318,7 +375,8 @@ def simulate(scenario: Scenario) -> Result:
     controller = make_controller(
         scenario.model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets
     )
-    traj = run(controller, initial_state(scenario), scenario.duration, scenario.dt, scenario.control_dt, scenario.tip_frame)
+    traj = run(controller, initial_state(scenario), scenario.duration, scenario.dt, scenario.control_dt, scenario.tip_frame,
+               scenario.actuators)
     meta = {
         "scenario": str(scenario.path),
         "model": scenario.model_name,
@@ -329,6 +387,8 @@ def simulate(scenario: Scenario) -> Result:
         "control_dt_s": scenario.control_dt,
         "gains": scenario.gains.as_dict(),
     }
+    if scenario.actuators is not None:
+        meta["actuators"] = {"layout": scenario.actuators.layout.name, "time_constant_s": scenario.actuators.time_constant}
     if scenario.branch is not None:
         meta["tip_branch"] = {"c2_sign": scenario.branch[0], "elbow_sign": scenario.branch[1]}
     return Result.from_trajectory(traj, scenario.model.joint_names, time.perf_counter() - t0, meta)

@@ -24,3 +24,13 @@ def test_reach_rejects_unknown_options(tmp_path):
     res = CliRunner().invoke(app, ["reach", "--retraction", "quat", "--out", str(tmp_path)])
     assert res.exit_code == 2
     assert "unknown retraction 'quat'" in res.output
+
+
+def test_reach_through_the_rotors(tmp_path):
+    out = tmp_path / "act"
+    res = CliRunner().invoke(app, ["reach", "--out", str(out), "--no-gif", "--actuators", "0.02"])
+    assert res.exit_code == 0, res.output
+    assert "saturated in" in res.output
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert [f"w_{i}" for i in range(1, 7)] == header[-6:]
+    assert not (out / "reach.gif").exists()

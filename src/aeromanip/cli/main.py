@@ -60,6 +60,8 @@ def reach(
     controller: str = typer.Option("geometric", "--controller", help="geometric | euler"),
     retraction: str = typer.Option("cay", "--retraction", help="exp | cay | rod2 (geometric only)"),
     gif: bool = typer.Option(True, "--gif/--no-gif", help="write reach.gif"),
+    motor_lag: float = typer.Option(None, "--actuators", metavar="TIME_CONSTANT",
+                                    help="fly through the Y6 rotors with this motor time constant, s (0: ideal motors)"),
 ):
     """The paper's aggressive reaching manoeuvre (§5) on the hexrotor: CoM and tip tracked together.
 
@@ -77,6 +79,12 @@ def reach(
         _fail(f"--retraction: unknown retraction {retraction!r} (known: {', '.join(RETRACTION_NAMES)})")
     sc = load_scenario(shipped_scenario("reach"))
     sc.kind, sc.retraction = controller, (retraction if controller == "geometric" else None)
+    if motor_lag is not None:
+        from aeromanip.sim.closed_loop import Actuators
+
+        if motor_lag < 0:
+            _fail(f"--actuators: the motor time constant must not be negative, got {motor_lag}")
+        sc.actuators = Actuators(sc.model.rotors, motor_lag)
     label = f"{controller}" + (f" ({retraction})" if controller == "geometric" else "")
     typer.echo(f"reach: {label} controller, {sc.duration:g} s at dt = {sc.dt:g} s ...", err=True)
     try:
@@ -103,4 +111,7 @@ def reach(
                f"max error: CoM {s['max_com_error_m']:.2e} m, tip {s['max_tip_error_m']:.2e} m")
     typer.echo(f"peak tilt {np.degrees(s['peak_tilt_rad']):.1f} deg; tip ends {s['tip_beyond_propellers_m']:.3f} m "
                f"beyond the propellers; simulation wall time {s['wall_time_s']:.2f} s")
+    if "saturated_fraction" in s:
+        typer.echo(f"rotor speeds {s['min_rotor_speed_rad_s']:.0f}..{s['max_rotor_speed_rad_s']:.0f} rad/s; "
+                   f"saturated in {100 * s['saturated_fraction']:.1f} % of samples")
     typer.echo(f"wrote {', '.join(written)} to {out}")

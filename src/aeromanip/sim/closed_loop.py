@@ -1,10 +1,14 @@
 """The closed loop: plant (original coordinates, RKMK4) with the controller and the dynamic extension.
 
-Loop state ``X = (x, u, u_dot, halted)``: plant state, lift and its rate (controller states of the
-dynamic extension), and a flag set when a monitored condition fails; from then on the state is
-frozen, so no NaN spreads, and the Python layer reports the condition with its time and value.
+Loop state ``X = (x, u, u_dot, [w], halted)``: plant state, lift and its rate (controller states of
+the dynamic extension), rotor speeds when motors have a time constant, and a flag set when a
+monitored condition fails; from then on the state is frozen, so no NaN spreads, and the Python
+layer reports the condition with its time and value.
+
 By default the law is evaluated at every integrator stage (the continuous-time closed loop);
-with ``control_dt`` its outputs are held over each control period (zero-order hold).
+with ``control_dt`` its outputs are held over each control period (zero-order hold). With
+actuators the commanded lift and base torque are allocated to rotor speeds once per period and
+the plant receives the wrench the rotors produce (after a first-order motor lag if any).
 The whole run is one CasADi ``mapaccum`` loop.
 """
 
@@ -18,6 +22,7 @@ import numpy as np
 
 from aeromanip.control import Controller
 from aeromanip.lie import quat_from_rot
+from aeromanip.rotors import RotorLayout
 from aeromanip.sim.plant import StateLayout, plant_rates, rkmk4
 
 
@@ -25,7 +30,19 @@ class SimulationError(RuntimeError):
     """A monitored condition failed during a run; the message names the time and the condition."""
 
 
-def record_names(controller: Controller, tip_frame: str | None) -> list[str]:
+@dataclass(frozen=True, eq=False)
+class Actuators:
+    """Rotors between controller and plant: layout and first-order motor time constant (s, 0 = ideal)."""
+
+    layout: RotorLayout
+    time_constant: float = 0.0
+
+    @property
+    def k(self) -> int:
+        return len(self.layout.rotors)
+
+
+def record_names(controller: Controller, tip_frame: str | None, actuators: Actuators | None = None) -> list[str]:
     model = controller.model
     names = ["t", "com_x", "com_y", "com_z", "com_ref_x", "com_ref_y", "com_ref_z", "qw", "qx", "qy", "qz", "u"]
     names += ["tau_x", "tau_y", "tau_z", "V", "Vdot_design"]
@@ -35,15 +52,16 @@ def record_names(controller: Controller, tip_frame: str | None) -> list[str]:
         names += ["tip_x", "tip_y", "tip_z"]
     if controller.reference.tip is not None:
         names += ["tip_ref_x", "tip_ref_y", "tip_ref_z"]
+    if actuators is not None:
+        names += [f"w_{i + 1}" for i in range(actuators.k)] + ["saturated"]
     names += [f"margin_{c.name}" for c in controller.checks] + [f"value_{c.name}" for c in controller.checks]
     return names
 
 
-def _record(controller: Controller, tip_frame, t, x, u, udot, out):
+def _record(controller: Controller, tip_frame, t, x, u, out, rotor):
     model = controller.model
     n = model.n
-    L = StateLayout(n)
-    p0, R, r, _ = L.split(x)
+    p0, R, r, _ = StateLayout(n).split(x)
     uddot, tau, V, Vdot, com, com_ref, r_ref, margins, values = out
     joints = [ca.vertcat(r[i], r_ref[i], tau[3 + i]) for i in range(n)]
     parts = [t, com, com_ref, quat_from_rot(R), u, tau[:3], V, Vdot, *joints]
@@ -52,41 +70,64 @@ def _record(controller: Controller, tip_frame, t, x, u, udot, out):
         parts.append(p0 + R @ T[:3, 3])
     if controller.reference.tip is not None:
         parts.append(controller.reference.tip.expr(t))
-    return ca.vertcat(*parts, margins, values)
+    return ca.vertcat(*parts, *rotor, margins, values)
 
 
 @cache
-def loop_step(controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None) -> ca.Function:
+def loop_step(
+    controller: Controller,
+    dt: float,
+    control_dt: float | None = None,
+    tip_frame: str | None = None,
+    actuators: Actuators | None = None,
+) -> ca.Function:
     """CasADi function (X, t) -> (X_next, record at t) for one control period."""
     model, law = controller.model, controller.law
-    L = StateLayout(model.n)
-    X = ca.SX.sym("X", L.size + 3)
+    nx = StateLayout(model.n).size
+    lag = actuators is not None and actuators.time_constant > 0
+    nw = actuators.k if lag else 0
+    X = ca.SX.sym("X", nx + 3 + nw)
     t = ca.SX.sym("t")
-    x, u, udot, halted = X[: L.size], X[L.size], X[L.size + 1], X[L.size + 2]
+    x, u, udot = X[:nx], X[nx], X[nx + 1]
+    halted = X[-1]
+    z0 = X[:-1]  # integrated part
     out0 = law(t, x, u, udot)
     stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
 
-    def rates_with(uddot, tau):
+    def rates_with(uddot, tau, wrench=None, w_cmd=None):
         def rates(tt, z):
-            xz = z[: L.size]
-            return ca.vertcat(plant_rates(model, xz, ca.vertcat(z[L.size], tau)), z[L.size + 1], uddot)
+            if lag:
+                w = z[nx + 2 :]
+                achieved = ca.DM(actuators.layout.allocation_matrix()) @ (w * w)
+                dw = (w_cmd - w) / actuators.time_constant
+            else:
+                achieved, dw = (ca.vertcat(z[nx], tau[:3]) if wrench is None else wrench), ca.SX.zeros(0, 1)
+            w_plant = ca.vertcat(achieved, tau[3:])
+            return ca.vertcat(plant_rates(model, z[:nx], w_plant), z[nx + 1], uddot, dw)
 
         return rates
 
     def rates_live(tt, z):
-        o = law(tt, z[: L.size], z[L.size], z[L.size + 1])
+        o = law(tt, z[:nx], z[nx], z[nx + 1])
         return rates_with(o[0], o[1])(tt, z)
 
-    z = X[: L.size + 2]
-    if control_dt is None:
-        z = rkmk4(z, t, dt, rates_live)
+    rotor = []
+    if actuators is None and control_dt is None:
+        z = rkmk4(z0, t, dt, rates_live)
     else:
-        substeps = int(round(control_dt / dt))
-        held = rates_with(out0[0], out0[1])
+        uddot, tau = out0[0], out0[1]
+        wrench = w_cmd = None
+        if actuators is not None:
+            w_cmd, achieved, stage = actuators.layout.f_allocate(u, tau[:3])
+            wrench = achieved
+            rotor = [X[nx + 2 : nx + 2 + nw] if lag else w_cmd, stage > 1]
+        held = rates_with(uddot, tau, wrench, w_cmd)
+        z = z0
+        substeps = int(round((control_dt or dt) / dt))
         for k in range(substeps):
             z = rkmk4(z, t + k * dt, dt, held)
-    X_next = ca.vertcat(ca.if_else(stop, X[: L.size + 2], z), stop)
-    rec = _record(controller, tip_frame, t, x, u, udot, out0)
+    X_next = ca.vertcat(ca.if_else(stop, z0, z), stop)
+    rec = _record(controller, tip_frame, t, x, u, out0, rotor)
     return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"])
 
 
@@ -99,27 +140,39 @@ class Trajectory:
     final_state: np.ndarray
 
 
-def run(controller: Controller, x0, duration: float, dt: float, control_dt: float | None = None, tip_frame: str | None = None) -> Trajectory:
+def run(
+    controller: Controller,
+    x0,
+    duration: float,
+    dt: float,
+    control_dt: float | None = None,
+    tip_frame: str | None = None,
+    actuators: Actuators | None = None,
+) -> Trajectory:
     """Simulate the closed loop from plant state x0 with hover lift ``u = m g``, ``u_dot = 0``.
 
-    Raises :class:`SimulationError` naming the time and condition if a monitored check fails.
+    Rotors with a time constant start at the speeds of the hover allocation. Raises
+    :class:`SimulationError` naming the time and condition if a monitored check fails.
     """
     model = controller.model
-    L = StateLayout(model.n)
-    period = dt if control_dt is None else control_dt
+    nx = StateLayout(model.n).size
+    period = control_dt or dt
     steps = int(round(duration / period))
-    step = loop_step(controller, float(dt), None if control_dt is None else float(control_dt), tip_frame)
-    loop = _loop(step, steps)
-    X0 = np.r_[np.asarray(x0, float), model.total_mass * model.gravity, 0.0, 0.0]
+    step = loop_step(controller, float(dt), None if control_dt is None else float(control_dt), tip_frame, actuators)
+    hover = model.total_mass * model.gravity
+    X0 = [np.asarray(x0, float), [hover, 0.0]]
+    if actuators is not None and actuators.time_constant > 0:
+        X0.append(actuators.layout.allocate(hover, np.zeros(3)).speeds)
+    X0 = np.concatenate(X0 + [[0.0]])
     ts = np.arange(steps) * period
-    X_all, recs = loop(X0, ts.reshape(1, -1))
+    X_all, recs = _loop(step, steps)(X0, ts.reshape(1, -1))
     X_end = np.array(X_all)[:, -1]
     last = np.array(step(X_end, steps * period)[1]).ravel()
     recs = np.hstack([np.array(recs), last[:, None]]).T
-    names = record_names(controller, tip_frame)
+    names = record_names(controller, tip_frame, actuators)
     data = {k: recs[:, i] for i, k in enumerate(names)}
     _raise_on_failed_check(controller, data)
-    return Trajectory(names, data, X_end[: L.size])
+    return Trajectory(names, data, X_end[:nx])
 
 
 @cache

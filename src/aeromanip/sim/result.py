@@ -24,7 +24,7 @@ class Result:
     @classmethod
     def from_trajectory(cls, traj: Trajectory, joint_names, wall_time: float, meta: dict | None = None) -> "Result":
         d = traj.data
-        columns = [c for c in traj.names if not c.startswith(("margin_", "value_"))]
+        columns = [c for c in traj.names if not c.startswith(("margin_", "value_")) and c != "saturated"]
         com_err = np.sqrt(sum((d[f"com_{a}"] - d[f"com_ref_{a}"]) ** 2 for a in "xyz"))
         summary = {
             "final_com_error_m": float(com_err[-1]),
@@ -42,6 +42,17 @@ class Result:
         # tilt: angle between base z and world z, cos = 1 - 2 (qx^2 + qy^2)
         tilt = np.arccos(np.clip(1 - 2 * (quat[1] ** 2 + quat[2] ** 2), -1, 1))
         summary["peak_tilt_rad"] = float(tilt.max())
+        if "saturated" in d:
+            summary["saturated_fraction"] = float(np.mean(d["saturated"] > 0))
+            first = np.flatnonzero(d["saturated"] > 0)
+            summary["first_saturation_s"] = float(d["t"][first[0]]) if first.size else None
+            k = 1
+            speeds = []
+            while f"w_{k}" in d:
+                speeds.append(d[f"w_{k}"])
+                k += 1
+            summary["min_rotor_speed_rad_s"] = float(np.min(speeds))
+            summary["max_rotor_speed_rad_s"] = float(np.max(speeds))
         summary["samples"] = int(len(d["t"]))
         summary["wall_time_s"] = float(wall_time)
         return cls(columns, {c: d[c] for c in columns}, summary, dict(meta or {}))
