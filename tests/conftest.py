@@ -1,7 +1,12 @@
 """Shared fixtures: models are built once per session (building their CasADi functions costs time)."""
 
+import os
 from functools import cache
 from pathlib import Path
+
+# Closed-loop tests run on CasADi's virtual machine (the same functions, no compile per scenario);
+# tests/test_compiled.py checks the generated C against it and exercises the cache.
+os.environ.setdefault("AEROMANIP_COMPILE", "0")
 
 import pytest
 

@@ -1,5 +1,7 @@
 """aeromanip: trajectory control of multirotor aerial manipulators."""
 
+__version__ = "0.1.0"
+
 from aeromanip.model import GRAVITY, Model, ModelError, load_urdf
 from aeromanip.model import presets
 from aeromanip.scenario import Scenario, ScenarioError, load_scenario, simulate

@@ -55,6 +55,25 @@ def track(
 
 
 @app.command()
+def codegen(
+    scenario: Path = typer.Argument(..., help="scenario TOML file"),
+    out: Path = typer.Option(Path("aeromanip-out/codegen"), "--out", help="output folder"),
+):
+    """Standalone C source of the scenario's controller (time and state in; u_ddot and tau out)."""
+    from aeromanip.codegen import export_controller
+    from aeromanip.model import ModelError
+    from aeromanip.scenario import ScenarioError, load_scenario
+
+    try:
+        sc = load_scenario(scenario)
+    except (ScenarioError, ModelError) as e:
+        _fail(str(e))
+    files = export_controller(sc, out)
+    typer.echo(f"wrote {', '.join(p.name for p in files)} to {out}; build the example with: "
+               f"cc example.c aeromanip_controller.c -lm -o example")
+
+
+@app.command()
 def reach(
     out: Path = typer.Option(Path("aeromanip-out/reach"), "--out", help="output folder"),
     controller: str = typer.Option("geometric", "--controller", help="geometric | euler"),

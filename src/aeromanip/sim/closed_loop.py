@@ -20,6 +20,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
+from aeromanip.compiled import compile_function
 from aeromanip.control import Controller
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import RotorLayout
@@ -128,7 +129,8 @@ def loop_step(
             z = rkmk4(z, t + k * dt, dt, held)
     X_next = ca.vertcat(ca.if_else(stop, z0, z), stop)
     rec = _record(controller, tip_frame, t, x, u, out0, rotor)
-    return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"])
+    # common subexpressions: the law is evaluated at four stages and shares much with itself
+    return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], {"cse": True})
 
 
 @dataclass
@@ -165,7 +167,7 @@ def run(
         X0.append(actuators.layout.allocate(hover, np.zeros(3)).speeds)
     X0 = np.concatenate(X0 + [[0.0]])
     ts = np.arange(steps) * period
-    X_all, recs = _loop(step, steps)(X0, ts.reshape(1, -1))
+    X_all, recs = compile_function(_loop(step, steps))(X0, ts.reshape(1, -1))
     X_end = np.array(X_all)[:, -1]
     last = np.array(step(X_end, steps * period)[1]).ravel()
     recs = np.hstack([np.array(recs), last[:, None]]).T
