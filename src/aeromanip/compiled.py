@@ -73,7 +73,8 @@ def compile_function(fn: ca.Function) -> ca.Function:
     lib = folder / f"{name}.so"
     if not lib.exists():
         folder.mkdir(parents=True, exist_ok=True)
-        wrapped = ca.Function(name, fn.mx_in(), fn.call(fn.mx_in()), fn.name_in(), fn.name_out())
+        args = fn.mx_in()
+        wrapped = ca.Function(name, args, fn.call(args), fn.name_in(), fn.name_out())
         with tempfile.TemporaryDirectory(dir=folder) as tmp:
             src = Path(tmp) / f"{name}.c"
             gen = ca.CodeGenerator(src.name, {"with_header": False})

@@ -35,8 +35,41 @@ class Controller:
     checks: list[Check]
 
     def __call__(self, t, x, u, udot) -> dict:
-        out = self.law(t, np.asarray(x, float), u, udot)
-        return {k: np.array(v).ravel() if np.array(v).size > 1 else float(v) for k, v in zip(LAW_OUTPUTS, out)}
+        """Evaluate the law once; returns a dict of fresh arrays (floats for scalar outputs)."""
+        out = self.evaluator()(t, x, u, udot)
+        return {k: v.copy() if v.size > 1 else float(v[0]) for k, v in out.items()}
+
+    def evaluator(self):
+        """A fast callable ``(t, x, u, udot) -> dict of output views`` for loops driven from Python.
+
+        It runs the compiled law (see :mod:`aeromanip.compiled`) through CasADi's buffer interface,
+        without allocating: the returned arrays are overwritten by the next call.
+        """
+        from aeromanip.compiled import compile_function
+
+        law = self.law
+        v = ca.SX.sym("v", law.nnz_in())
+        args = ca.vertsplit(v, np.cumsum([0] + [law.nnz_in(i) for i in range(law.n_in())]).tolist())
+        packed = ca.Function(f"{self.kind}_packed", [v], [ca.vertcat(*[ca.vec(o) for o in law.call(args)])], {"cse": True})
+        f = compile_function(packed)
+        buf, trigger = f.buffer()
+        inp, out = np.zeros(f.nnz_in()), np.zeros(f.nnz_out())
+        buf.set_arg(0, memoryview(inp))
+        buf.set_res(0, memoryview(out))
+        ends = np.cumsum([law.nnz_out(i) for i in range(law.n_out())])
+        views = {k: out[a:b] for k, a, b in zip(LAW_OUTPUTS, np.r_[0, ends[:-1]], ends)}
+        nx = law.nnz_in(1)
+
+        def evaluate(t, x, u, udot):
+            inp[0] = t
+            inp[1 : 1 + nx] = x
+            inp[1 + nx] = u
+            inp[2 + nx] = udot
+            trigger()
+            return views
+
+        evaluate.buffer = buf  # keeps the buffer (and the arrays it points to) alive with the callable
+        return evaluate
 
 
 def make_controller(

@@ -116,7 +116,7 @@ def write_frames(model, result: Result, path, count: int = 7, title: str = "") -
     plt.close(fig)
 
 
-def write_animation(model, result: Result, path, fps: int = 20, seconds_per_second: float = 1.0, progress=None) -> None:
+def write_animation(model, result: Result, path, fps: int = 12, seconds_per_second: float = 1.0, progress=None) -> None:
     """Animated GIF of the run in real time (``seconds_per_second`` = 1), drawn to scale."""
     d = result.data
     t = d["t"]

@@ -1,0 +1,200 @@
+"""aeromanip benchmarks, side by side with MuJoCo, Pinocchio and RotorPy in one run.
+
+    .venv/bin/pip install -e '.[bench]' && .venv/bin/python benchmarks/run.py
+
+Prints a table of medians (the machine is noisy) with ratios. Not part of the test suite.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from models import chain_urdf  # noqa: E402
+
+STEPS = 4000
+DT = 1e-3
+
+
+def median_time(fn, repeats: int, per: int = 1) -> float:
+    """Median over ``repeats`` of the wall time of ``fn()`` divided by ``per``, s."""
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        out.append((time.perf_counter() - t0) / per)
+    return float(np.median(out))
+
+
+def build(urdf_path: Path):
+    import aeromanip
+    from aeromanip.control import Reference, make_controller
+    from aeromanip.reference import MinSnap
+
+    model = aeromanip.load_urdf(urdf_path)
+    n = model.n
+    ref = Reference(
+        MinSnap([0.0, 2.0], [[0, 0, 0], [0.5, 0.2, 0.3]]),
+        MinSnap.hold([0.0]),
+        MinSnap([0.0, 2.0], [np.zeros(n), 0.3 * (-1.0) ** np.arange(n)]),
+    )
+    return model, make_controller(model, ref, "geometric", "cay")
+
+
+def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
+    from aeromanip.compiled import compile_function
+    from aeromanip.sim.closed_loop import _loop, loop_step
+    from aeromanip.sim.plant import StateLayout
+
+    model, c = build(urdf_path)
+    L = StateLayout(model.n)
+    x0 = L.join([0.1, -0.1, 0.05], np.eye(3), np.full(model.n, 0.05), np.zeros(model.nv))
+    u0 = model.total_mass * model.gravity
+    evaluate = c.evaluator()
+    calls = 5000
+    t_ctrl = median_time(lambda: [evaluate(0.1, x0, u0, 0.0) for _ in range(calls)], 5, calls)
+    t0 = time.perf_counter()
+    loop = compile_function(_loop(loop_step(c, DT), steps))
+    t_compile = time.perf_counter() - t0
+    X0 = np.r_[x0, u0, 0.0, 0.0]
+    ts = (np.arange(steps) * DT).reshape(1, -1)
+    t_step = median_time(lambda: loop(X0, ts), 7, steps)
+    return model, {"controller call from Python": t_ctrl, "closed-loop step (compiled loop)": t_step, "build + compile": t_compile}
+
+
+def bench_mujoco(urdf_path: Path, model, steps: int = STEPS):
+    import mujoco
+    from mujoco import rollout
+
+    res = {}
+    for name, integ in (("Euler", mujoco.mjtIntegrator.mjINT_EULER), ("RK4", mujoco.mjtIntegrator.mjINT_RK4)):
+        spec = mujoco.MjSpec.from_file(str(urdf_path))
+        spec.worldbody.first_body().add_freejoint()
+        spec.option.timestep = DT
+        spec.option.integrator = integ
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
+        m = spec.compile()
+        d = mujoco.MjData(m)
+        d.qfrc_applied[2] = model.total_mass * model.gravity
+        d.qvel[3:6] = [0.1, -0.2, 0.3]
+        spec_state = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        state0 = np.empty(mujoco.mj_stateSize(m, spec_state))
+        mujoco.mj_getState(m, d, state0, spec_state)
+        ctrl = np.zeros((1, steps, 0))
+        rollout.rollout(m, d, state0[None, :], ctrl, nstep=steps)  # warm up
+        res[f"MuJoCo mj_step, {name} (C loop)"] = median_time(lambda: rollout.rollout(m, d, state0[None, :], ctrl, nstep=steps), 7, steps)
+    return res
+
+
+def bench_pinocchio(urdf_path: Path):
+    import pinocchio as pin
+
+    pm = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
+    pd = pm.createData()
+    q = pin.neutral(pm)
+    v = np.full(pm.nv, 0.1)
+    tau = np.zeros(pm.nv)
+    calls = 5000
+
+    def run():
+        for _ in range(calls):
+            pin.crba(pm, pd, q)
+            pin.aba(pm, pd, q, v, tau)
+
+    return {"Pinocchio crba + aba from Python": median_time(run, 5, calls)}
+
+
+def bench_rotorpy():
+    from rotorpy.controllers.quadrotor_control import SE3Control
+    from rotorpy.trajectories.hover_traj import HoverTraj
+    from rotorpy.vehicles.crazyflie_params import quad_params
+    from rotorpy.vehicles.multirotor import Multirotor
+
+    state = {"x": np.zeros(3), "v": np.zeros(3), "q": np.array([0, 0, 0, 1.0]), "w": np.zeros(3),
+             "wind": np.zeros(3), "rotor_speeds": np.full(4, 1788.53)}
+    veh, ctl, traj = Multirotor(quad_params, state), SE3Control(quad_params), HoverTraj()
+    steps = 300
+
+    def run():
+        s = dict(state)
+        for k in range(steps):
+            cmd = ctl.update(k * 0.01, s, traj.update(k * 0.01))
+            s = veh.step(s, cmd, 0.01)
+
+    return {"RotorPy quadrotor step (control + dynamics)": median_time(run, 3, steps)}
+
+
+def bench_reach():
+    """Cold (empty cache) and warm reach simulations in fresh processes, and `aeromanip reach`."""
+    code = (
+        "import time; t0 = time.perf_counter(); import aeromanip; "
+        "from aeromanip.scenario import shipped_scenario; "
+        "aeromanip.simulate(aeromanip.load_scenario(shipped_scenario('reach'))); print(time.perf_counter() - t0)"
+    )
+    res = {}
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
+        env = dict(os.environ, AEROMANIP_CACHE_DIR=cache, AEROMANIP_COMPILE="1")
+        run = lambda: float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout.split()[-1])  # noqa: E731
+        res["reach simulation, cold (empty cache)"] = run()
+        res["reach simulation, warm"] = float(np.median([run() for _ in range(3)]))
+        exe = str(Path(sys.executable).with_name("aeromanip"))
+        res["aeromanip reach, warm (all outputs and GIF)"] = median_time(
+            lambda: subprocess.run([exe, "reach", "--out", out], env=env, capture_output=True, check=True), 3
+        )
+    return res
+
+
+def fmt(t: float) -> str:
+    return f"{t * 1e6:10.2f} µs" if t < 1e-2 else f"{t:10.2f} s "
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scaling", nargs="*", type=int, default=[2, 5, 10, 20], help="joint counts for the scaling run")
+    args = ap.parse_args()
+    from aeromanip.model.presets import _DATA
+
+    cpu = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in ln), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
+    print(f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}")
+    tmp = Path(tempfile.mkdtemp())
+    models = {"hexrotor preset (2 joints)": Path(str(_DATA / "hexrotor_arm.urdf")), "5-joint URDF": tmp / "chain5.urdf"}
+    models["5-joint URDF"].write_text(chain_urdf(5))
+    for label, path in models.items():
+        model, ours = bench_aeromanip(path)
+        rows = {**ours, **bench_mujoco(path, model), **bench_pinocchio(path)}
+        ref = rows["MuJoCo mj_step, Euler (C loop)"]
+        print(f"\n{label}: median times; ratio to MuJoCo's Euler mj_step")
+        for k, v in rows.items():
+            ratio = "" if k == "build + compile" else f"{v / ref:8.2f}x"
+            print(f"  {k:48s} {fmt(v)}  {ratio}")
+    print("\nRotorPy (its own Crazyflie quadrotor, scipy integrator per step)")
+    for k, v in bench_rotorpy().items():
+        print(f"  {k:48s} {fmt(v)}")
+    print("\nreach manoeuvre (hexrotor preset, 4 s at 1 ms)")
+    for k, v in bench_reach().items():
+        print(f"  {k:48s} {fmt(v)}")
+    print("\nscaling: closed-loop step against the number of joints")
+    ns, ts = [], []
+    for n in args.scaling:
+        p = tmp / f"chain{n}.urdf"
+        p.write_text(chain_urdf(n))
+        _, r = bench_aeromanip(p, steps=1000)
+        ns.append(n)
+        ts.append(r["closed-loop step (compiled loop)"])
+        print(f"  n = {n:3d}  step {fmt(ts[-1])}   build + compile {r['build + compile']:.1f} s")
+    if len(ns) > 1:
+        slope = np.polyfit(np.log(ns), np.log(ts), 1)[0]
+        print(f"  growth: step time ~ n^{slope:.2f} (log-log fit)")
+
+
+if __name__ == "__main__":
+    main()
