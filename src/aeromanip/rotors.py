@@ -215,17 +215,22 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
 
     # stage 2: rows u, tau_x, tau_y exact; yaw as close as possible
     B3, Bz = B[:3], B[3]
-    cands = []
-    for F in combinations(range(k), 3):
-        if abs(np.linalg.det(B3[:, F])) < 1e-12 * np.abs(B3).max() ** 3:
-            continue
-        Kinv = np.linalg.inv(B3[:, F])
-        S = [i for i in range(k) if i not in F]
-        for signs in product((-1, 1), repeat=len(S)):
-            y = fixed(S, signs)
-            y[list(F)] = Kinv @ (c[:3] - B3[:, S] @ (0.5 * np.array(signs)))
-            cands.append((y, feasible(y), ca.fabs(ca.dot(ca.DM(Bz), y) - c[3])))
-    y2, ok2 = select(cands)
+
+    def vertices(rhs, cost):
+        """Candidates with three free y solving B3 y = rhs and the others at their bounds."""
+        out = []
+        for F in combinations(range(k), 3):
+            if abs(np.linalg.det(B3[:, F])) < 1e-12 * np.abs(B3).max() ** 3:
+                continue
+            Kinv = np.linalg.inv(B3[:, F])
+            S = [i for i in range(k) if i not in F]
+            for signs in product((-1, 1), repeat=len(S)):
+                y = fixed(S, signs)
+                y[list(F)] = Kinv @ (rhs - B3[:, S] @ (0.5 * np.array(signs)))
+                out.append((y, feasible(y), cost(y)))
+        return out
+
+    y2, ok2 = select(vertices(c[:3], lambda y: ca.fabs(ca.dot(ca.DM(Bz), y) - c[3])))
 
     # stage 3: max lambda with B3 y = (c_u, lambda tau_xy - (A mid)_xy)
     d = ca.vertcat(0, tau[0], tau[1])  # direction of the torque request
@@ -244,15 +249,7 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
             ok = feasible(y, ca.logic_and(lam >= -_FEAS_TOL, lam <= 1 + _FEAS_TOL))
             ok = ca.logic_and(ok, ca.fabs(ca.det(Msym)) > 1e-12)
             cands.append((y, ok, -lam))
-    for F in combinations(range(k), 3):  # lambda = 0
-        if abs(np.linalg.det(B3[:, F])) < 1e-12 * np.abs(B3).max() ** 3:
-            continue
-        Kinv = np.linalg.inv(B3[:, F])
-        S = [i for i in range(k) if i not in F]
-        for signs in product((-1, 1), repeat=len(S)):
-            y = fixed(S, signs)
-            y[list(F)] = Kinv @ (base - B3[:, S] @ (0.5 * np.array(signs)))
-            cands.append((y, feasible(y), ca.DM(0.0)))
+    cands += vertices(base, lambda y: ca.DM(0.0))  # lambda = 0
     y3, ok3 = select(cands)
 
     fallback = ca.fmin(ca.fmax(ca.DM(np.linalg.pinv(B)) @ c, -0.5), 0.5)

@@ -20,6 +20,16 @@ def _fail(msg: str, code: int = 2):
     raise typer.Exit(code)
 
 
+def _load(scenario: Path):
+    from aeromanip.model import ModelError
+    from aeromanip.scenario import ScenarioError, load_scenario
+
+    try:
+        return load_scenario(scenario)
+    except (ScenarioError, ModelError) as e:
+        _fail(str(e))
+
+
 def _print_summary(summary: dict) -> None:
     for k, v in summary.items():
         typer.echo(f"  {k:24s} {v:.6g}" if isinstance(v, float) else f"  {k:24s} {v}")
@@ -31,15 +41,11 @@ def track(
     out: Path = typer.Option(Path("aeromanip-out/track"), "--out", help="output folder"),
 ):
     """Track a scenario's reference: writes trajectory.csv, summary.json and history.png to OUT."""
-    from aeromanip.model import ModelError
-    from aeromanip.scenario import ScenarioError, load_scenario, simulate
+    from aeromanip.scenario import simulate
     from aeromanip.sim.closed_loop import SimulationError
     from aeromanip.viz.history import write_history
 
-    try:
-        sc = load_scenario(scenario)
-    except (ScenarioError, ModelError) as e:
-        _fail(str(e))
+    sc = _load(scenario)
     typer.echo(f"{sc.kind} controller{f' ({sc.retraction})' if sc.retraction else ''} on {sc.model!r}: "
                f"{sc.duration:g} s at dt = {sc.dt:g} s", err=True)
     try:
@@ -61,14 +67,8 @@ def codegen(
 ):
     """Standalone C source of the scenario's controller (time and state in; u_ddot and tau out)."""
     from aeromanip.codegen import export_controller
-    from aeromanip.model import ModelError
-    from aeromanip.scenario import ScenarioError, load_scenario
 
-    try:
-        sc = load_scenario(scenario)
-    except (ScenarioError, ModelError) as e:
-        _fail(str(e))
-    files = export_controller(sc, out)
+    files = export_controller(_load(scenario), out)
     typer.echo(f"wrote {', '.join(p.name for p in files)} to {out}; build the example with: "
                f"cc example.c aeromanip_controller.c -lm -o example")
 

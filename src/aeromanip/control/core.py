@@ -85,6 +85,12 @@ class Law:
     extra: dict = field(default_factory=dict)
 
 
+def gather_checks(*groups):
+    """Concatenate lists of (Check, margin, value) into (checks, margins vector, values vector)."""
+    items = [item for group in groups for item in group]
+    return [c for c, _, _ in items], ca.vertcat(*[m for _, m, _ in items]), ca.vertcat(*[v for _, _, v in items])
+
+
 def position_stage(model: Model, gains: Gains, flow: Flow, p, pdot, p_d):
     """z0 = x - x_d, b_d (13) and the pieces of V0 (14), V0_dot (15) for the CoM subsystem (11)."""
     m = model.total_mass

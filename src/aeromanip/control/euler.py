@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from aeromanip.control.core import E3, Check, Flow, Law, position_stage
+from aeromanip.control.core import E3, Check, Flow, Law, gather_checks, position_stage
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import euler as ed
 from aeromanip.model import Model
@@ -72,17 +72,12 @@ def euler_law(model: Model, reference, gains: Gains, targets=None):
     Vdot = -0.5 * ca.bilin(Q, z0, z0) - ca.dot(k1 * z1, z1) - ca.dot(k2 * z2, z2)
 
     mg = m * model.gravity
-    checks = [
-        Check("beta", "pitch beta = {value:.4f} rad is near pi/2, the singularity of the XYZ Euler angles (10)"),
-        Check("u", "lift u = {value:.4g} N is not positive (Prop. 1, assumption 1)"),
+    own = [
+        (Check("beta", "pitch beta = {value:.4f} rad is near pi/2, the singularity of the XYZ Euler angles (10)"),
+         ca.fabs(ca.cos(eta[1])) - MIN_COS_BETA, eta[1]),
+        (Check("u", "lift u = {value:.4g} N is not positive (Prop. 1, assumption 1)"), u - MIN_LIFT_FRACTION * mg, u),
     ]
-    margins = [ca.fabs(ca.cos(eta[1])) - MIN_COS_BETA, u - MIN_LIFT_FRACTION * mg]
-    values = [eta[1], u]
-    for check, margin, value in target_checks:
-        checks.append(check)
-        margins.append(margin)
-        values.append(value)
-    margins, values = ca.vertcat(*margins), ca.vertcat(*values)
+    checks, margins, values = gather_checks(own, target_checks)
     symbols = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=etadot, r=r, rdot=rdot, u=u, udot=udot)
     law = Law(Wsol[0], tau, V, Vdot, p, reference.com_expr(t), r_d, margins, values, checks)
     return flow, symbols, law

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from aeromanip.control.core import E3, Check, Flow, Law, desired_attitude, position_stage
+from aeromanip.control.core import E3, Check, Flow, Law, desired_attitude, gather_checks, position_stage
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import com
 from aeromanip.lie import RETRACTIONS, hat, vee
@@ -88,22 +88,17 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
 
     trace = E[0, 0] + E[1, 1] + E[2, 2]
     mg = m * model.gravity
-    checks = [
-        Check("u", "lift u = {value:.4g} N is not positive (Prop. 3, assumption 1)"),
-        Check("u_d", "desired lift u_d = {value:.4g} N vanishes: the desired attitude (43) is undefined"),
-        Check("rotation_error", "attitude error {value:.4f} rad reached pi (Prop. 3, assumption 2)"),
+    own = [
+        (Check("u", "lift u = {value:.4g} N is not positive (Prop. 3, assumption 1)"), u - MIN_LIFT_FRACTION * mg, u),
+        (Check("u_d", "desired lift u_d = {value:.4g} N vanishes: the desired attitude (43) is undefined"),
+         u_d - MIN_LIFT_FRACTION * mg, u_d),
+        (Check("rotation_error", "attitude error {value:.4f} rad reached pi (Prop. 3, assumption 2)"),
+         (trace + 1) / 2 - MIN_ONE_PLUS_COS, ca.acos(ca.fmin(ca.fmax((trace - 1) / 2, -1), 1))),
     ]
-    margins = [u - MIN_LIFT_FRACTION * mg, u_d - MIN_LIFT_FRACTION * mg, (trace + 1) / 2 - MIN_ONE_PLUS_COS]
-    values = [u, u_d, ca.acos(ca.fmin(ca.fmax((trace - 1) / 2, -1), 1))]
     if targets is None:
-        checks.append(Check("heading", "desired thrust axis is parallel to the heading direction (|c3 x h| = {value:.2e})"))
-        margins.append(heading_sine - MIN_HEADING_SINE)
-        values.append(heading_sine)
-    for check, margin, value in target_checks:
-        checks.append(check)
-        margins.append(margin)
-        values.append(value)
-    margins, values = ca.vertcat(*margins), ca.vertcat(*values)
+        own.append((Check("heading", "desired thrust axis is parallel to the heading direction (|c3 x h| = {value:.2e})"),
+                    heading_sine - MIN_HEADING_SINE, heading_sine))
+    checks, margins, values = gather_checks(own, target_checks)
     symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
     law = Law(Z_d[0], tau, V, Vdot, p, p_d, r_d, margins, values, checks, extra={"R_d": R_d})
     return flow, symbols, law
