@@ -161,6 +161,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scaling", nargs="*", type=int, default=[2, 5, 10, 20], help="joint counts for the scaling run")
     args = ap.parse_args()
+    # an empty cache, so that "build + compile" is the cold cost; repeated timings then run warm
+    os.environ["AEROMANIP_CACHE_DIR"] = tempfile.mkdtemp(prefix="aeromanip-bench-cache-")
+    os.environ["AEROMANIP_COMPILE"] = "1"
     from aeromanip.model.presets import _DATA
 
     cpu = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in ln), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
@@ -187,7 +190,7 @@ def main() -> None:
     for n in args.scaling:
         p = tmp / f"chain{n}.urdf"
         p.write_text(chain_urdf(n))
-        _, r = bench_aeromanip(p, steps=1000)
+        _, r = bench_aeromanip(p)
         ns.append(n)
         ts.append(r["closed-loop step (compiled loop)"])
         print(f"  n = {n:3d}  step {fmt(ts[-1])}   build + compile {r['build + compile']:.1f} s")

@@ -58,14 +58,17 @@ def euler_law(model: Model, reference, gains: Gains, targets=None):
     z2 = Y - Y_d
     Z_d = flow.d(Y_d) - z1 - k2 * z2  # (20)
 
-    # Y_dot is affine in the inputs W; solve Y_dot = Z_d (23)
-    Ydot = flow.d(Y, allow_inputs=True)
-    J = ca.jacobian(Ydot, W)
-    Wsol = ca.solve(J, Z_d - ca.substitute(Ydot, W, ca.DM.zeros(4 + n)))
+    # Y_dot is affine in the inputs W = (u_ddot, eta_ddot, r_ddot). Its last n rows are r_ddot; its
+    # first four (b_ddot (23), gamma_ddot) involve (u_ddot, eta_ddot) only: a 4x4 system.
+    Ydot = flow.d(Y, allow_inputs=True)[:4]
+    J = ca.jacobian(Ydot, W[:4])
+    head = ca.solve(J, Z_d[:4] - ca.substitute(Ydot, W, ca.DM.zeros(4 + n)))
+    Wsol = ca.vertcat(head, Z_d[4:])
 
     q, qd = ca.vertcat(eta, r), ca.vertcat(etadot, rdot)
     S, M, h, B = ed.reduced_form(model)(q, qd)
-    tau = ca.solve(B, M @ Wsol[1:] + h + S.T @ b)  # (24)
+    rhs = M @ Wsol[1:] + h + S.T @ b
+    tau = ca.vertcat(ca.solve(B[:3, :3], rhs[:3]), rhs[3:])  # (24); B = blockdiag(T^T, I)
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (17)

@@ -22,6 +22,7 @@ import numpy as np
 from adam.casadi import KinDynComputations
 from adam.core.constants import Representations
 
+from aeromanip.model import aba
 from aeromanip.model.description import ModelDescription, ModelError
 
 GRAVITY = 9.81  # m/s^2, along -z of the world frame
@@ -86,8 +87,9 @@ class Model:
 
         u = ca.SX.sym("u")
         tau = ca.SX.sym("tau", 3 + n)
-        gen = ca.vertcat(tau[:3], 0, 0, u, tau[3:])  # (tau_R, lift along base z, tau_r)
-        xidot = ca.solve(Ms, gen - cor - grav)
+        # articulated-body algorithm, O(n); lift along base z at the base origin, torque tau_R
+        wrench = ca.vertcat(tau[:3], 0, 0, u)
+        xidot = aba.forward_dynamics(self.description, self.joint_names, R, r, xi, wrench, tau[3:], self.gravity)
         #: Forward dynamics in the original coordinates: d xi/dt of (R, r, xi, u, tau).
         self.f_forward_dynamics = ca.Function(
             "forward_dynamics", [R, r, xi, u, tau], [xidot], ["R", "r", "xi", "u", "tau"], ["xidot"]
