@@ -82,18 +82,22 @@ def loop_step(
     tip_frame: str | None = None,
     actuators: Actuators | None = None,
 ) -> ca.Function:
-    """CasADi function (X, t) -> (X_next, record at t) for one control period."""
+    """CasADi function (X, t) -> (X_next, record at t) for one control period.
+
+    With the law at every stage, the law and plant rates form one SX function (common
+    subexpressions shared) called at the four stages of an MX step, so generated C holds the law
+    once rather than four times.
+    """
     model, law = controller.model, controller.law
     nx = StateLayout(model.n).size
     lag = actuators is not None and actuators.time_constant > 0
     nw = actuators.k if lag else 0
-    X = ca.SX.sym("X", nx + 3 + nw)
-    t = ca.SX.sym("t")
-    x, u, udot = X[:nx], X[nx], X[nx + 1]
-    halted = X[-1]
-    z0 = X[:-1]  # integrated part
-    out0 = law(t, x, u, udot)
-    stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
+    nz = nx + 2 + nw  # integrated part of the loop state
+    live = actuators is None and control_dt is None
+    Sym = ca.MX if live else ca.SX
+    X, t = Sym.sym("X", nz + 1), Sym.sym("t")
+    z0, halted = X[:nz], X[nz]
+    x, u = X[:nx], X[nx]
 
     def rates_with(uddot, tau, wrench=None, w_cmd=None):
         def rates(tt, z):
@@ -102,20 +106,22 @@ def loop_step(
                 achieved = ca.DM(actuators.layout.allocation_matrix()) @ (w * w)
                 dw = (w_cmd - w) / actuators.time_constant
             else:
-                achieved, dw = (ca.vertcat(z[nx], tau[:3]) if wrench is None else wrench), ca.SX.zeros(0, 1)
+                achieved, dw = (ca.vertcat(z[nx], tau[:3]) if wrench is None else wrench), ca.DM.zeros(0, 1)
             w_plant = ca.vertcat(achieved, tau[3:])
             return ca.vertcat(plant_rates(model, z[:nx], w_plant), z[nx + 1], uddot, dw)
 
         return rates
 
-    def rates_live(tt, z):
-        o = law(tt, z[:nx], z[nx], z[nx + 1])
-        return rates_with(o[0], o[1])(tt, z)
-
     rotor = []
-    if actuators is None and control_dt is None:
-        z = rkmk4(z0, t, dt, rates_live)
+    if live:
+        tt, zz = ca.SX.sym("t"), ca.SX.sym("z", nz)
+        o = law(tt, zz[:nx], zz[nx], zz[nx + 1])
+        rates_fn = ca.Function("stage", [tt, zz], [rates_with(o[0], o[1])(tt, zz), *o], {"cse": True})
+        first = rates_fn(t, z0)
+        out0 = first[1:]
+        z = rkmk4(z0, t, dt, lambda t_, z_: rates_fn(t_, z_)[0], k1=first[0])
     else:
+        out0 = law(t, x, u, X[nx + 1])
         uddot, tau = out0[0], out0[1]
         wrench = w_cmd = None
         if actuators is not None:
@@ -124,13 +130,13 @@ def loop_step(
             rotor = [X[nx + 2 : nx + 2 + nw] if lag else w_cmd, stage > 1]
         held = rates_with(uddot, tau, wrench, w_cmd)
         z = z0
-        substeps = int(round((control_dt or dt) / dt))
-        for k in range(substeps):
+        for k in range(int(round((control_dt or dt) / dt))):
             z = rkmk4(z, t + k * dt, dt, held)
+    stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
     X_next = ca.vertcat(ca.if_else(stop, z0, z), stop)
     rec = _record(controller, tip_frame, t, x, u, out0, rotor)
-    # common subexpressions: the law is evaluated at four stages and shares much with itself
-    return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], {"cse": True})
+    opts = {} if live else {"cse": True}
+    return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], opts)
 
 
 @dataclass

@@ -54,12 +54,13 @@ def plant_rates(model: Model, x, w):
     return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics(R, r, xi, w[0], w[1:]))
 
 
-def rkmk4(x, t, dt: float, rates):
+def rkmk4(x, t, dt: float, rates, k1=None):
     """One RKMK4 step of ``dt`` seconds from state x at time t.
 
     x is ``(p0, vec(R), rest)``; ``rates(t, x)`` returns ``(dp0/dt, omega, d rest/dt)`` with omega the
     body angular velocity. The attitude is advanced as ``R exp(theta)``, with theta integrated by
-    ``dtheta/dt = dexp(-theta)^{-1} omega``.
+    ``dtheta/dt = dexp(-theta)^{-1} omega``. ``k1``, if given, is ``rates(t, x)`` already computed
+    (at theta = 0 the local rate equals it).
     """
     p0, R0, rest = x[0:3], ca.reshape(x[3:12], 3, 3), x[12:]
 
@@ -67,8 +68,8 @@ def rkmk4(x, t, dt: float, rates):
         d = rates(tt, ca.vertcat(y[0:3], ca.vec(R0 @ so3.exp(y[3:6])), y[6:]))
         return ca.vertcat(d[0:3], so3.G_exp(y[3:6]) @ d[3:6], d[6:])
 
-    y0 = ca.vertcat(p0, ca.SX.zeros(3), rest)
-    k1 = f(t, y0)
+    y0 = ca.vertcat(p0, ca.DM.zeros(3), rest)
+    k1 = f(t, y0) if k1 is None else k1
     k2 = f(t + dt / 2, y0 + dt / 2 * k1)
     k3 = f(t + dt / 2, y0 + dt / 2 * k2)
     k4 = f(t + dt, y0 + dt * k3)
