@@ -8,9 +8,10 @@ from __future__ import annotations
 
 import time
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 from aeromanip.control import KINDS, RETRACTION_NAMES, GainError, Gains, Reference, make_controller
@@ -24,8 +25,6 @@ from aeromanip.rotors import LayoutError, Rotor, RotorLayout
 from aeromanip.sim.closed_loop import Actuators, run
 from aeromanip.sim.plant import StateLayout
 from aeromanip.sim.result import Result
-
-import casadi as ca
 
 
 class ScenarioError(ValueError):
@@ -93,7 +92,7 @@ class _Reader:
         if not isinstance(sec, dict):
             self.fail(name, "must be a table")
         for k in sec:
-            if k not in _SECTIONS[name] and not (name == "controller" and k == "gains"):
+            if k not in _SECTIONS[name]:
                 self.fail(f"{name}.{k}", f"unknown key (known: {', '.join(sorted(_SECTIONS[name]))})")
         return sec
 
@@ -298,8 +297,6 @@ def _actuators(rd: _Reader, model: Model) -> Actuators:
                 if k in sec:
                     rd.fail(f"actuators.{k}", "applies with actuators.layout only")
             if "min_speed" in sec or "max_speed" in sec:
-                from dataclasses import replace
-
                 lo = rd.number(sec, "min_speed", "actuators.min_speed", default=-1.0, positive=False)
                 hi = rd.number(sec, "max_speed", "actuators.max_speed", default=-1.0, positive=False)
                 layout = RotorLayout(tuple(replace(r, min_speed=r.min_speed if lo < 0 else lo, max_speed=r.max_speed if hi < 0 else hi)

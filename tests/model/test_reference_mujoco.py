@@ -2,7 +2,6 @@
 
 import mujoco
 import numpy as np
-import pytest
 
 from aeromanip.lie import quat_from_rot
 from aeromanip.sim.plant import StateLayout, simulate_plant

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import casadi as ca
-import numpy as np
 
 from aeromanip.control.gains import Gains
 from aeromanip.model import Model
@@ -82,7 +81,6 @@ class Law:
     margins: ca.SX
     values: ca.SX
     checks: list[Check] = field(default_factory=list)
-    extra: dict = field(default_factory=dict)
 
 
 def gather_checks(*groups):
@@ -137,7 +135,3 @@ def com_coordinates(model: Model, R, r, xi_s, p0):
     p = p0 + R @ model.f_com(r)
     pdot = R @ (xi_s[3:6] + com_map(model)(r) @ xi)
     return p, pdot
-
-
-def as_array(x) -> np.ndarray:
-    return np.array(ca.DM(x)).ravel()
