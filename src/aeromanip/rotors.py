@@ -151,6 +151,7 @@ class Allocation:
 
 
 _FEAS_TOL = 1e-12
+MAX_ALLOCATION_ROTORS = 8
 
 
 def _allocation_function(layout: RotorLayout) -> ca.Function:
@@ -169,6 +170,8 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     """
     A = layout.allocation_matrix()
     k = A.shape[1]
+    if k > MAX_ALLOCATION_ROTORS:
+        raise LayoutError(f"allocation supports up to {MAX_ALLOCATION_ROTORS} rotors (the active-set enumeration grows as 2^k); this layout has {k}")
     lo, hi = layout.bounds
     mid, span = (lo + hi) / 2, hi - lo
     B = A * span  # B y = w - A mid

@@ -172,3 +172,9 @@ com_points = [[0,0,0], [0.2,0,0.1]]
 def test_bad_actuators_are_named(tmp_path, table, msg):
     with pytest.raises(ScenarioError, match=msg):
         load_scenario(with_actuators(tmp_path, table))
+
+
+def test_too_many_rotors_for_the_allocation_is_reported():
+    rotors = [rotor(np.cos(a), np.sin(a), 1 if i % 2 else -1) for i, a in enumerate(np.arange(10) * 2 * np.pi / 10)]
+    with pytest.raises(LayoutError, match="allocation supports up to 8 rotors .* this layout has 10"):
+        RotorLayout(tuple(rotors)).allocate(10.0, [0, 0, 0])
