@@ -99,6 +99,8 @@ def simulate_plant(model: Model, x0, inputs, dt: float) -> np.ndarray:
     inputs = np.atleast_2d(np.asarray(inputs, float))
     if inputs.shape[1] != 4 + model.n:
         raise ValueError(f"inputs must have {4 + model.n} columns (u, tau_R, tau_r), got {inputs.shape[1]}")
-    loop = _plant_loop(model, float(dt), inputs.shape[0])
+    from aeromanip.compiled import compile_function
+
+    loop = compile_function(_plant_loop(model, float(dt), inputs.shape[0]))
     xs = np.array(loop(np.asarray(x0, float), inputs.T))
     return np.vstack([np.asarray(x0, float)[None, :], xs.T])
