@@ -7,6 +7,7 @@ from aeromanip.model import presets
 from aeromanip.scenario import Scenario, ScenarioError, load_scenario, simulate
 from aeromanip.sim.closed_loop import SimulationError
 from aeromanip.sim.result import Result
+from aeromanip.sweep import SweepResult, sweep
 
 __all__ = [
     "GRAVITY",
@@ -20,4 +21,6 @@ __all__ = [
     "load_urdf",
     "presets",
     "simulate",
+    "sweep",
+    "SweepResult",
 ]

@@ -331,18 +331,26 @@ def _choose_branch(model, reference, gains, ik, signs, com_offset):
     return best[1]
 
 
-def initial_state(scenario: Scenario) -> np.ndarray:
-    """Plant state at t = 0: at rest, CoM, attitude and joints offset from the reference.
+def initial_state_fn(scenario: Scenario) -> ca.Function:
+    """CasADi function (com_offset, rpy_offset, joint_offset) -> plant state at t = 0, at rest.
 
-    With tip tracking the reference attitude and joints are the IK solution of the run's branch.
+    The CoM, attitude and joints are offset from the reference at t = 0 (with tip tracking, from
+    the IK solution of the run's branch); the attitude offset is XYZ angles (10) after R_d.
     """
     model, ref = scenario.model, scenario.reference
-    com0 = _evaluate(ref.com.expr(ca.DM(0.0))).ravel() + scenario.com_offset
-    R_d, r_d = _start_targets(model, ref, scenario.gains, scenario.com_offset, scenario.targets)
-    r0 = r_d + scenario.joint_offset
-    R0 = R_d @ _evaluate(rot_xyz(ca.DM(scenario.rpy_offset)))
-    p0 = com0 - R0 @ model.com(r0)
-    return StateLayout(model.n).join(p0, R0, r0, np.zeros(model.nv))
+    dc, drpy, dr = ca.SX.sym("com_offset", 3), ca.SX.sym("rpy_offset", 3), ca.SX.sym("joint_offset", model.n)
+    com0 = ref.com.expr(ca.DM(0.0)) + dc
+    R_d, r_d = target_fn(model, ref, scenario.gains, scenario.targets)(0.0, com0, ca.DM.zeros(3))
+    r0 = r_d + dr
+    R0 = R_d @ rot_xyz(drpy)
+    p0 = com0 - R0 @ model.f_com(r0)
+    x0 = StateLayout(model.n).join(p0, R0, r0, ca.DM.zeros(model.nv))
+    return ca.Function("initial_state", [dc, drpy, dr], [x0])
+
+
+def initial_state(scenario: Scenario) -> np.ndarray:
+    """Plant state at t = 0 for the scenario's [initial] offsets (see :func:`initial_state_fn`)."""
+    return np.array(initial_state_fn(scenario)(scenario.com_offset, scenario.rpy_offset, scenario.joint_offset)).ravel()
 
 
 def shipped_scenario(name: str) -> Path:

@@ -1,0 +1,123 @@
+"""Monte-Carlo sweeps: many closed-loop runs of one scenario from different initial offsets.
+
+The scenario's compiled loop (see :mod:`aeromanip.compiled`) is mapped over the runs on all
+cores by CasADi; each run reports its errors, not its samples, so memory stays bounded.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from aeromanip.compiled import compile_function
+from aeromanip.control import make_controller
+from aeromanip.scenario import Scenario, initial_state_fn
+from aeromanip.sim.closed_loop import _loop, loop_step, record_names
+
+
+@dataclass
+class SweepResult:
+    """Per-run offsets and outcomes of :func:`sweep` (arrays over runs; SI units, radians)."""
+
+    com_offsets: np.ndarray
+    rpy_offsets: np.ndarray
+    joint_offsets: np.ndarray
+    final_com_error_m: np.ndarray
+    max_com_error_m: np.ndarray
+    final_joint_error_rad: np.ndarray
+    final_tip_error_m: np.ndarray | None
+    stop_time_s: np.ndarray  # NaN where the run was not stopped by a run-time check
+    stop_check: list  # name of the check that stopped each run, or ""
+    wall_time_s: float
+
+    @property
+    def stopped(self) -> np.ndarray:
+        return ~np.isnan(self.stop_time_s)
+
+    def to_csv(self, path) -> None:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        cols = {f"com_offset_{a}": self.com_offsets[:, i] for i, a in enumerate("xyz")}
+        cols |= {f"rpy_offset_{a}": self.rpy_offsets[:, i] for i, a in enumerate("xyz")}
+        cols |= {f"joint_offset_{i + 1}": self.joint_offsets[:, i] for i in range(self.joint_offsets.shape[1])}
+        cols |= {"final_com_error_m": self.final_com_error_m, "max_com_error_m": self.max_com_error_m,
+                 "final_joint_error_rad": self.final_joint_error_rad}
+        if self.final_tip_error_m is not None:
+            cols["final_tip_error_m"] = self.final_tip_error_m
+        cols["stop_time_s"] = self.stop_time_s
+        with path.open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow([*cols, "stop_check"])
+            for k in range(len(self.stop_check)):
+                w.writerow([repr(float(v[k])) for v in cols.values()] + [self.stop_check[k]])
+
+
+def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
+    if value is None:
+        return np.zeros((runs, width))
+    a = np.asarray(value, float)
+    if a.ndim == 1:
+        a = np.tile(a, (runs, 1))
+    if a.shape != (runs, width) or not np.all(np.isfinite(a)):
+        raise ValueError(f"{name}: expected {runs} rows of {width} finite numbers, got shape {a.shape}")
+    return a
+
+
+def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, chunk: int = 64) -> SweepResult:
+    """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row or None
+    broadcasts), all else as in the scenario."""
+    t0 = time.perf_counter()
+    model = scenario.model
+    given = [np.asarray(v) for v in (com_offsets, rpy_offsets, joint_offsets) if v is not None and np.ndim(v) == 2]
+    runs = given[0].shape[0] if given else 1
+    dc = _offsets(com_offsets, runs, 3, "com_offsets")
+    drpy = _offsets(rpy_offsets, runs, 3, "rpy_offsets")
+    dr = _offsets(joint_offsets, runs, model.n, "joint_offsets")
+    x0 = np.array(initial_state_fn(scenario).map(runs)(dc.T, drpy.T, dr.T))
+
+    c = make_controller(model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets)
+    period = scenario.control_dt or scenario.dt
+    steps = int(round(scenario.duration / period))
+    step = loop_step(c, float(scenario.dt), scenario.control_dt, scenario.tip_frame, scenario.actuators)
+    loop = compile_function(_loop(step, steps))
+    names = record_names(c, scenario.tip_frame, scenario.actuators)
+    col = {k: i for i, k in enumerate(names)}
+    hover = model.total_mass * model.gravity
+    extra = [] if scenario.actuators is None or scenario.actuators.time_constant == 0 else [
+        scenario.actuators.layout.allocate(hover, np.zeros(3)).speeds]
+    ts = (np.arange(steps) * period).reshape(1, -1)
+    out = {k: np.empty(runs) for k in ("fce", "mce", "fje", "fte", "stop")}
+    stop_check = [""] * runs
+    for a in range(0, runs, chunk):
+        b = min(runs, a + chunk)
+        X0 = np.vstack([x0[:, a:b], np.full((1, b - a), hover), np.zeros((1, b - a)),
+                        *[np.tile(e[:, None], (1, b - a)) for e in extra], np.zeros((1, b - a))])
+        mapped = loop.map("runs", "thread", b - a, [1], [], {"max_num_threads": os.cpu_count() or 1})
+        X_all, recs = mapped(X0, ts)
+        recs = np.array(recs).reshape(len(names), b - a, steps)
+        X_end = np.array(X_all).reshape(X0.shape[0], b - a, steps)[:, :, -1]
+        last = np.array(step.map(b - a)(X_end, steps * period)[1])
+        rec = np.concatenate([recs, last[:, :, None]], axis=2)  # (names, runs, samples)
+        com_err = np.sqrt(sum((rec[col[f"com_{k}"]] - rec[col[f"com_ref_{k}"]]) ** 2 for k in "xyz"))
+        out["fce"][a:b], out["mce"][a:b] = com_err[:, -1], com_err.max(axis=1)
+        jerr = [np.abs(rec[col[f"r_{j}"]] - rec[col[f"r_ref_{j}"]])[:, -1] for j in model.joint_names]
+        out["fje"][a:b] = np.max(jerr, axis=0) if jerr else 0.0
+        if "tip_ref_x" in col:
+            out["fte"][a:b] = np.sqrt(sum((rec[col[f"tip_{k}"]] - rec[col[f"tip_ref_{k}"]])[:, -1] ** 2 for k in "xyz"))
+        margins = np.stack([rec[col[f"margin_{ch.name}"]] for ch in c.checks])  # (checks, runs, samples)
+        bad = ~(margins > 0)
+        for i in range(b - a):
+            hits = np.argwhere(bad[:, i, :])
+            if hits.size:
+                k = hits[:, 1].argmin()
+                stop_check[a + i] = c.checks[hits[k, 0]].name
+                out["stop"][a + i] = rec[col["t"], i, hits[k, 1]]
+            else:
+                out["stop"][a + i] = np.nan
+    return SweepResult(dc, drpy, dr, out["fce"], out["mce"], out["fje"], out["fte"] if "tip_ref_x" in col else None,
+                       out["stop"], stop_check, time.perf_counter() - t0)
