@@ -102,7 +102,8 @@ def position_stage(model: Model, gains: Gains, flow: Flow, p, pdot, p_d):
 
 
 def desired_attitude(b_d, yaw):
-    """R_d of (43): third column b_d/|b_d|, first column closest to the heading (cos yaw, sin yaw, 0).
+    """R_d of (43): third column b_d/|b_d|, first column the heading h = (cos yaw, sin yaw, 0)
+    projected onto the plane normal to it (the closest such direction to h, as in Lee et al.).
 
     Returns ``(R_d, u_d, s)`` with ``s = |c3 x h|``, which must stay away from zero.
     """
