@@ -22,11 +22,11 @@ def test_desired_attitude_43(b, yaw):
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     assert np.linalg.det(R) > 0
     np.testing.assert_allclose(R[:, 2], b / n, atol=1e-12)
-    assert abs(float(u_d) - n) <= 1e-12 * n
+    assert abs(u_d.item() - n) <= 1e-12 * n
     c3 = b / n
     x = h - np.dot(h, c3) * c3  # closest direction to the heading in the plane normal to the thrust
     np.testing.assert_allclose(R[:, 0], x / np.linalg.norm(x), atol=1e-10)
-    assert abs(float(s) - np.linalg.norm(np.cross(c3, h))) < 1e-12
+    assert abs(s.item() - np.linalg.norm(np.cross(c3, h))) < 1e-12
 
 
 def test_level_thrust_gives_the_heading_exactly():
