@@ -74,3 +74,30 @@ def test_geometric_flies_the_same_path(write_scenario):
     res = run_text(write_scenario, THROUGH_HORIZONTAL.format(kind="geometric"))
     assert res.summary["peak_tilt_rad"] > np.pi / 2
     assert res.summary["max_com_error_m"] < 1e-6
+
+
+@pytest.mark.parametrize("kind", ["euler", "geometric"])
+def test_heading_through_pi(write_scenario, kind):
+    """A heading reference past 180 degrees: the wrapped angle (10) must not confuse the law."""
+    text = f"""
+duration = 5.0
+dt = 0.001
+[model]
+preset = "hexrotor-arm"
+[controller]
+kind = "{kind}"
+[reference]
+com_times = [0.0, 4.0]
+com_points = [[0,0,0], [0.5,0.5,0.2]]
+yaw_times = [0.0, 4.0]
+yaw_values = [0.0, 4.5]
+[initial]
+com_offset = [0.1, -0.1, 0.05]
+rpy_offset = [0.1, 0.1, -0.2]
+"""
+    res = run_text(write_scenario, text)
+    d = res.data
+    yaw = np.arctan2(2 * (d["qw"] * d["qz"] + d["qx"] * d["qy"]), 1 - 2 * (d["qy"] ** 2 + d["qz"] ** 2))
+    assert abs(np.angle(np.exp(1j * (yaw[-1] - 4.5)))) < 1e-6
+    assert res.summary["final_com_error_m"] < 1e-6
+    assert np.all(np.diff(d["V"]) <= 1e-12 * d["V"][0])

@@ -52,7 +52,9 @@ def euler_law(model: Model, reference, gains: Gains, targets=None):
         gamma_d = ed.euler_angles(R_d)[2]
     k1, k2 = ca.DM(gains.k1), ca.DM(gains.k2)
 
-    z1 = ca.vertcat(b - b_d, eta[2] - gamma_d, r - r_d)
+    # heading error wrapped to (-pi, pi]: gamma from (10) wraps at pi, a heading reference need not
+    dgamma = eta[2] - gamma_d
+    z1 = ca.vertcat(b - b_d, ca.atan2(ca.sin(dgamma), ca.cos(dgamma)), r - r_d)
     Y = ca.vertcat(flow.d(b), etadot[2], rdot)
     Y_d = ca.vertcat(flow.d(b_d) - BtPz0, flow.d(gamma_d), flow.d(r_d)) - k1 * z1
     z2 = Y - Y_d
