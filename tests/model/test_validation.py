@@ -94,3 +94,18 @@ def test_unnormalized_axis_is_normalized(tmp_path):
     import numpy as np
 
     np.testing.assert_allclose(load_urdf(a).mass_matrix([0.4]), load_urdf(b).mass_matrix([0.4]), atol=1e-15)
+
+
+def test_numeric_api_rejects_bad_arguments(hexrotor):
+    import numpy as np
+
+    with pytest.raises(ValueError, match=r"r must have 2 entries \(shoulder, elbow\), got 3"):
+        hexrotor.mass_matrix([0, 0, 0])
+    with pytest.raises(ValueError, match="r must be finite"):
+        hexrotor.com([np.nan, 0])
+    with pytest.raises(ValueError, match="R must be a 3x3 rotation matrix"):
+        hexrotor.forward_dynamics(2 * np.eye(3), [0, 0], np.zeros(8), 10.0, np.zeros(5))
+    with pytest.raises(ValueError, match="xi must have 8 entries"):
+        hexrotor.kinetic_energy([0, 0], np.zeros(7))
+    with pytest.raises(KeyError, match="unknown frame 'gripper'; frames: base, link1, link2, tip"):
+        hexrotor.frame_pose("gripper", [0, 0])

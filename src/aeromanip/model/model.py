@@ -122,12 +122,16 @@ class Model:
         r = np.asarray(r, float).ravel()
         if r.shape != (self.n,):
             raise ValueError(f"r must have {self.n} entries ({', '.join(self.joint_names)}), got {r.size}")
+        if not np.all(np.isfinite(r)):
+            raise ValueError(f"r must be finite, got {r.tolist()}")
         return r
 
     def _vec(self, name: str, value, size: int) -> np.ndarray:
         v = np.asarray(value, float).ravel()
         if v.shape != (size,):
             raise ValueError(f"{name} must have {size} entries, got {v.size}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError(f"{name} must be finite, got {v.tolist()}")
         return v
 
     def mass_matrix(self, r) -> np.ndarray:
@@ -150,10 +154,10 @@ class Model:
     def forward_dynamics(self, R, r, xi, u, tau) -> np.ndarray:
         """d xi/dt for base attitude R (3x3), shape r, twist xi, lift u (N), tau = (tau_R, tau_r)."""
         R = np.asarray(R, float)
-        if R.shape != (3, 3):
-            raise ValueError(f"R must be 3x3, got shape {R.shape}")
+        if R.shape != (3, 3) or not np.all(np.isfinite(R)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9):
+            raise ValueError(f"R must be a 3x3 rotation matrix, got {R.tolist()}")
         return _as_np(
-            self.f_forward_dynamics(R, self._r(r), self._vec("xi", xi, self.nv), float(u), self._vec("tau", tau, 3 + self.n))
+            self.f_forward_dynamics(R, self._r(r), self._vec("xi", xi, self.nv), self._vec("u", u, 1)[0], self._vec("tau", tau, 3 + self.n))
         )
 
     def __repr__(self) -> str:
