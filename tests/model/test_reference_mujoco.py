@@ -13,6 +13,11 @@ _quat = ca.Function("quat", [_Rs], [quat_from_rot(_Rs)])
 
 
 def mj_setup(path, model, dt=1e-3):
+    """MuJoCo's own model of the URDF, with a free base.
+
+    Compiled from the spec, not through MJCF text: MuJoCo writes MJCF with 6 significant digits,
+    which alone moves the accelerations by 1e-8 relative.
+    """
     spec = mujoco.MjSpec.from_file(str(path))
     spec.worldbody.first_body().add_freejoint()
     spec.option.timestep = dt
