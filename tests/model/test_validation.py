@@ -76,14 +76,40 @@ def test_missing_file_is_named(tmp_path):
         load_urdf(path)
 
 
-def test_base_link_must_be_the_root(tmp_path):
+def test_base_link_below_a_moving_joint_is_refused(tmp_path):
     path = tmp_path / "ok.urdf"
     path.write_text(robot(BASE, ARM, joint()))
-    with pytest.raises(ModelError, match=r"base_link 'arm' is not the root of the tree \(it is the child of joint 'j'\)"):
+    with pytest.raises(ModelError, match=r"base_link 'arm' is not the root of the tree, and joint 'j' \(revolute\) between"):
         load_urdf(path, base_link="arm")
     with pytest.raises(ModelError, match=r"base_link 'hull' is not a link"):
         load_urdf(path, base_link="hull")
     assert load_urdf(path, base_link="base").joint_names == ["j"]
+
+
+def test_base_link_behind_fixed_joints_becomes_the_root(tmp_path):
+    """A ROS-style massless root on fixed joints: base_link re-roots the tree at the body."""
+    import numpy as np
+
+    mount = '<joint name="mount" type="fixed"><parent link="world"/><child link="base"/><origin xyz="0.1 0.2 -0.3" rpy="0.3 -0.2 0.5"/></joint>'
+    a = tmp_path / "world_rooted.urdf"
+    a.write_text(robot('<link name="world"/>', BASE, ARM, mount, joint()))
+    rerooted = load_urdf(a, base_link="base")
+    assert rerooted.description.base == "base"
+    # the same body rooted directly, with the world frame hanging off it by the inverse transform
+    T = np.linalg.inv(rerooted.frame_pose("world", [0.0]))
+    plain = tmp_path / "plain.urdf"
+    plain.write_text(robot(BASE, ARM, joint()))
+    direct = load_urdf(plain)
+    for r in ([0.0], [0.7], [-1.9]):
+        np.testing.assert_allclose(rerooted.mass_matrix(r), direct.mass_matrix(r), atol=1e-15)
+        np.testing.assert_allclose(rerooted.com(r), direct.com(r), atol=1e-15)
+    # world sits where the inverse of the mount puts it: base pose in world = mount
+    from aeromanip.model.description import _rpy_matrix
+
+    M = np.eye(4)
+    M[:3, :3] = _rpy_matrix([0.3, -0.2, 0.5])
+    M[:3, 3] = [0.1, 0.2, -0.3]
+    np.testing.assert_allclose(T, M, atol=1e-12)
 
 
 def test_unnormalized_axis_is_normalized(tmp_path):

@@ -120,6 +120,43 @@ def _parse(text: str, source: str) -> urdf.URDF:
         raise ModelError(f"{source}: invalid URDF: {msg}") from None
 
 
+def _rpy_of(R: np.ndarray) -> list[float]:
+    """URDF roll-pitch-yaw of a rotation matrix (inverse of :func:`_rpy_matrix`)."""
+    pitch = float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
+    if abs(R[2, 0]) < 1 - 1e-12:
+        return [float(np.arctan2(R[2, 1], R[2, 2])), pitch, float(np.arctan2(R[1, 0], R[0, 0]))]
+    return [0.0, pitch, float(np.arctan2(-R[0, 1], R[1, 1]))]
+
+
+def _reroot(robot, base_link: str, parent_of: dict, source: str) -> None:
+    """Make ``base_link`` the root by reversing the fixed joints between it and the root.
+
+    Only fixed joints can be reversed (their inverse is again a fixed joint); ``parent_of`` is
+    updated in place.
+    """
+    joints = {j.name: j for j in robot.joints}
+    path, link, seen = [], base_link, {base_link}
+    while link in parent_of:
+        j = joints[parent_of[link]]
+        if j.type != "fixed":
+            raise ModelError(
+                f"{source}: base_link '{base_link}' is not the root of the tree, and joint '{j.name}' ({j.type}) "
+                "between it and the root moves; only fixed joints can be reversed to make it the root"
+            )
+        path.append(j)
+        link = j.parent
+        if link in seen:
+            raise ModelError(f"{source}: the joints form a cycle through link '{link}'")
+        seen.add(link)
+    for j in path:
+        T = np.linalg.inv(_pose(j.origin))
+        j.origin = urdf.Pose(xyz=T[:3, 3].tolist(), rpy=_rpy_of(T[:3, :3]))
+        del parent_of[j.child]
+        j.parent, j.child = j.child, j.parent
+    for j in path:
+        parent_of[j.child] = j.name
+
+
 def _duplicates(names) -> list[str]:
     seen, dup = set(), []
     for n in names:
@@ -161,15 +198,12 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
             )
         parent_of[j.child] = j.name
 
-    roots = [l for l in link_names if l not in parent_of]
     if base_link is not None:
         if base_link not in links:
             raise ModelError(f"{source}: base_link '{base_link}' is not a link of the model")
         if base_link in parent_of:
-            raise ModelError(
-                f"{source}: base_link '{base_link}' is not the root of the tree "
-                f"(it is the child of joint '{parent_of[base_link]}')"
-            )
+            _reroot(robot, base_link, parent_of, source)
+    roots = [l for l in link_names if l not in parent_of]
     if not roots:
         raise ModelError(f"{source}: the joints form a cycle: every link has a parent")
     children: dict[str, list] = {l: [] for l in link_names}
