@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -33,10 +33,13 @@ class Controller:
     gains: Gains
     law: ca.Function
     checks: list[Check]
+    _evaluate: object = field(default=None, repr=False)
 
     def __call__(self, t, x, u, udot) -> dict:
         """Evaluate the law once; returns a dict of fresh arrays (floats for scalar outputs)."""
-        out = self.evaluator()(t, x, u, udot)
+        if self._evaluate is None:
+            self._evaluate = self.evaluator()
+        out = self._evaluate(t, x, u, udot)
         return {k: v.copy() if v.size > 1 else float(v[0]) for k, v in out.items()}
 
     def evaluator(self):
