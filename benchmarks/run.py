@@ -65,7 +65,7 @@ def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
     t0 = time.perf_counter()
     loop = compile_function(_loop(loop_step(c, DT), steps))
     t_compile = time.perf_counter() - t0
-    X0 = np.r_[x0, u0, 0.0, 0.0]
+    X0 = np.r_[x0, u0, 0.0, 0.0, c.reference.values]  # plant, u, u_dot, halted, reference values
     ts = (np.arange(steps) * DT).reshape(1, -1)
     t_step = median_time(lambda: loop(X0, ts), 7, steps)
     return model, {"controller call from Python": t_ctrl, "closed-loop step (compiled loop)": t_step, "build + compile": t_compile}

@@ -44,3 +44,16 @@ def test_without_a_compiler_the_vm_runs_with_a_warning(cache, monkeypatch):
     with pytest.warns(UserWarning, match="no C compiler found"):
         g = compiled.compile_function(f)
     assert g is f and not cache.exists()
+
+
+def test_other_waypoints_at_the_same_times_reuse_the_compiled_loop(cache, monkeypatch, tmp_path):
+    monkeypatch.setenv(compiled.COMPILE_ENV, "1")
+    text = shipped_scenario("reach").read_text()
+    other = tmp_path / "other.toml"
+    other.write_text(text.replace("[2.0, 0.0, 0.5]]", "[1.5, 0.4, 0.3]]").replace("[2.49, 0.0, 0.35]]", "[1.9, 0.6, 0.2]]"))
+    a = simulate(load_scenario(shipped_scenario("reach")))
+    b = simulate(load_scenario(other))
+    assert len(list(cache.glob("*.so"))) == 1
+    assert b.data["com_ref_x"][-1] == pytest.approx(1.5) and b.data["tip_ref_y"][-1] == pytest.approx(0.6)
+    assert a.data["com_ref_x"][-1] == pytest.approx(2.0)
+    assert b.summary["final_tip_error_m"] < 1e-3

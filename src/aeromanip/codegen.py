@@ -24,8 +24,10 @@ int main(void) {{
   casadi_real t = {t!r};
   casadi_real x[{nx}] = {{{x}}};
   casadi_real u = {u!r}, u_dot = 0.0;
+  /* the reference's waypoint values (see README.txt); other waypoints at the same times work too */
+  casadi_real ref[{nref}] = {{{ref}}};
   casadi_real out[{nout}];
-  const casadi_real* arg[{n_in}] = {{&t, x, &u, &u_dot}};
+  const casadi_real* arg[{n_in}] = {{&t, x, &u, &u_dot, ref}};
   casadi_real* res[{n_res}];
   casadi_int sz_arg, sz_res, sz_iw, sz_w;
   {name}_work(&sz_arg, &sz_res, &sz_iw, &sz_w);
@@ -65,6 +67,7 @@ def export_controller(scenario: Scenario, out: Path) -> list[Path]:
     (out / "example.c").write_text(
         _EXAMPLE.format(
             name=NAME, t=0.0, nx=len(x0), x=", ".join(repr(float(v)) for v in x0), u=m.total_mass * m.gravity,
+            nref=max(1, c.reference.values.size), ref=", ".join(repr(float(v)) for v in c.reference.values),
             nout=int(offsets[-1]), n_in=f.n_in(), n_res=f.n_out(), res_setup=res_setup,
         )
     )
@@ -80,6 +83,10 @@ def export_controller(scenario: Scenario, out: Path) -> list[Path]:
         f"                r (joints {', '.join(m.joint_names)}, rad), xi = (omega0, v0 in base frame, r_dot)",
         "  arg[2] u      lift, N (dynamic-extension state: integrate u_dot, and u_dot from u_ddot)",
         "  arg[3] u_dot  lift rate, N/s",
+        f"  arg[4] ref    waypoint values of the reference ({c.reference.values.size}): "
+        + ", ".join(f"{k} points (column-major {getattr(c.reference, k).points.shape[0]} x {getattr(c.reference, k).points.shape[1]})"
+                    for k in ("com", "yaw", "joints", "tip") if getattr(c.reference, k) is not None)
+        + f" at the scenario's times; example.c holds the scenario's own",
         "Outputs:",
     ]
     units = {"uddot": "N/s^2", "tau": "N m: (tau_R in base frame, joint torques)", "V": "-", "Vdot_design": "1/s",

@@ -313,7 +313,7 @@ def _evaluate(expr) -> np.ndarray:
 def _start_targets(model, reference, gains, com_offset, targets=None):
     """(R_d, r_d) at t = 0 with the vehicle at rest at the offset CoM."""
     com0 = _evaluate(reference.com.expr(ca.DM(0.0))).ravel() + com_offset
-    R_d, r_d = target_fn(model, reference, gains, targets)(0.0, com0, np.zeros(3))
+    R_d, r_d = target_fn(model, reference, gains, targets)(0.0, com0, np.zeros(3), reference.values)
     return np.array(R_d), np.array(r_d).ravel()
 
 
@@ -332,25 +332,27 @@ def _choose_branch(model, reference, gains, ik, signs, com_offset):
 
 
 def initial_state_fn(scenario: Scenario) -> ca.Function:
-    """CasADi function (com_offset, rpy_offset, joint_offset) -> plant state at t = 0, at rest.
+    """CasADi function (com_offset, rpy_offset, joint_offset, reference values) -> plant state at
+    t = 0, at rest.
 
     The CoM, attitude and joints are offset from the reference at t = 0 (with tip tracking, from
     the IK solution of the run's branch); the attitude offset is XYZ angles (10) after R_d.
     """
     model, ref = scenario.model, scenario.reference
     dc, drpy, dr = ca.SX.sym("com_offset", 3), ca.SX.sym("rpy_offset", 3), ca.SX.sym("joint_offset", model.n)
-    com0 = ref.com.expr(ca.DM(0.0)) + dc
-    R_d, r_d = target_fn(model, ref, scenario.gains, scenario.targets)(0.0, com0, ca.DM.zeros(3))
+    com0 = ref.com_expr(ca.DM(0.0)) + dc
+    R_d, r_d = target_fn(model, ref, scenario.gains, scenario.targets)(0.0, com0, ca.DM.zeros(3), ref.symbol)
     r0 = r_d + dr
     R0 = R_d @ rot_xyz(drpy)
     p0 = com0 - R0 @ model.f_com(r0)
     x0 = StateLayout(model.n).join(p0, R0, r0, ca.DM.zeros(model.nv))
-    return ca.Function("initial_state", [dc, drpy, dr], [x0])
+    return ca.Function("initial_state", [dc, drpy, dr, ref.symbol], [x0])
 
 
 def initial_state(scenario: Scenario) -> np.ndarray:
     """Plant state at t = 0 for the scenario's [initial] offsets (see :func:`initial_state_fn`)."""
-    return np.array(initial_state_fn(scenario)(scenario.com_offset, scenario.rpy_offset, scenario.joint_offset)).ravel()
+    fn = initial_state_fn(scenario)
+    return np.array(fn(scenario.com_offset, scenario.rpy_offset, scenario.joint_offset, scenario.reference.values)).ravel()
 
 
 def shipped_scenario(name: str) -> Path:

@@ -68,17 +68,23 @@ def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
     return a
 
 
-def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, chunk: int = 64) -> SweepResult:
-    """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row or None
-    broadcasts), all else as in the scenario."""
+def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,
+          chunk: int = 64) -> SweepResult:
+    """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row
+    broadcasts; None keeps the scenario's [initial] offsets) and, optionally, with each row of ``reference_values`` (P x len(reference.values),
+    e.g. rows of ``scenario.reference.values_with(tip=...)``: other waypoints at the same times);
+    all else as in the scenario. One compiled loop serves every run."""
     t0 = time.perf_counter()
     model = scenario.model
-    given = [np.asarray(v) for v in (com_offsets, rpy_offsets, joint_offsets) if v is not None and np.ndim(v) == 2]
+    ref = scenario.reference
+    given = [np.asarray(v) for v in (com_offsets, rpy_offsets, joint_offsets, reference_values) if v is not None and np.ndim(v) == 2]
     runs = given[0].shape[0] if given else 1
-    dc = _offsets(com_offsets, runs, 3, "com_offsets")
-    drpy = _offsets(rpy_offsets, runs, 3, "rpy_offsets")
-    dr = _offsets(joint_offsets, runs, model.n, "joint_offsets")
-    x0 = np.array(initial_state_fn(scenario).map(runs)(dc.T, drpy.T, dr.T))
+    pick = lambda given, own: own if given is None else given  # noqa: E731
+    dc = _offsets(pick(com_offsets, scenario.com_offset), runs, 3, "com_offsets")
+    drpy = _offsets(pick(rpy_offsets, scenario.rpy_offset), runs, 3, "rpy_offsets")
+    dr = _offsets(pick(joint_offsets, scenario.joint_offset), runs, model.n, "joint_offsets")
+    refs = _offsets(ref.values if reference_values is None else reference_values, runs, ref.values.size, "reference_values")
+    x0 = np.array(initial_state_fn(scenario).map(runs)(dc.T, drpy.T, dr.T, refs.T))
 
     c = make_controller(model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets)
     period = scenario.control_dt or scenario.dt
@@ -96,7 +102,7 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     for a in range(0, runs, chunk):
         b = min(runs, a + chunk)
         X0 = np.vstack([x0[:, a:b], np.full((1, b - a), hover), np.zeros((1, b - a)),
-                        *[np.tile(e[:, None], (1, b - a)) for e in extra], np.zeros((1, b - a))])
+                        *[np.tile(e[:, None], (1, b - a)) for e in extra], np.zeros((1, b - a)), refs[a:b].T])
         mapped = loop.map("runs", "thread", b - a, [1], [], {"max_num_threads": os.cpu_count() or 1})
         X_all, recs = mapped(X0, ts)
         recs = np.array(recs).reshape(len(names), b - a, steps)

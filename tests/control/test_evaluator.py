@@ -16,7 +16,7 @@ def test_evaluator_matches_the_law(hexrotor):
     for _ in range(5):
         x = L.join(rng.normal(size=3), np.eye(3), rng.normal(size=2) * 0.3, rng.normal(size=8) * 0.3)
         t, u, ud = rng.uniform(0, 2), rng.uniform(15, 20), rng.normal()
-        expected = [np.array(v).ravel() for v in c.law(t, x, u, ud)]
+        expected = [np.array(v).ravel() for v in c.law(t, x, u, ud, ref.values)]
         got = ev(t, x, u, ud)
         for name, e in zip(LAW_OUTPUTS, expected):
             np.testing.assert_allclose(got[name], e, rtol=1e-14, atol=1e-14)

@@ -20,7 +20,8 @@ LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref
 
 @dataclass(eq=False)
 class Controller:
-    """A control law as a CasADi function of (t, x, u, u_dot) with x the plant state.
+    """A control law as a CasADi function of (t, x, u, u_dot, ref) with x the plant state and ref
+    the reference's waypoint values (``reference.values``; see :class:`Reference`).
 
     ``law`` outputs: ``uddot`` (N/s^2), ``tau = (tau_R, tau_r)`` (N m), ``V``, ``Vdot_design``, the CoM
     and its reference (world, m), the joint reference (rad), and the margins and values of ``checks``.
@@ -43,7 +44,8 @@ class Controller:
         return {k: v.copy() if v.size > 1 else float(v[0]) for k, v in out.items()}
 
     def evaluator(self):
-        """A fast callable ``(t, x, u, udot) -> dict of output views`` for loops driven from Python.
+        """A fast callable ``(t, x, u, udot) -> dict of output views`` for loops driven from Python,
+        with the reference's own waypoint values.
 
         It runs the compiled law (see :mod:`aeromanip.compiled`) through CasADi's buffer interface,
         without allocating: the returned arrays are overwritten by the next call.
@@ -62,6 +64,7 @@ class Controller:
         ends = np.cumsum([law.nnz_out(i) for i in range(law.n_out())])
         views = {k: out[a:b] for k, a, b in zip(LAW_OUTPUTS, np.r_[0, ends[:-1]], ends)}
         nx = law.nnz_in(1)
+        inp[3 + nx :] = self.reference.values
 
         def evaluate(t, x, u, udot):
             inp[0] = t
@@ -109,8 +112,9 @@ def make_controller(
         args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
     names = list(sym)
     outs = [getattr(law, k) for k in ("uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values")]
-    inner = ca.Function(f"{kind}_inner", [sym[k] for k in names], outs)
-    f = ca.Function(f"{kind}_law", [t, x, u, udot], inner(*[args[k] for k in names]), ["t", "x", "u", "udot"], LAW_OUTPUTS)
+    P = reference.symbol
+    inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], P], outs)
+    f = ca.Function(f"{kind}_law", [t, x, u, udot, P], inner(*[args[k] for k in names], P), ["t", "x", "u", "udot", "ref"], LAW_OUTPUTS)
     return Controller(kind, retraction, model, reference, gains, f, law.checks)
 
 

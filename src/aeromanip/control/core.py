@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import casadi as ca
+import numpy as np
 
 from aeromanip.control.gains import Gains
 from aeromanip.model import Model
@@ -40,23 +41,66 @@ class Flow:
         return ca.reshape(de, expr.shape[0], expr.shape[1])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Reference:
-    """Desired system CoM (world, m), heading (yaw of the base x axis, rad) and joints (rad), of t."""
+    """Desired system CoM (world, m), heading (yaw of the base x axis, rad), joints (rad) and
+    optionally tool tip (world, m), as minimum-snap splines of t.
+
+    Their waypoint values are parameters: ``symbol`` stands for them in every expression (so a
+    compiled loop serves any waypoints at the same times) and ``values`` holds the given ones.
+    The layout of both is com, yaw, joints, tip, each spline's points column-major (m x d).
+    """
 
     com: MinSnap
     yaw: MinSnap
     joints: MinSnap
     tip: MinSnap | None = None
 
+    def __post_init__(self):
+        offsets, k = {}, 0
+        for name in ("com", "yaw", "joints", "tip"):
+            spline = getattr(self, name)
+            if spline is not None:
+                offsets[name] = (k, k + spline.points.size)
+                k += spline.points.size
+        object.__setattr__(self, "_offsets", offsets)
+        object.__setattr__(self, "symbol", ca.SX.sym("reference", k))
+
+    @property
+    def values(self) -> np.ndarray:
+        """The waypoint values, in the layout of ``symbol``."""
+        return np.concatenate([getattr(self, n).points.ravel(order="F") for n in self._offsets])
+
+    def values_with(self, **points) -> np.ndarray:
+        """``values`` with some splines' points replaced, e.g. ``values_with(tip=[[...], [...]])``."""
+        v = self.values.copy()
+        for name, pts in points.items():
+            if name not in self._offsets:
+                raise KeyError(f"no {name!r} reference (have: {', '.join(self._offsets)})")
+            a, b = self._offsets[name]
+            shape = getattr(self, name).points.shape
+            arr = np.asarray(pts, float).reshape(shape) if np.size(pts) == b - a else None
+            if arr is None:
+                raise ValueError(f"{name}: expected {shape[0]} points of {shape[1]} values")
+            v[a:b] = arr.ravel(order="F")
+        return v
+
+    def _points(self, name):
+        a, b = self._offsets[name]
+        m, d = getattr(self, name).points.shape
+        return ca.reshape(self.symbol[a:b], m, d)
+
     def com_expr(self, t):
-        return self.com.expr(t)
+        return self.com.expr(t, self._points("com"))
 
     def yaw_expr(self, t):
-        return self.yaw.expr(t)[0]
+        return self.yaw.expr(t, self._points("yaw"))[0]
 
     def joints_expr(self, t):
-        return self.joints.expr(t)
+        return self.joints.expr(t, self._points("joints"))
+
+    def tip_expr(self, t):
+        return self.tip.expr(t, self._points("tip"))
 
 
 @dataclass(frozen=True)
@@ -117,7 +161,8 @@ def desired_attitude(b_d, yaw):
 
 
 def target_fn(model: Model, reference: Reference, gains: Gains, targets=None) -> ca.Function:
-    """CasADi function (t, p, p_dot) -> (R_d, r_d): (43) and the joint reference, or ``targets``."""
+    """CasADi function (t, p, p_dot, reference values) -> (R_d, r_d): (43) and the joint
+    reference, or ``targets``."""
     t, p, pdot = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("pdot", 3)
     flow = Flow(t, [(p, pdot)], ca.SX.zeros(0, 1))  # at an instant only p_d's t-derivatives are needed
     _, b_d, _ = position_stage(model, gains, flow, p, pdot, reference.com_expr(t))
@@ -125,7 +170,7 @@ def target_fn(model: Model, reference: Reference, gains: Gains, targets=None) ->
         R_d, r_d = desired_attitude(b_d, reference.yaw_expr(t))[0], reference.joints_expr(t)
     else:
         R_d, r_d, _ = targets(t, b_d, flow)
-    return ca.Function("targets", [t, p, pdot], [R_d, r_d])
+    return ca.Function("targets", [t, p, pdot, reference.symbol], [R_d, r_d])
 
 
 def com_coordinates(model: Model, R, r, xi_s, p0):

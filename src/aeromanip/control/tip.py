@@ -96,10 +96,16 @@ def tip_targets(ik: PlanarTwoLinkIK, reference, c2_sign: float, elbow: float):
     """``targets(t, b_d, flow)`` for the controllers: IK attitude and joints, plus their check."""
 
     def targets(t, b_d, flow):
-        w = reference.tip.expr(t) - reference.com_expr(t)
+        w = reference.tip_expr(t) - reference.com_expr(t)
         R_d, r_d, sine = ik.solve(b_d, w, c2_sign, elbow)
-        check = (Check("arm_plane", "the tip target lies on the thrust axis (|c3 x w|/|w| = {value:.2e}): (59) is undefined"),
-                 sine - MIN_ARM_PLANE_SINE, sine)
-        return R_d, r_d, [check]
+        lo, hi = ik.reach
+        dist = ca.norm_2(w)
+        checks = [
+            (Check("arm_plane", "the tip target lies on the thrust axis (|c3 x w|/|w| = {value:.2e}): (59) is undefined"),
+             sine - MIN_ARM_PLANE_SINE, sine),
+            (Check("reach", f"the tip target is {{value:.4f}} m from the CoM target, outside the arm's reach [{lo:.4f}, {hi:.4f}] m"),
+             ca.fmin(hi - dist, dist - lo), dist),
+        ]
+        return R_d, r_d, checks
 
     return targets

@@ -32,7 +32,9 @@ def _dpoly_row(k: int, tau: float) -> np.ndarray:
 class MinSnap:
     """Minimum-snap spline through ``points`` (m x d) at increasing ``times`` (m,), in seconds.
 
-    ``expr(t)`` gives the d-vector value as a CasADi expression of the scalar t.
+    ``expr(t)`` gives the d-vector value as a CasADi expression of the scalar t. The coefficients
+    are linear in the points (``K``, fixed by the times), so ``expr(t, P)`` also takes the points
+    as a CasADi matrix, e.g. symbols: a compiled loop then serves any points at these times.
     """
 
     def __init__(self, times, points, name: str = "reference"):
@@ -50,7 +52,8 @@ class MinSnap:
         if not np.all(np.isfinite(points)):
             raise ValueError(f"{name}: points must be finite")
         self.times, self.points, self.name = times, points, name
-        self.coeffs = self._solve()  # (segments, 8, d), in normalized time tau = (t - t_i)/h_i
+        self.K = self._solve()  # (segments * 10) x m: coefficients in tau = (t - t_i)/h_i from the points
+        self.coeffs = (self.K @ points).reshape(len(times) - 1, _NC, -1)
 
     def constraints(self) -> tuple[np.ndarray, np.ndarray]:
         """Linear constraints ``A c = b`` on the stacked coefficients (segments x 10, points' width)."""
@@ -69,6 +72,7 @@ class MinSnap:
         for s in range(S):
             constraint([(s, 0, 0.0, 1.0)], self.points[s])
             constraint([(s, 0, 1.0, 1.0)], self.points[s + 1])
+        # (value rows come first: 2 per segment, the start and end points of segment s)
         for k in range(1, _REST + 1):
             constraint([(0, k, 0.0, 1.0)], zero)
             constraint([(S - 1, k, 1.0, 1.0)], zero)
@@ -79,8 +83,11 @@ class MinSnap:
 
     def _solve(self) -> np.ndarray:
         S, h = len(self.times) - 1, np.diff(self.times)
-        d = self.points.shape[1]
-        A, b = self.constraints()
+        m = len(self.times)
+        A, _ = self.constraints()
+        E = np.zeros((A.shape[0], m))  # right-hand side = E @ points
+        for s in range(S):
+            E[2 * s, s] = E[2 * s + 1, s + 1] = 1.0
         # cost: sum over segments of int_0^h (d^4 p/dt^4)^2 dt, in normalized time
         H = np.zeros((_NC * S, _NC * S))
         for s in range(S):
@@ -91,22 +98,30 @@ class MinSnap:
                     H[_NC * s + i, _NC * s + j] = ci * cj / (i + j - 7) / h[s] ** 7
         nc = A.shape[0]
         KKT = np.block([[H, A.T], [A, np.zeros((nc, nc))]])
-        sol = np.linalg.solve(KKT, np.vstack([np.zeros((_NC * S, d)), b]))
-        return sol[: _NC * S].reshape(S, _NC, d)
+        sol = np.linalg.solve(KKT, np.vstack([np.zeros((_NC * S, m)), E]))
+        return sol[: _NC * S]
 
-    def expr(self, t):
-        """Value at time t (CasADi scalar) as a column vector expression."""
+    def expr(self, t, points=None):
+        """Value at time t (CasADi scalar) as a column vector; ``points`` (m x d) default to the given."""
         S = len(self.times) - 1
-        d = self.points.shape[1]
-        out = ca.DM(self.points[-1]) if d else ca.DM.zeros(0, 1)
+        P = ca.DM(self.points) if points is None else points
+        if P.shape != self.points.shape:
+            raise ValueError(f"{self.name}: points must be {self.points.shape}, got {P.shape}")
+        if self.points.shape[1] == 0:
+            return ca.DM.zeros(0, 1)
+
+        def coeff(s, j):
+            return (ca.DM(self.K[_NC * s + j][None, :]) @ P).T
+
+        out = P[-1, :].T
         for s in reversed(range(S)):
             t0, h = self.times[s], self.times[s + 1] - self.times[s]
             tau = (t - t0) / h
-            poly = ca.DM(self.coeffs[s, _DEG])
+            poly = coeff(s, _DEG)
             for j in range(_DEG - 1, -1, -1):
-                poly = poly * tau + ca.DM(self.coeffs[s, j])
+                poly = poly * tau + coeff(s, j)
             out = ca.if_else(t < self.times[s + 1], poly, out)
-        return ca.if_else(t < self.times[0], ca.DM(self.points[0]), out)
+        return ca.if_else(t < self.times[0], P[0, :].T, out)
 
     @staticmethod
     def hold(value, name: str = "reference") -> "MinSnap":

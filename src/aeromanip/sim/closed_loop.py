@@ -59,7 +59,7 @@ def record_names(controller: Controller, tip_frame: str | None, actuators: Actua
     return names
 
 
-def _record(controller: Controller, tip_frame, t, x, u, out, rotor):
+def _record(controller: Controller, tip_frame, t, x, u, out, rotor, P):
     model = controller.model
     n = model.n
     p0, R, r, _ = StateLayout(n).split(x)
@@ -69,8 +69,10 @@ def _record(controller: Controller, tip_frame, t, x, u, out, rotor):
     if tip_frame:
         T = model.f_frame_pose(tip_frame)(r)
         parts.append(p0 + R @ T[:3, 3])
-    if controller.reference.tip is not None:
-        parts.append(controller.reference.tip.expr(t))
+    ref = controller.reference
+    if ref.tip is not None:
+        tt = ca.SX.sym("t")
+        parts.append(ca.Function("tip_ref", [tt, ref.symbol], [ref.tip_expr(tt)])(t, P))
     return ca.vertcat(*parts, *rotor, margins, values)
 
 
@@ -84,6 +86,9 @@ def loop_step(
 ) -> ca.Function:
     """CasADi function (X, t) -> (X_next, record at t) for one control period.
 
+    ``X = (x, u, u_dot, [w], halted, ref)``: the reference's waypoint values ride along unchanged,
+    so one compiled loop serves any waypoints at the same times.
+
     With the law at every stage, the law and plant rates form one SX function (common
     subexpressions shared) called at the four stages of an MX step, so generated C holds the law
     once rather than four times.
@@ -93,10 +98,11 @@ def loop_step(
     lag = actuators is not None and actuators.time_constant > 0
     nw = actuators.k if lag else 0
     nz = nx + 2 + nw  # integrated part of the loop state
+    nref = controller.reference.symbol.numel()
     live = actuators is None and control_dt is None
     Sym = ca.MX if live else ca.SX
-    X, t = Sym.sym("X", nz + 1), Sym.sym("t")
-    z0, halted = X[:nz], X[nz]
+    X, t = Sym.sym("X", nz + 1 + nref), Sym.sym("t")
+    z0, halted, P = X[:nz], X[nz], X[nz + 1 :]
     x, u = X[:nx], X[nx]
 
     def rates_with(uddot, tau, wrench=None, w_cmd=None):
@@ -114,14 +120,14 @@ def loop_step(
 
     rotor = []
     if live:
-        tt, zz = ca.SX.sym("t"), ca.SX.sym("z", nz)
-        o = law(tt, zz[:nx], zz[nx], zz[nx + 1])
-        rates_fn = ca.Function("stage", [tt, zz], [rates_with(o[0], o[1])(tt, zz), *o], {"cse": True})
-        first = rates_fn(t, z0)
+        tt, zz, PP = ca.SX.sym("t"), ca.SX.sym("z", nz), ca.SX.sym("ref", nref)
+        o = law(tt, zz[:nx], zz[nx], zz[nx + 1], PP)
+        rates_fn = ca.Function("stage", [tt, zz, PP], [rates_with(o[0], o[1])(tt, zz), *o], {"cse": True})
+        first = rates_fn(t, z0, P)
         out0 = first[1:]
-        z = rkmk4(z0, t, dt, lambda t_, z_: rates_fn(t_, z_)[0], k1=first[0])
+        z = rkmk4(z0, t, dt, lambda t_, z_: rates_fn(t_, z_, P)[0], k1=first[0])
     else:
-        out0 = law(t, x, u, X[nx + 1])
+        out0 = law(t, x, u, X[nx + 1], P)
         uddot, tau = out0[0], out0[1]
         wrench = w_cmd = None
         if actuators is not None:
@@ -133,8 +139,8 @@ def loop_step(
         for k in range(int(round((control_dt or dt) / dt))):
             z = rkmk4(z, t + k * dt, dt, held)
     stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
-    X_next = ca.vertcat(ca.if_else(stop, z0, z), stop)
-    rec = _record(controller, tip_frame, t, x, u, out0, rotor)
+    X_next = ca.vertcat(ca.if_else(stop, z0, z), stop, P)
+    rec = _record(controller, tip_frame, t, x, u, out0, rotor, P)
     opts = {} if live else {"cse": True}
     return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], opts)
 
@@ -171,7 +177,7 @@ def run(
     X0 = [np.asarray(x0, float), [hover, 0.0]]
     if actuators is not None and actuators.time_constant > 0:
         X0.append(actuators.layout.allocate(hover, np.zeros(3)).speeds)
-    X0 = np.concatenate(X0 + [[0.0]])
+    X0 = np.concatenate(X0 + [[0.0], controller.reference.values])
     ts = np.arange(steps) * period
     X_all, recs = compile_function(_loop(step, steps))(X0, ts.reshape(1, -1))
     X_end = np.array(X_all)[:, -1]
