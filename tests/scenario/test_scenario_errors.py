@@ -102,3 +102,16 @@ def test_track_command_writes_outputs_and_rejects_bad_scenarios(tmp_path):
     res = CliRunner().invoke(app, ["track", str(bad), "--out", str(out)])
     assert res.exit_code == 2
     assert "controller.kind: unknown kind 'pid'" in res.output
+
+
+def test_readme_example_scenario_runs_and_tracks():
+    """examples/track.toml is the README's example, verbatim; it must load and track."""
+    from pathlib import Path
+
+    from aeromanip.scenario import simulate
+
+    root = Path(__file__).parents[2]
+    example = (root / "examples" / "track.toml").read_text().split("\n", 1)[1]
+    assert example in (root / "README.md").read_text()
+    res = simulate(load_scenario(root / "examples" / "track.toml"))
+    assert res.summary["final_com_error_m"] < 1e-4 and res.summary["final_joint_error_rad"] < 1e-4
