@@ -11,18 +11,18 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
+import casadi as ca  # noqa: E402
+
+from aeromanip.lie import rot_from_quat  # noqa: E402
 from aeromanip.sim.result import Result  # noqa: E402
 
 
+_q = ca.SX.sym("q", 4)
+_ROT = ca.Function("rot", [_q], [rot_from_quat(_q)])
+
+
 def _rot(q):
-    w, x, y, z = q
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    return np.array(_ROT(np.asarray(q, float)))
 
 
 def vehicle_pose(model, result: Result, k: int):

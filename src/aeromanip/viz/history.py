@@ -10,18 +10,23 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import casadi as ca  # noqa: E402
+
+from aeromanip.dynamics.euler import euler_angles  # noqa: E402
+from aeromanip.lie import rot_from_quat  # noqa: E402
 from aeromanip.sim.result import Result  # noqa: E402
 
 _COLORS = {"x": "tab:red", "y": "tab:green", "z": "tab:blue"}
 
 
+_q = ca.SX.sym("q", 4)
+_ETA = ca.Function("eta", [_q], [euler_angles(rot_from_quat(_q))])
+
+
 def _rpy(d):
     """XYZ angles (10) from the sampled quaternions, rad."""
-    w, x, y, z = d["qw"], d["qx"], d["qy"], d["qz"]
-    R02 = 2 * (x * z + w * y)
-    R12, R22 = 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)
-    R01, R00 = 2 * (x * y - w * z), 1 - 2 * (y * y + z * z)
-    return np.arctan2(-R12, R22), np.arcsin(np.clip(R02, -1, 1)), np.arctan2(-R01, R00)
+    q = np.stack([d["qw"], d["qx"], d["qy"], d["qz"]])
+    return np.array(_ETA.map(q.shape[1])(q))
 
 
 def history_figure(result: Result, joint_names, title: str = ""):
