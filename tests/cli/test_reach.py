@@ -34,3 +34,16 @@ def test_reach_through_the_rotors(tmp_path):
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert [f"w_{i}" for i in range(1, 7)] == header[-6:]
     assert not (out / "reach.gif").exists()
+
+
+def test_sweep_command(tmp_path):
+    from aeromanip.scenario import shipped_scenario
+
+    out = tmp_path / "sweep"
+    text = shipped_scenario("reach").read_text().replace("duration = 4.0", "duration = 1.0")
+    sc = tmp_path / "short.toml"
+    sc.write_text(text)
+    res = CliRunner().invoke(app, ["sweep", str(sc), "--runs", "6", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "6 runs in" in res.output and "6 completed" in res.output
+    assert len((out / "sweep.csv").read_text().splitlines()) == 7

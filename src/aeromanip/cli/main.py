@@ -74,6 +74,42 @@ def codegen(
 
 
 @app.command()
+def sweep(
+    scenario: Path = typer.Argument(..., help="scenario TOML file"),
+    runs: int = typer.Option(100, "--runs", min=1, help="number of runs"),
+    com_sigma: float = typer.Option(0.05, "--com-sigma", min=0.0, help="std. dev. of the CoM offset per axis, m"),
+    rpy_sigma: float = typer.Option(0.1, "--rpy-sigma", min=0.0, help="std. dev. of the XYZ attitude offsets, rad"),
+    joint_sigma: float = typer.Option(0.05, "--joint-sigma", min=0.0, help="std. dev. of the joint offsets, rad"),
+    seed: int = typer.Option(0, "--seed", help="random seed"),
+    out: Path = typer.Option(Path("aeromanip-out/sweep"), "--out", help="output folder"),
+):
+    """Monte-Carlo sweep: RUNS closed loops from Gaussian offsets around the scenario's [initial].
+
+    Writes sweep.csv (offsets and outcome of every run) and prints a summary.
+    """
+    from aeromanip.sweep import sweep as run_sweep
+
+    sc = _load(scenario)
+    rng = np.random.default_rng(seed)
+    res = run_sweep(
+        sc,
+        com_offsets=sc.com_offset + com_sigma * rng.standard_normal((runs, 3)),
+        rpy_offsets=sc.rpy_offset + rpy_sigma * rng.standard_normal((runs, 3)),
+        joint_offsets=sc.joint_offset + joint_sigma * rng.standard_normal((runs, sc.model.n)),
+    )
+    res.to_csv(out / "sweep.csv")
+    ok = ~res.stopped
+    typer.echo(f"{runs} runs in {res.wall_time_s:.1f} s: {ok.sum()} completed, {res.stopped.sum()} stopped by a run-time check")
+    if ok.any():
+        typer.echo(f"final CoM error: median {np.median(res.final_com_error_m[ok]):.2e} m, worst {res.final_com_error_m[ok].max():.2e} m")
+        if res.final_tip_error_m is not None:
+            typer.echo(f"final tip error: median {np.median(res.final_tip_error_m[ok]):.2e} m, worst {res.final_tip_error_m[ok].max():.2e} m")
+    for name in sorted(set(res.stop_check) - {""}):
+        typer.echo(f"  stopped by {name}: {res.stop_check.count(name)} runs")
+    typer.echo(f"wrote {out / 'sweep.csv'}")
+
+
+@app.command()
 def reach(
     out: Path = typer.Option(Path("aeromanip-out/reach"), "--out", help="output folder"),
     controller: str = typer.Option("geometric", "--controller", help="geometric | euler"),
