@@ -1,9 +1,10 @@
 """The closed loop: plant (original coordinates, RKMK4) with the controller and the dynamic extension.
 
-Loop state ``X = (x, u, u_dot, [w], halted)``: plant state, lift and its rate (controller states of
-the dynamic extension), rotor speeds when motors have a time constant, and a flag set when a
-monitored condition fails; from then on the state is frozen, so no NaN spreads, and the Python
-layer reports the condition with its time and value.
+Loop state ``X = (x, u, u_dot, [w], halted, ref)``: plant state, lift and its rate (controller
+states of the dynamic extension), rotor speeds when motors have a time constant, a flag set when
+a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the Python
+layer reports the condition with its time and value), and the reference's waypoint values,
+carried along unchanged.
 
 By default the law is evaluated at every integrator stage (the continuous-time closed loop);
 with ``control_dt`` its outputs are held over each control period (zero-order hold). With
