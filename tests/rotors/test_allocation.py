@@ -178,3 +178,28 @@ def test_too_many_rotors_for_the_allocation_is_reported():
     rotors = [rotor(np.cos(a), np.sin(a), 1 if i % 2 else -1) for i, a in enumerate(np.arange(10) * 2 * np.pi / 10)]
     with pytest.raises(LayoutError, match="allocation supports up to 8 rotors .* this layout has 10"):
         RotorLayout(tuple(rotors)).allocate(10.0, [0, 0, 0])
+
+
+def test_a_run_lost_to_saturation_says_so(tmp_path):
+    """Weak yaw authority of a quad-x against a swinging yaw joint: the stop message names saturation."""
+    from aeromanip.sim.closed_loop import SimulationError
+
+    text = """
+duration = 2.0
+dt = 0.001
+[model]
+preset = "quadrotor-arm"
+[reference]
+com_times = [0.0, 2.0]
+com_points = [[0,0,0], [1.0,-0.5,0.5]]
+joint_times = [0.0, 1.0]
+joint_values = [[0,0,0], [2.0,0.5,-0.8]]
+[initial]
+rpy_offset = [0.3, -0.2, 0.4]
+[actuators]
+time_constant = 0.015
+"""
+    path = tmp_path / "weak.toml"
+    path.write_text(text)
+    with pytest.raises(SimulationError, match=r"the rotors could not produce the commanded lift and torque in \d+ % of the samples before"):
+        simulate(load_scenario(path))

@@ -204,6 +204,11 @@ def _raise_on_failed_check(controller: Controller, data) -> None:
     if first is not None:
         k, c = first
         t, value = data["t"][k], data[f"value_{c.name}"][k]
-        if not np.isfinite(value):
-            raise SimulationError(f"t = {t:.4f} s: the closed-loop state became non-finite during the step before; the run was stopped there")
-        raise SimulationError(f"t = {t:.4f} s: {c.message.format(value=value)}; the run was stopped there")
+        why = (c.message.format(value=value) if np.isfinite(value)
+               else "the closed-loop state became non-finite during the step before")
+        context = ""
+        if "saturated" in data and np.any(data["saturated"][:k] > 0):
+            sat = data["saturated"][:k] > 0
+            context = (f" (the rotors could not produce the commanded lift and torque in {100 * sat.mean():.0f} % of the"
+                       f" samples before, first at t = {data['t'][np.argmax(sat)]:.4f} s)")
+        raise SimulationError(f"t = {t:.4f} s: {why}; the run was stopped there{context}")
