@@ -51,8 +51,8 @@ def test_models_cover_the_required_features(test_urdf):
     d = model.description
     assert model.n >= 3
     assert any(j.type == "fixed" and d.bodies[j.child].mass > 0 for j in d.joints)
-    parents = [j.parent for j in d.moving_joints]
-    assert len(parents) != len(set(parents)) or len({j.parent for j in d.joints if j.type != "fixed"}) > 1
+    parents = [j.parent for j in d.joints]
+    assert len(parents) != len(set(parents)), "no link has two children: not a branching tree"
     assert any(np.abs(b.inertia - np.diag(np.diag(b.inertia))).max() > 0 for b in d.bodies.values())
     assert any(np.linalg.norm(b.com) > 0 for b in d.bodies.values())
     assert any(not np.allclose(j.origin[:3, :3], np.eye(3)) for j in d.joints)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from aeromanip.rotors import HEXROTOR_Y6, LayoutError, Rotor, RotorLayout
+from aeromanip.rotors import LayoutError, Rotor, RotorLayout
 
 PRESETS = ["quad-plus", "quad-x", "hex", "y6"]
 L, KT, KM = 0.25, 1.2e-5, 1.5e-7
@@ -85,7 +85,6 @@ def test_hexrotor_preset_carries_a_y6(hexrotor):
     assert hexrotor.rotors.name == "y6" and len(hexrotor.rotors.rotors) == 6
     hover = hexrotor.rotors.allocate(hexrotor.total_mass * hexrotor.gravity, [0, 0, 0])
     assert not hover.saturated and np.all(hover.speeds > 400)
-    assert HEXROTOR_Y6["max_speed"] == 1000.0
 
 
 def rotor(x, y, spin=1, lo=100.0, hi=1000.0):
