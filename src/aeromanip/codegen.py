@@ -86,7 +86,7 @@ def export_controller(scenario: Scenario, out: Path) -> list[Path]:
         f"  arg[4] ref    waypoint values of the reference ({c.reference.values.size}): "
         + ", ".join(f"{k} points (column-major {getattr(c.reference, k).points.shape[0]} x {getattr(c.reference, k).points.shape[1]})"
                     for k in ("com", "yaw", "joints", "tip") if getattr(c.reference, k) is not None)
-        + f" at the scenario's times; example.c holds the scenario's own",
+        + " at the scenario's times; example.c holds the scenario's own",
         "Outputs:",
     ]
     units = {"uddot": "N/s^2", "tau": "N m: (tau_R in base frame, joint torques)", "V": "-", "Vdot_design": "1/s",

@@ -82,6 +82,8 @@ class Model:
         self.f_coriolis = ca.Function("coriolis", [r, xi], [cor], ["r", "xi"], ["c"])
         #: Generalized gravity forces of the base attitude R and shape r.
         self.f_gravity = ca.Function("gravity", [R, r], [grav], ["R", "r"], ["g"])
+        #: Kinetic energy 1/2 xi^T M_s(r) xi, J.
+        self.f_kinetic_energy = ca.Function("kinetic_energy", [r, xi], [0.5 * ca.bilin(Ms, xi, xi)], ["r", "xi"], ["T"])
         #: System centre of mass (5) in base-frame coordinates, m.
         self.f_com = ca.Function("com", [r], [kd.CoM_position_fun()(I4, r)], ["r"], ["c"])
 
@@ -144,8 +146,7 @@ class Model:
 
     def kinetic_energy(self, r, xi) -> float:
         """Kinetic energy 1/2 xi^T M_s(r) xi, J."""
-        xi = self._vec("xi", xi, self.nv)
-        return float(0.5 * xi @ self.mass_matrix(r) @ xi)
+        return float(self.f_kinetic_energy(self._r(r), self._vec("xi", xi, self.nv)))
 
     def frame_pose(self, name: str, r) -> np.ndarray:
         """4x4 pose of frame (link) ``name`` in the base frame."""

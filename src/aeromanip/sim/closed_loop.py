@@ -152,7 +152,6 @@ class Trajectory:
 
     names: list[str]
     data: dict[str, np.ndarray]
-    final_state: np.ndarray
 
 
 def run(
@@ -170,7 +169,6 @@ def run(
     :class:`SimulationError` naming the time and condition if a monitored check fails.
     """
     model = controller.model
-    nx = StateLayout(model.n).size
     period = control_dt or dt
     steps = int(round(duration / period))
     step = loop_step(controller, float(dt), None if control_dt is None else float(control_dt), tip_frame, actuators)
@@ -187,7 +185,7 @@ def run(
     names = record_names(controller, tip_frame, actuators)
     data = {k: recs[:, i] for i, k in enumerate(names)}
     _raise_on_failed_check(controller, data)
-    return Trajectory(names, data, X_end[:nx])
+    return Trajectory(names, data)
 
 
 @cache
