@@ -22,11 +22,18 @@ def robot(*parts):
 
 
 CASES = {
-    "negative_mass": (robot(BASE.replace('value="1"', 'value="-1"'), ARM, joint()), r"link 'base': mass must be positive"),
-    "zero_mass": (robot(BASE, ARM.replace('value="0.1"', 'value="0"'), joint()), r"link 'arm': mass must be positive"),
+    "negative_mass": (robot(BASE.replace('value="1"', 'value="-1"'), ARM, joint()), r"link 'base': mass must be zero or positive"),
+    "zero_mass_arm": (
+        robot(BASE, ARM.replace('value="0.1"', 'value="0"').replace('"0.001"', '"0"'), joint()),
+        r"joint 'j' moves no mass \(link 'arm' and its children are massless\)",
+    ),
+    "point_mass_on_the_axis": (
+        robot(BASE, ARM.replace('"0.001"', '"0"'), joint()),
+        r"joint 'j': the mass matrix is singular at r = 0: link 'arm' .* \(a point mass on its axis\?\)",
+    ),
     "not_positive_definite": (
         robot(BASE.replace('izz="0.01"', 'izz="-0.01"'), ARM, joint()),
-        r"link 'base': inertia is not positive definite",
+        r"link 'base': inertia is not positive semi-definite",
     ),
     "triangle_inequality": (
         robot(BASE.replace('izz="0.01"', 'izz="0.03"'), ARM, joint()),
@@ -48,8 +55,23 @@ CASES = {
         robot(BASE, ARM, ARM.replace('"arm"', '"arm2"'), joint(), joint(child="arm2")),
         r"duplicate joint name 'j'",
     ),
-    "prismatic": (robot(BASE, ARM, joint(type_="prismatic")), r"joint 'j': type 'prismatic' is not supported"),
-    "floating": (robot(BASE, ARM, joint(type_="floating")), r"joint 'j': type 'floating' is not supported"),
+    "planar": (robot(BASE, ARM, joint(type_="planar")), r"joint 'j': type 'planar' is not supported"),
+    "floating_below_a_massive_link": (
+        robot(BASE, ARM, joint(type_="floating")),
+        r"joint 'j': a floating joint is supported only from a massless root link",
+    ),
+    "nan_origin": (
+        robot(BASE, ARM, joint().replace("<axis", '<origin xyz="nan 0 0"/><axis')),
+        r"joint 'j': <origin> has non-finite values",
+    ),
+    "limits_reversed": (
+        robot(BASE, ARM, joint().replace('lower="-1" upper="1"', 'lower="1" upper="-1"')),
+        r"joint 'j': limit lower = 1.0 is above upper = -1.0",
+    ),
+    "negative_damping": (
+        robot(BASE, ARM, joint().replace("</joint>", '<dynamics damping="-0.1"/></joint>')),
+        r"joint 'j': dynamics damping must be a number >= 0, got -0.1",
+    ),
     "unknown_type": (robot(BASE, ARM, joint(type_="bogus")), r"invalid URDF: .*Invalid joint type: bogus"),
     "massless_joint": (robot(BASE, '<link name="arm"/>', joint()), r"joint 'j' moves no mass"),
     "two_roots": (robot(BASE, ARM), r"several roots \('base', 'arm'\)"),

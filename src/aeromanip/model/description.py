@@ -1,24 +1,29 @@
 """Model description read from URDF, with validation that names the offending link or joint.
 
-URDF is parsed by ``urdf_parser_py`` (the parser adam-robotics uses, so both read the file the
-same way). The description is validated before any symbolic work, then re-serialized with unit
-joint axes; that normalized URDF is what the dynamics are built from. Geometry is ignored.
+URDF is parsed by ``urdf_parser_py``. The description keeps every link and joint as written (the
+link frames are the model's frames); :attr:`ModelDescription.tree` lumps the links behind fixed
+joints into the body of their nearest moving ancestor, which is what the dynamics are built on.
+Zero-mass links behind fixed joints are then just frames, and point masses are fine wherever the
+mass matrix stays positive definite (:class:`aeromanip.model.Model` checks it). Geometry is
+ignored.
 """
 
 from __future__ import annotations
 
 import io
 import contextlib
+import math
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 import urdf_parser_py.urdf as urdf
 from urdf_parser_py.xml_reflection.core import ParseError
 
-# Prismatic joints are rejected: adam-robotics 0.5's CRBA fails on them (matrix size mismatch).
-SUPPORTED_JOINTS = ("revolute", "continuous", "fixed")
+MOVING_JOINTS = ("revolute", "continuous", "prismatic")
+SUPPORTED_JOINTS = (*MOVING_JOINTS, "fixed")
 
 
 class ModelError(ValueError):
@@ -37,7 +42,13 @@ class Body:
 
 @dataclass(frozen=True)
 class Joint:
-    """A joint: type, parent and child link, origin (4x4 pose in the parent frame) and unit axis."""
+    """A joint: type, parent and child link, origin (4x4 pose in the parent frame), unit axis, and
+    what the description says of its limits and losses.
+
+    ``lower``/``upper``: position limits (rad, or m for prismatic; infinite when absent or
+    continuous); ``effort``: torque (N m) or force (N) limit, ``velocity``: rate limit (rad/s or
+    m/s), infinite when absent; ``damping`` (N m s/rad) and ``friction`` (Coulomb, N m).
+    """
 
     name: str
     type: str
@@ -45,18 +56,68 @@ class Joint:
     child: str
     origin: np.ndarray
     axis: np.ndarray
+    lower: float = -math.inf
+    upper: float = math.inf
+    effort: float = math.inf
+    velocity: float = math.inf
+    damping: float = 0.0
+    friction: float = 0.0
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A link frame fixed to body ``body`` of a :class:`Tree`, at ``pose`` (4x4) in that body's frame."""
+
+    name: str
+    body: int
+    pose: np.ndarray
+
+
+@dataclass(frozen=True)
+class Tree:
+    """The kinematic tree with fixed joints lumped: what the rigid-body algorithms run on.
+
+    ``bodies[0]`` is the base with everything fixed to it; ``bodies[k + 1]`` is the child of moving
+    joint ``joints[k]`` (the order of r), whose origin is given in the frame of body
+    ``parents[k]``. ``order`` lists the joints parents first; ``frames`` maps every link name to
+    where it sits.
+    """
+
+    bodies: tuple[Body, ...]
+    joints: tuple[Joint, ...]
+    parents: tuple[int, ...]
+    order: tuple[int, ...]
+    frames: dict[str, Frame]
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+
+def _lump(name: str, parts) -> Body:
+    """One body from (mass, com, inertia) parts already expressed in its frame."""
+    m = sum(p[0] for p in parts)
+    c = sum(p[0] * p[1] for p in parts) / m if m > 0 else np.zeros(3)
+    inertia = np.zeros((3, 3))
+    for mk, ck, Ik in parts:
+        d = ck - c
+        inertia += Ik + mk * (d @ d * np.eye(3) - np.outer(d, d))
+    return Body(name, float(m), c, inertia)
 
 
 @dataclass(frozen=True)
 class ModelDescription:
-    """A validated kinematic tree: the base link, bodies, joints (file order) and the source."""
+    """A validated kinematic tree: the base link, bodies and joints (file order), and the source.
+
+    ``bodies`` and ``joints`` are the links and joints as described (every link a frame);
+    ``tree`` is the lumped tree of the dynamics.
+    """
 
     name: str
     base: str
     bodies: dict[str, Body]
     joints: list[Joint]
     source: str
-    urdf_text: str = field(repr=False)
 
     @property
     def moving_joints(self) -> list[Joint]:
@@ -66,6 +127,38 @@ class ModelDescription:
     @property
     def total_mass(self) -> float:
         return float(sum(b.mass for b in self.bodies.values()))
+
+    @cached_property
+    def tree(self) -> Tree:
+        children: dict[str, list[Joint]] = {}
+        for j in self.joints:
+            children.setdefault(j.parent, []).append(j)
+        moving = {j.name: k for k, j in enumerate(self.moving_joints)}
+        where = {self.base: (0, np.eye(4))}  # link -> (body index, pose in that body)
+        parents, joints, order = [0] * len(moving), [None] * len(moving), []
+        stack = [self.base]
+        while stack:
+            link = stack.pop()
+            body, T = where[link]
+            for j in reversed(children.get(link, [])):
+                if j.type == "fixed":
+                    where[j.child] = (body, T @ j.origin)
+                else:
+                    k = moving[j.name]
+                    parents[k] = body
+                    order.append(k)
+                    joints[k] = replace(j, origin=T @ j.origin)
+                    where[j.child] = (k + 1, np.eye(4))
+                stack.append(j.child)
+        parts = [[] for _ in range(len(moving) + 1)]
+        for link, b in self.bodies.items():
+            body, T = where[link]
+            R = T[:3, :3]
+            parts[body].append((b.mass, R @ b.com + T[:3, 3], R @ b.inertia @ R.T))
+        names = [self.base] + [j.child for j in self.moving_joints]
+        bodies = tuple(_lump(names[i], parts[i]) for i in range(len(parts)))
+        frames = {link: Frame(link, body, T) for link, (body, T) in where.items()}
+        return Tree(bodies, tuple(joints), tuple(parents), tuple(order), frames)
 
 
 def _rpy_matrix(rpy) -> np.ndarray:
@@ -90,16 +183,18 @@ def _pose(origin) -> np.ndarray:
 
 
 def _check_inertia(where: str, inertia: np.ndarray) -> None:
+    """Symmetric, positive semi-definite, and (where not zero) a physical body's: I1 + I2 >= I3."""
     if not np.all(np.isfinite(inertia)):
         raise ModelError(f"{where}: inertia has non-finite entries")
-    if not np.allclose(inertia, inertia.T, rtol=0, atol=1e-12 * max(1.0, np.abs(inertia).max())):
+    scale = max(np.abs(inertia).max(), 1e-300)
+    if not np.allclose(inertia, inertia.T, rtol=0, atol=1e-12 * scale):
         raise ModelError(f"{where}: inertia is not symmetric")
     eig = np.linalg.eigvalsh(inertia)
-    if eig[0] <= 0:
-        raise ModelError(
-            f"{where}: inertia is not positive definite (principal moments {np.array2string(eig, precision=4)} kg m^2)"
-        )
     tol = 1e-9 * eig[-1]
+    if eig[0] < -tol:
+        raise ModelError(
+            f"{where}: inertia is not positive semi-definite (principal moments {np.array2string(eig, precision=4)} kg m^2)"
+        )
     if eig[0] + eig[1] < eig[2] - tol:
         raise ModelError(
             f"{where}: principal moments {np.array2string(eig, precision=4)} kg m^2 break the triangle "
@@ -166,6 +261,74 @@ def _duplicates(names) -> list[str]:
     return dup
 
 
+def _massless(link) -> bool:
+    return link.inertial is None or not (link.inertial.mass or 0.0)
+
+
+def _drop_world(robot, source: str) -> str | None:
+    """Remove a massless root on a ``floating`` joint to the vehicle (the base is always
+    free-flying); return the vehicle's link when a massless ``world`` root holds it by a fixed
+    joint instead (it becomes the base, the world a frame on it)."""
+    links = {l.name: l for l in robot.links}
+    has_parent = {j.child for j in robot.joints}
+    for j in [j for j in robot.joints if j.type == "floating"]:
+        root = links.get(j.parent)
+        alone = root is not None and sum(k.parent == j.parent for k in robot.joints) == 1
+        if root is None or j.parent in has_parent or not _massless(root) or not alone:
+            raise ModelError(
+                f"{source}: joint '{j.name}': a floating joint is supported only from a massless root link "
+                "(such as 'world') to the vehicle, which then becomes the free-flying base"
+            )
+        robot.joints.remove(j)
+        robot.links.remove(root)
+    roots = [l for l in robot.links if l.name not in has_parent]
+    if len(roots) == 1 and roots[0].name == "world" and _massless(roots[0]):
+        out = [j for j in robot.joints if j.parent == "world"]
+        if len(out) == 1 and out[0].type == "fixed":
+            return out[0].child
+    return None
+
+
+def _finite(where: str, what: str, value, default: float, lo: float = -math.inf) -> float:
+    if value is None:
+        return default
+    v = float(value)
+    if math.isnan(v) or v < lo:
+        raise ModelError(f"{where}: {what} must be a number >= {lo:g}, got {value}")
+    return v
+
+
+def _joint(j, source: str) -> Joint:
+    """A validated :class:`Joint` from a parsed URDF joint."""
+    where = f"{source}: joint '{j.name}'"
+    origin = _pose(j.origin)
+    if not np.all(np.isfinite(origin)):
+        raise ModelError(f"{where}: <origin> has non-finite values")
+    axis = np.array(j.axis if j.axis is not None else (1.0, 0.0, 0.0), float)
+    limits = {}
+    if j.type != "fixed":
+        norm = np.linalg.norm(axis)
+        if not np.isfinite(norm) or norm < 1e-12:
+            raise ModelError(f"{where}: axis {axis.tolist()} has zero length")
+        axis = axis / norm
+        lim, dyn = j.limit, j.dynamics
+        if lim is not None:
+            if j.type != "continuous":
+                limits["lower"] = _finite(where, "limit lower", lim.lower, -math.inf)
+                limits["upper"] = _finite(where, "limit upper", lim.upper, math.inf)
+                if limits["lower"] > limits["upper"]:
+                    raise ModelError(f"{where}: limit lower = {limits['lower']} is above upper = {limits['upper']}")
+                if limits["lower"] == limits["upper"] == 0.0:  # URDF's default for an absent range
+                    del limits["lower"], limits["upper"]
+            # effort and velocity 0 (URDF's defaults) mean "not given"
+            limits["effort"] = _finite(where, "limit effort", lim.effort, math.inf, 0.0) or math.inf
+            limits["velocity"] = _finite(where, "limit velocity", lim.velocity, math.inf, 0.0) or math.inf
+        if dyn is not None:
+            limits["damping"] = _finite(where, "dynamics damping", dyn.damping, 0.0, 0.0)
+            limits["friction"] = _finite(where, "dynamics friction", dyn.friction, 0.0, 0.0)
+    return Joint(j.name, j.type, j.parent, j.child, origin, axis, **limits)
+
+
 def describe_urdf(text: str, source: str = "<string>", base_link: str | None = None) -> ModelDescription:
     """Parse and validate URDF text; raise :class:`ModelError` naming the element at fault."""
     robot = _parse(text, source)
@@ -177,13 +340,19 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
         dup = _duplicates(names)
         if dup:
             raise ModelError(f"{source}: duplicate {kind} name '{dup[0]}'")
-
     links = set(link_names)
-    parent_of: dict[str, str] = {}
     for j in robot.joints:
         for role, ln in (("parent", j.parent), ("child", j.child)):
             if ln not in links:
                 raise ModelError(f"{source}: joint '{j.name}': unknown {role} link '{ln}'")
+    if base_link is not None and base_link not in links:
+        raise ModelError(f"{source}: base_link '{base_link}' is not a link of the model")
+    held = _drop_world(robot, source)
+    base_link = base_link or held
+    link_names = [l.name for l in robot.links]
+
+    parent_of: dict[str, str] = {}
+    for j in robot.joints:
         if j.type not in SUPPORTED_JOINTS:
             raise ModelError(
                 f"{source}: joint '{j.name}': type '{j.type}' is not supported "
@@ -198,11 +367,8 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
             )
         parent_of[j.child] = j.name
 
-    if base_link is not None:
-        if base_link not in links:
-            raise ModelError(f"{source}: base_link '{base_link}' is not a link of the model")
-        if base_link in parent_of:
-            _reroot(robot, base_link, parent_of, source)
+    if base_link is not None and base_link in parent_of:
+        _reroot(robot, base_link, parent_of, source)
     roots = [l for l in link_names if l not in parent_of]
     if not roots:
         raise ModelError(f"{source}: the joints form a cycle: every link has a parent")
@@ -232,42 +398,27 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
             bodies[l.name] = Body(l.name, 0.0, np.zeros(3), np.zeros((3, 3)))
             continue
         mass = float(l.inertial.mass if l.inertial.mass is not None else 0.0)
-        if not np.isfinite(mass) or mass <= 0:
-            raise ModelError(
-                f"{where}: mass must be positive (got {mass} kg); remove <inertial> for a massless frame"
-            )
-        if l.inertial.inertia is None:
-            raise ModelError(f"{where}: <inertial> has no <inertia>")
-        if l.inertial.origin is None:  # URDF's default; adam needs it spelled out
-            l.inertial.origin = urdf.Pose(xyz=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0])
+        if not np.isfinite(mass) or mass < 0:
+            raise ModelError(f"{where}: mass must be zero or positive, got {mass} kg")
+        I_local = np.zeros((3, 3)) if l.inertial.inertia is None else np.array(l.inertial.inertia.to_matrix(), float)
         T = _pose(l.inertial.origin)
-        I_local = np.array(l.inertial.inertia.to_matrix(), float)
+        if not np.all(np.isfinite(T)):
+            raise ModelError(f"{where}: <inertial><origin> has non-finite values")
         _check_inertia(where, I_local)
         bodies[l.name] = Body(l.name, mass, T[:3, 3].copy(), T[:3, :3] @ I_local @ T[:3, :3].T)
 
-    joints: list[Joint] = []
-    for j in robot.joints:
-        if j.origin is None:
-            j.origin = urdf.Pose(xyz=[0.0, 0.0, 0.0], rpy=[0.0, 0.0, 0.0])
-        axis = np.array(j.axis if j.axis is not None else (1.0, 0.0, 0.0), float)
-        if j.type != "fixed":
-            norm = np.linalg.norm(axis)
-            if not np.isfinite(norm) or norm < 1e-12:
-                raise ModelError(f"{source}: joint '{j.name}': axis {axis.tolist()} has zero length")
-            axis = axis / norm
-            j.axis = axis.tolist()
-        joints.append(Joint(j.name, j.type, j.parent, j.child, _pose(j.origin), axis))
+    joints = [_joint(j, source) for j in robot.joints]
 
-    def subtree_mass(link: str) -> float:
-        return bodies[link].mass + sum(subtree_mass(c.child) for c in children[link])
+    def inert(link: str) -> bool:
+        b = bodies[link]
+        return b.mass == 0 and not b.inertia.any() and all(inert(c.child) for c in children[link])
 
     for j in joints:
-        if j.type != "fixed" and subtree_mass(j.child) <= 0:
+        if j.type != "fixed" and inert(j.child):
             raise ModelError(f"{source}: joint '{j.name}' moves no mass (link '{j.child}' and its children are massless)")
-    if subtree_mass(base) <= 0:
+    if inert(base):
         raise ModelError(f"{source}: the model has no mass")
-
-    return ModelDescription(robot.name, base, bodies, joints, source, robot.to_xml_string())
+    return ModelDescription(robot.name, base, bodies, joints, source)
 
 
 def describe_file(path, base_link: str | None = None) -> ModelDescription:

@@ -1,13 +1,13 @@
 """The multi-body model: CasADi functions of the free-flying tree (paper §2, §4, eq. 27).
 
-Rigid-body algorithms come from adam-robotics (CasADi backend, body-fixed representation), which
-matches Pinocchio to round-off; this module fixes the project's conventions on top of it:
+The rigid-body algorithms (:mod:`aeromanip.model.rbd`) run on the description's lumped tree;
+this module fixes the project's conventions on top of them:
 
 * base twist ``xi = (omega0, v0, r_dot)``: base angular velocity and velocity of the base frame
-  origin, both in base-frame coordinates, then joint rates (adam orders ``(v0, omega0, r_dot)``);
+  origin, both in base-frame coordinates, then joint rates;
 * gravity ``-g`` along world z (g = 9.81 m/s^2 unless given);
 * inputs: lift ``u`` along base z acting at the base frame origin, base torque ``tau_R`` (base
-  frame) and joint torques ``tau_r``.
+  frame) and joint torques ``tau_r``; or, for the plant, any base wrench.
 
 Each quantity is a ``casadi.Function``; calling one on SX arguments inlines its expression, so the
 controllers and the plant differentiate and generate code through them.
@@ -19,10 +19,8 @@ from functools import cached_property
 
 import casadi as ca
 import numpy as np
-from adam.casadi import KinDynComputations
-from adam.core.constants import Representations
 
-from aeromanip.model import aba
+from aeromanip.model import rbd
 from aeromanip.model.description import ModelDescription, ModelError
 
 GRAVITY = 9.81  # m/s^2, along -z of the world frame
@@ -43,72 +41,68 @@ class Model:
     def __init__(self, description: ModelDescription, gravity: float = GRAVITY):
         self.description = description
         self.gravity = float(gravity)
-        self.joint_names: list[str] = [j.name for j in description.moving_joints]
+        self.joints = description.tree.joints
+        self.joint_names: list[str] = [j.name for j in self.joints]
         self.n = len(self.joint_names)
         self.nv = 6 + self.n
         self.frame_names: list[str] = list(description.bodies)
         self.total_mass = description.total_mass
         #: RotorLayout of the base, or None (presets carry one; see aeromanip.rotors)
         self.rotors = None
-        self._kd = KinDynComputations(
-            description.urdf_text,
-            self.joint_names,
-            gravity=np.array([0.0, 0.0, -self.gravity, 0.0, 0.0, 0.0]),
-            f_opts={},
-        )
-        self._kd.set_frame_velocity_representation(Representations.BODY_FIXED_REPRESENTATION)
         self._build()
         self._check_mass_matrix()
 
-    # adam orders the base twist (v0, omega0); ours is (omega0, v0). The permutation is an involution.
-    def _perm(self):
-        return [3, 4, 5, 0, 1, 2] + list(range(6, self.nv))
-
     def _build(self) -> None:
-        n, idx = self.n, self._perm()
+        n, tree = self.n, self.description.tree
         r = ca.SX.sym("r", n)
         R = ca.SX.sym("R", 3, 3)
         xi = ca.SX.sym("xi", self.nv)
-        I4 = ca.SX.eye(4)
-        H = ca.vertcat(ca.horzcat(R, ca.SX.zeros(3, 1)), ca.horzcat(ca.SX.zeros(1, 3), 1))
-        kd = self._kd
-        Ms = kd.mass_matrix_fun()(I4, r)[idx, idx]
-        xi_adam = xi[idx]
-        cor = kd.coriolis_term_fun()(I4, r, xi_adam[:6], xi_adam[6:])[idx]
-        grav = kd.gravity_term_fun()(H, r)[idx]
+        Ms = rbd.mass_matrix(tree, r)
         #: M_s(r) of (27): (6+n)x(6+n) mass matrix in the xi order.
         self.f_mass_matrix = ca.Function("mass_matrix", [r], [Ms], ["r"], ["Ms"])
-        #: Coriolis and centrifugal generalized forces C_s(r, xi) xi.
-        self.f_coriolis = ca.Function("coriolis", [r, xi], [cor], ["r", "xi"], ["c"])
-        #: Generalized gravity forces of the base attitude R and shape r.
-        self.f_gravity = ca.Function("gravity", [R, r], [grav], ["R", "r"], ["g"])
         #: Kinetic energy 1/2 xi^T M_s(r) xi, J.
         self.f_kinetic_energy = ca.Function("kinetic_energy", [r, xi], [0.5 * ca.bilin(Ms, xi, xi)], ["r", "xi"], ["T"])
         #: System centre of mass (5) in base-frame coordinates, m.
-        self.f_com = ca.Function("com", [r], [kd.CoM_position_fun()(I4, r)], ["r"], ["c"])
+        self.f_com = ca.Function("com", [r], [rbd.center_of_mass(tree, r)], ["r"], ["c"])
 
-        u = ca.SX.sym("u")
-        tau = ca.SX.sym("tau", 3 + n)
-        # articulated-body algorithm, O(n); lift along base z at the base origin, torque tau_R
-        wrench = ca.vertcat(tau[:3], 0, 0, u)
-        xidot = aba.forward_dynamics(self.description, self.joint_names, R, r, xi, wrench, tau[3:], self.gravity)
+        wrench, tau_r = ca.SX.sym("wrench", 6), ca.SX.sym("tau_r", n)
+        xidot = rbd.forward_dynamics(tree, R, r, xi, wrench, tau_r, self.gravity)
+        #: Forward dynamics under any base wrench (torque, force; base frame, at the base origin).
+        self.f_forward_dynamics_wrench = ca.Function(
+            "forward_dynamics_wrench", [R, r, xi, wrench, tau_r], [xidot], ["R", "r", "xi", "wrench", "tau_r"], ["xidot"]
+        )
+        u, tau = ca.SX.sym("u"), ca.SX.sym("tau", 3 + n)
+        lift = self.f_forward_dynamics_wrench(R, r, xi, ca.vertcat(tau[:3], 0, 0, u), tau[3:])
         #: Forward dynamics in the original coordinates: d xi/dt of (R, r, xi, u, tau).
         self.f_forward_dynamics = ca.Function(
-            "forward_dynamics", [R, r, xi, u, tau], [xidot], ["R", "r", "xi", "u", "tau"], ["xidot"]
+            "forward_dynamics", [R, r, xi, u, tau], [lift], ["R", "r", "xi", "u", "tau"], ["xidot"]
         )
 
     def _check_mass_matrix(self) -> None:
+        """M_s(0) must be positive definite; otherwise name the joint (or the base) that moves nothing."""
         Ms = self.mass_matrix(np.zeros(self.n))
-        eig = np.linalg.eigvalsh(Ms)
-        if not eig[0] > 1e-12 * eig[-1]:
-            raise ModelError(f"{self.description.source}: the mass matrix is singular at r = 0 (eigenvalues {eig})")
+        eig, vec = np.linalg.eigh(Ms)
+        if eig[0] > 1e-12 * eig[-1]:
+            return
+        src, k = self.description.source, int(np.argmax(np.abs(vec[:, 0])))
+        if k >= 6:
+            j = self.joints[k - 6]
+            raise ModelError(
+                f"{src}: joint '{j.name}': the mass matrix is singular at r = 0: link '{j.child}' and the links "
+                f"it carries have no mass or inertia that the joint moves (a point mass on its axis?)"
+            )
+        raise ModelError(
+            f"{src}: the mass matrix is singular at r = 0 (eigenvalues {np.array2string(eig, precision=3)}): "
+            "the base and what is fixed to it have no inertia about some axis"
+        )
 
     @cached_property
     def _frame_fns(self) -> dict[str, ca.Function]:
-        r = ca.SX.sym("r", self.n)
+        r, tree = ca.SX.sym("r", self.n), self.description.tree
+        # indices, not names, in the function names: link names need not be valid C identifiers
         return {
-            name: ca.Function(f"pose_{name}", [r], [self._kd.forward_kinematics_fun(name)(ca.SX.eye(4), r)], ["r"], ["T"])
-            for name in self.frame_names
+            name: ca.Function(f"frame_pose_{i}", [r], [rbd.frame_pose(tree, name, r)], ["r"], ["T"])
+            for i, name in enumerate(self.frame_names)
         }
 
     def f_frame_pose(self, name: str) -> ca.Function:
