@@ -14,7 +14,11 @@ from aeromanip.model import load_urdf
 from aeromanip.model.presets import hexrotor_arm, quadrotor_arm
 
 DATA = Path(__file__).parent / "data"
-TEST_URDFS = {"branching": DATA / "branching.urdf", "chain4": DATA / "chain4.urdf"}
+TEST_URDFS = {
+    "branching": DATA / "branching.urdf",
+    "chain4": DATA / "chain4.urdf",
+    "shipped_patterns": DATA / "shipped_patterns.urdf",
+}
 
 
 @cache

@@ -26,6 +26,7 @@ def mj_setup(path, model, dt=1e-3):
     # the URDF's joint limits become MuJoCo constraints; our dynamics have none
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
     m = spec.compile()
+    m.dof_damping[:] = 0  # the URDF's joint damping: our free dynamics have none (the plant's option)
     d = mujoco.MjData(m)
     jq = np.array([m.jnt_qposadr[m.joint(n).id] for n in model.joint_names])
     jv = np.array([m.jnt_dofadr[m.joint(n).id] for n in model.joint_names])
