@@ -224,25 +224,40 @@ def _rpy_of(R: np.ndarray) -> list[float]:
 
 
 def _reroot(robot, base_link: str, parent_of: dict, source: str) -> None:
-    """Make ``base_link`` the root by reversing the fixed joints between it and the root.
+    """Make ``base_link`` the root: reverse the fixed joints between it and the root, or drop a
+    virtual chain above it.
 
-    Only fixed joints can be reversed (their inverse is again a fixed joint); ``parent_of`` is
-    updated in place.
+    A fixed joint's inverse is again a fixed joint. A chain with moving joints can be dropped when
+    it is only a world attachment (massless links, nothing else hanging off them: prismatic x, y,
+    z and yaw joints up to the vehicle, as some simulators export), since the base is free-flying.
+    ``parent_of`` is updated in place.
     """
     joints = {j.name: j for j in robot.joints}
     path, link, seen = [], base_link, {base_link}
     while link in parent_of:
         j = joints[parent_of[link]]
-        if j.type != "fixed":
-            raise ModelError(
-                f"{source}: base_link '{base_link}' is not the root of the tree, and joint '{j.name}' ({j.type}) "
-                "between it and the root moves; only fixed joints can be reversed to make it the root"
-            )
         path.append(j)
         link = j.parent
         if link in seen:
             raise ModelError(f"{source}: the joints form a cycle through link '{link}'")
         seen.add(link)
+    moving = [j for j in path if j.type != "fixed"]
+    if moving:
+        links = {l.name: l for l in robot.links}
+        above = [j.parent for j in path]
+        virtual = all(_massless(links[a]) and sum(k.parent == a for k in robot.joints) == 1 for a in above)
+        if not virtual:
+            raise ModelError(
+                f"{source}: base_link '{base_link}' is not the root of the tree, and joint '{moving[0].name}' "
+                f"({moving[0].type}) between it and the root moves; only fixed joints, or a chain of massless links "
+                "with nothing else attached, can stand between the root and the base"
+            )
+        for j in path:
+            robot.joints.remove(j)
+            del parent_of[j.child]
+        for a in above:
+            robot.links.remove(links[a])
+        return
     for j in path:
         T = np.linalg.inv(_pose(j.origin))
         j.origin = urdf.Pose(xyz=T[:3, 3].tolist(), rpy=_rpy_of(T[:3, :3]))
@@ -369,6 +384,7 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
 
     if base_link is not None and base_link in parent_of:
         _reroot(robot, base_link, parent_of, source)
+        link_names = [l.name for l in robot.links]
     roots = [l for l in link_names if l not in parent_of]
     if not roots:
         raise ModelError(f"{source}: the joints form a cycle: every link has a parent")

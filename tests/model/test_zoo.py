@@ -1,0 +1,79 @@
+"""The zoo: aerial-robot descriptions published by others (tests/data/zoo, unedited copies from
+packages on the Python package index) load as shipped, match Pinocchio, and fly with default gains."""
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from pin_ref import PinRef
+
+import aeromanip
+
+ZOO = Path(__file__).parents[1] / "data" / "zoo"
+ROBOTS = {r["file"]: r for r in tomllib.loads((ZOO / "zoo.toml").read_text())["robot"]}
+URDFS = sorted(f for f, r in ROBOTS.items() if r["format"] == "urdf")
+
+
+def test_the_zoo_is_a_zoo():
+    """At least eight published files: plain multirotors and aerial manipulators."""
+    assert len(ROBOTS) >= 8
+    assert any(r["moving_joints"] == 0 for r in ROBOTS.values())
+    assert any(r["moving_joints"] >= 5 and "tip_frame" in r for r in ROBOTS.values())
+
+
+@pytest.mark.parametrize("file", URDFS)
+def test_published_urdf_loads_and_matches_pinocchio(file):
+    spec = ROBOTS[file]
+    path = ZOO / file
+    model = aeromanip.load_urdf(path, base_link=spec.get("base_link"))
+    assert model.n == spec["moving_joints"]
+    assert model.total_mass == pytest.approx(spec["mass"], rel=1e-12)
+    for name in model.frame_names:
+        assert np.all(np.isfinite(model.frame_pose(name, np.zeros(model.n)))), name
+    pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    if pm.frames[pm.getFrameId(model.description.base, pin.BODY)].parentJoint != 1:
+        pytest.skip("Pinocchio's free flyer sits on another link (a virtual base chain above the vehicle)")
+    ref = PinRef(pm, model)
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        quat = rng.normal(size=4)
+        R = pin.Quaternion(*(quat / np.linalg.norm(quat))).toRotationMatrix()
+        p0, r, xi = rng.normal(size=3), rng.uniform(-2, 2, model.n), rng.normal(size=model.nv)
+        u, tau = rng.uniform(1, 30), rng.normal(size=3 + model.n)
+        q = ref.q(p0, R, r)
+        Ms = ref.mass_matrix(q)
+        assert np.abs(model.mass_matrix(r) - Ms).max() <= 1e-9 * np.abs(Ms).max()
+        np.testing.assert_allclose(p0 + R @ model.com(r), pin.centerOfMass(ref.pm, ref.pd, q), rtol=0, atol=1e-9)
+        a = ref.forward_dynamics(q, xi, u, tau)
+        assert np.abs(model.forward_dynamics(R, r, xi, u, tau) - a).max() <= 1e-9 * max(1.0, np.abs(a).max())
+
+
+SCENARIO = """
+duration = 2.0
+dt = 0.001
+[model]
+urdf = "{path}"
+{base}
+[reference]
+com_times = [0.2, 1.2]
+com_points = [[0, 0, 0], [0.3, -0.2, 0.15]]
+yaw_times = [0.2, 1.2]
+yaw_values = [0.0, 0.4]
+[initial]
+com_offset = [0.02, -0.01, 0.01]
+rpy_offset = [0.05, -0.04, 0.03]
+"""
+
+
+@pytest.mark.parametrize("file", URDFS)
+def test_published_urdf_tracks_with_default_gains(tmp_path, file):
+    spec = ROBOTS[file]
+    base = f'base_link = "{spec["base_link"]}"' if "base_link" in spec else ""
+    path = tmp_path / "zoo.toml"
+    path.write_text(SCENARIO.format(path=ZOO / file, base=base))
+    result = aeromanip.simulate(aeromanip.load_scenario(path))
+    s = result.summary
+    assert s["final_com_error_m"] < 1e-3, s
+    assert s.get("final_joint_error_rad", 0.0) < 1e-3, s
