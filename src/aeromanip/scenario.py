@@ -31,7 +31,7 @@ class ScenarioError(ValueError):
     """A scenario is invalid; the message names the file and the key."""
 
 
-_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators"}
+_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators", "plant"}
 _SECTIONS = {
     "model": {"preset", "urdf", "base_link", "tip_frame"},
     "controller": {"kind", "retraction", "gains"},
@@ -41,6 +41,7 @@ _SECTIONS = {
     },
     "initial": {"com_offset", "rpy_offset", "joint_offset"},
     "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
+    "plant": {"joint_friction"},
 }
 _ROTOR_KEYS = {"position", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius"}
 
@@ -66,7 +67,17 @@ class Scenario:
     actuators: Actuators | None = None
     tip_ik: PlanarTwoLinkIK | None = None
     branch: tuple[float, float] | None = None  # (c2_sign, elbow_sign) of the tip IK
+    joint_losses: bool = False  # the plant applies the description's joint damping and friction
     raw: dict = field(repr=False, default_factory=dict)
+
+    @property
+    def notes(self) -> list[str]:
+        """One-line remarks on what the run leaves out."""
+        lossy = [j.name for j in self.model.joints if j.damping > 0 or j.friction > 0]
+        if lossy and not self.joint_losses:
+            return [f"{self.model_name} gives joint damping or friction ({', '.join(lossy)}); the plant leaves them "
+                    "out (set [plant] joint_friction = true to apply them)"]
+        return []
 
     @property
     def targets(self):
@@ -248,12 +259,34 @@ def load_scenario(path) -> Scenario:
             rd.fail("reference.tip_points", str(e))
     if joints is None:
         joints = MinSnap.hold(np.zeros(n), "joints")
+    elif n:
+        _check_joint_limits(rd, model, joints, duration, dt)
     reference = Reference(com, yaw, joints, tip)
     if tip_ik is not None:
         branch = _choose_branch(model, reference, gains, tip_ik, signs, offs["com_offset"])
     actuators = _actuators(rd, model) if "actuators" in data else None
+    psec = rd.section("plant", False)
+    losses = psec.get("joint_friction", False)
+    if not isinstance(losses, bool):
+        rd.fail("plant.joint_friction", f"must be true or false, got {losses!r}")
     return Scenario(path, duration, dt, control_dt, model, model_name, tip_frame, kind, retraction, gains, reference,
-                    offs["com_offset"], offs["rpy_offset"], offs["joint_offset"], actuators, tip_ik, branch, data)
+                    offs["com_offset"], offs["rpy_offset"], offs["joint_offset"], actuators, tip_ik, branch, losses, data)
+
+
+def _check_joint_limits(rd: _Reader, model: Model, joints: MinSnap, duration: float, dt: float) -> None:
+    """The joint reference must stay within the description's position limits at every step."""
+    ts = np.linspace(0.0, duration, int(round(duration / dt)) + 1)
+    tt = ca.SX.sym("t")
+    r_d = np.array(ca.Function("r_d", [tt], [joints.expr(tt)]).map(len(ts))(ts.reshape(1, -1)))
+    lower = np.array([j.lower for j in model.joints])[:, None]
+    upper = np.array([j.upper for j in model.joints])[:, None]
+    bad = (r_d < lower) | (r_d > upper)
+    if bad.any():
+        k = int(np.argmax(bad.any(axis=0)))
+        i = int(np.argmax(bad[:, k]))
+        j = model.joints[i]
+        rd.fail("reference.joint_values", f"t = {ts[k]:.4f} s: the reference of joint '{j.name}' is {r_d[i, k]:.4f}, "
+                f"outside its limits [{j.lower:g}, {j.upper:g}] in {model.description.source}")
 
 
 def _actuators(rd: _Reader, model: Model) -> Actuators:
@@ -383,7 +416,7 @@ def simulate(scenario: Scenario) -> Result:
         scenario.model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets
     )
     traj = run(controller, initial_state(scenario), scenario.duration, scenario.dt, scenario.control_dt, scenario.tip_frame,
-               scenario.actuators)
+               scenario.actuators, scenario.joint_losses)
     meta = {
         "scenario": str(scenario.path),
         "model": scenario.model_name,
@@ -393,9 +426,10 @@ def simulate(scenario: Scenario) -> Result:
         "dt_s": scenario.dt,
         "control_dt_s": scenario.control_dt,
         "gains": scenario.gains.as_dict(),
+        "joint_friction": scenario.joint_losses,
     }
     if scenario.actuators is not None:
         meta["actuators"] = {"layout": scenario.actuators.layout.name, "time_constant_s": scenario.actuators.time_constant}
     if scenario.branch is not None:
         meta["tip_branch"] = {"c2_sign": scenario.branch[0], "elbow_sign": scenario.branch[1]}
-    return Result.from_trajectory(traj, scenario.model.joint_names, time.perf_counter() - t0, meta)
+    return Result.from_trajectory(traj, scenario.model.joints, time.perf_counter() - t0, meta)

@@ -89,7 +89,8 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     c = make_controller(model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets)
     period = scenario.control_dt or scenario.dt
     steps = int(round(scenario.duration / period))
-    step = loop_step(c, float(scenario.dt), scenario.control_dt, scenario.tip_frame, scenario.actuators)
+    step = loop_step(c, float(scenario.dt), scenario.control_dt, scenario.tip_frame, scenario.actuators,
+                     scenario.joint_losses)
     loop = compile_function(_loop(step, steps))
     names = record_names(c, scenario.tip_frame, scenario.actuators)
     col = {k: i for i, k in enumerate(names)}

@@ -41,7 +41,7 @@ def test_printed_sign_of_45_breaks_the_lyapunov_identity(hexrotor):
     errors = {}
     for sign in (1.0, -1.0):
         c = make_controller(hexrotor, ref, "geometric", "cay", cross_sign=sign)
-        res = Result.from_trajectory(run(c, x0, 0.3, 1e-3), hexrotor.joint_names, 0.0)
+        res = Result.from_trajectory(run(c, x0, 0.3, 1e-3), hexrotor.joints, 0.0)
         errors[sign] = lyapunov_rate_error(res).max()
     assert errors[1.0] < 1e-3
     assert errors[-1.0] > 0.1

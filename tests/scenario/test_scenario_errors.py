@@ -1,6 +1,7 @@
 """Bad scenarios fail before any simulation, with a message naming the file and the key."""
 
 import re
+from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
@@ -8,6 +9,7 @@ from typer.testing import CliRunner
 from aeromanip.cli.main import app
 from aeromanip.scenario import ScenarioError, load_scenario
 
+PATTERNS = Path(__file__).parents[1] / "data" / "shipped_patterns.urdf"
 GOOD = {
     "top": 'duration = 2.0\ndt = 0.001\n',
     "model": '[model]\npreset = "hexrotor-arm"\n',
@@ -61,6 +63,12 @@ CASES = {
     "control_dt_not_multiple": (text(top=GOOD["top"] + "control_dt = 0.0015\n"), r"control_dt: must be a whole multiple of dt"),
     "unknown_tip_frame": (text(model='[model]\npreset = "hexrotor-arm"\ntip_frame = "gripper"\n'), r"model.tip_frame: no frame 'gripper'"),
     "not_toml": ("duration = = 2", r"not valid TOML"),
+    "joint_reference_beyond_limits": (
+        text(model=f'[model]\nurdf = "{PATTERNS}"\n', reference=GOOD["reference"] + "joint_times = [0.5, 1.5]\n"
+             "joint_values = [[0, 0, 0, 0.01], [1.7, -0.3, 0.5, 0.02]]\n"),
+        r"reference.joint_values: t = 1.\d+ s: the reference of joint 'shoulder' is 1.60\d+, outside its limits \[-1.6, 1.6\]",
+    ),
+    "joint_friction_not_bool": (text(top=GOOD["top"] + "[plant]\njoint_friction = 1\n"), r"plant.joint_friction: must be true or false"),
 }
 
 

@@ -66,3 +66,42 @@ def test_input_shape_is_checked(hexrotor):
     L, x0 = swinging_state(hexrotor)
     with pytest.raises(ValueError, match="inputs must have 6 columns"):
         simulate_plant(hexrotor, x0, np.zeros((10, 4)), 1e-3)
+
+
+def test_joint_friction_step_is_a_bounded_impulse_that_at_most_stops_each_joint():
+    """One frictional joint: its rate drops by friction*dt/(M_s^-1)_kk towards zero or sticks at 0,
+    and the twist changes only along M_s^-1 e_k (a generalized force on that joint alone)."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    from aeromanip.model import load_urdf
+    from aeromanip.sim.plant import joint_friction
+
+    model = load_urdf(Path(__file__).parents[1] / "data" / "shipped_patterns.urdf")
+    k = model.joint_names.index("shoulder")
+    friction = model.joints[k].friction
+    assert friction > 0 and sum(j.friction > 0 for j in model.joints) == 2  # shoulder and elbow
+    only = load_urdf(Path(__file__).parents[1] / "data" / "shipped_patterns.urdf")
+    only.joints = tuple(j if i == k else replace(j, friction=0.0) for i, j in enumerate(only.joints))
+    dt = 1e-3
+    step = joint_friction(only, dt)
+    rng = np.random.default_rng(2)
+    L = StateLayout(model.n)
+    for scale in (1e-3, 1.0):  # sticks, then slips
+        r, xi = rng.uniform(-1, 1, model.n), rng.normal(size=model.nv) * scale
+        x = L.join(rng.normal(size=3), np.eye(3), r, xi)
+        xi_new = L.split(np.array(step(x)).ravel())[3]
+        Minv = np.linalg.inv(model.mass_matrix(r))
+        gain = Minv[6 + k, 6 + k]
+        rate = xi[6 + k]
+        expected_rate = 0.0 if abs(rate) <= friction * dt * gain else rate - np.sign(rate) * friction * dt * gain
+        assert xi_new[6 + k] == pytest.approx(expected_rate, abs=1e-12)
+        impulse = (xi_new[6 + k] - rate) / gain
+        np.testing.assert_allclose(xi_new - xi, Minv[:, 6 + k] * impulse, rtol=0, atol=1e-12)
+        assert abs(impulse) <= friction * dt * (1 + 1e-12)
+    # both frictional joints at once: the projection takes kinetic energy out, never in
+    both = joint_friction(model, dt)
+    for _ in range(20):
+        r, xi = rng.uniform(-1, 1, model.n), rng.normal(size=model.nv) * rng.choice([1e-3, 0.1, 1.0])
+        xi_new = L.split(np.array(both(L.join(np.zeros(3), np.eye(3), r, xi))).ravel())[3]
+        assert model.kinetic_energy(r, xi_new) <= model.kinetic_energy(r, xi) + 1e-15

@@ -48,6 +48,8 @@ def track(
     sc = _load(scenario)
     typer.echo(f"{sc.kind} controller{f' ({sc.retraction})' if sc.retraction else ''} on {sc.model!r}: "
                f"{sc.duration:g} s at dt = {sc.dt:g} s", err=True)
+    for note in sc.notes:
+        typer.echo(f"note: {note}", err=True)
     try:
         result = simulate(sc)
     except SimulationError as e:

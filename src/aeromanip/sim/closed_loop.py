@@ -25,7 +25,7 @@ from aeromanip.compiled import compile_function
 from aeromanip.control import Controller
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import RotorLayout
-from aeromanip.sim.plant import StateLayout, plant_rates, rkmk4
+from aeromanip.sim.plant import StateLayout, joint_friction, plant_rates, rkmk4
 
 
 class SimulationError(RuntimeError):
@@ -84,8 +84,12 @@ def loop_step(
     control_dt: float | None = None,
     tip_frame: str | None = None,
     actuators: Actuators | None = None,
+    joint_losses: bool = False,
 ) -> ca.Function:
     """CasADi function (X, t) -> (X_next, record at t) for one control period.
+
+    With ``joint_losses`` the plant applies the description's joint damping and Coulomb friction,
+    which the law does not know.
 
     ``X = (x, u, u_dot, [w], halted, ref)``: the reference's waypoint values ride along unchanged,
     so one compiled loop serves any waypoints at the same times.
@@ -115,7 +119,7 @@ def loop_step(
             else:
                 achieved, dw = (ca.vertcat(z[nx], tau[:3]) if wrench is None else wrench), ca.DM.zeros(0, 1)
             w_plant = ca.vertcat(achieved, tau[3:])
-            return ca.vertcat(plant_rates(model, z[:nx], w_plant), z[nx + 1], uddot, dw)
+            return ca.vertcat(plant_rates(model, z[:nx], w_plant, joint_losses), z[nx + 1], uddot, dw)
 
         return rates
 
@@ -127,6 +131,8 @@ def loop_step(
         first = rates_fn(t, z0, P)
         out0 = first[1:]
         z = rkmk4(z0, t, dt, lambda t_, z_: rates_fn(t_, z_, P)[0], k1=first[0])
+        if joint_losses:
+            z = ca.vertcat(joint_friction(model, dt)(z[:nx]), z[nx:])
     else:
         out0 = law(t, x, u, X[nx + 1], P)
         uddot, tau = out0[0], out0[1]
@@ -139,6 +145,8 @@ def loop_step(
         z = z0
         for k in range(int(round((control_dt or dt) / dt))):
             z = rkmk4(z, t + k * dt, dt, held)
+            if joint_losses:
+                z = ca.vertcat(joint_friction(model, dt)(z[:nx]), z[nx:])
     stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
     X_next = ca.vertcat(ca.if_else(stop, z0, z), stop, P)
     rec = _record(controller, tip_frame, t, x, u, out0, rotor, P)
@@ -162,6 +170,7 @@ def run(
     control_dt: float | None = None,
     tip_frame: str | None = None,
     actuators: Actuators | None = None,
+    joint_losses: bool = False,
 ) -> Trajectory:
     """Simulate the closed loop from plant state x0 with hover lift ``u = m g``, ``u_dot = 0``.
 
@@ -171,7 +180,8 @@ def run(
     model = controller.model
     period = control_dt or dt
     steps = int(round(duration / period))
-    step = loop_step(controller, float(dt), None if control_dt is None else float(control_dt), tip_frame, actuators)
+    step = loop_step(controller, float(dt), None if control_dt is None else float(control_dt), tip_frame, actuators,
+                     joint_losses)
     hover = model.total_mass * model.gravity
     X0 = [np.asarray(x0, float), [hover, 0.0]]
     if actuators is not None and actuators.time_constant > 0:

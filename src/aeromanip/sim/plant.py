@@ -44,14 +44,48 @@ class StateLayout:
         return np.concatenate([np.ravel(p0), np.ravel(R, order="F"), np.ravel(r), np.ravel(xi)])
 
 
-def plant_rates(model: Model, x, w):
+def plant_rates(model: Model, x, w, joint_losses: bool = False):
     """Rates of the plant state in local form: (dp0/dt, omega0, dr/dt, dxi/dt).
 
     The attitude entry is the body angular velocity; :func:`rkmk4` turns it into ``dR/dt = R hat(omega)``.
+    With ``joint_losses`` the description's viscous joint damping acts too (Coulomb friction is
+    applied per step by :func:`joint_friction`).
     """
     layout = StateLayout(model.n)
     _, R, r, xi = layout.split(x)
-    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics(R, r, xi, w[0], w[1:]))
+    tau = w[1:]
+    if joint_losses and model.n:
+        damping = ca.DM([0, 0, 0] + [j.damping for j in model.joints])
+        tau = tau - damping * ca.vertcat(0, 0, 0, xi[6:])
+    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics(R, r, xi, w[0], tau))
+
+
+FRICTION_SWEEPS = 3  # Gauss-Seidel sweeps over the joints: exact for one joint, close for coupled ones
+
+
+@cache
+def joint_friction(model: Model, dt: float) -> ca.Function:
+    """CasADi function x -> the state after the description's Coulomb joint friction acts for one
+    step of ``dt`` s.
+
+    Friction is an impulse per joint bounded by ``friction * dt`` that opposes the joint rate and
+    at most stops it (stick), found by projected Gauss-Seidel in the metric of M_s at the state, as
+    a velocity-level time-stepping scheme does (MuJoCo's frictionloss, for one): a smooth sign
+    function would need a stiffness that explicit integration of light joints cannot follow.
+    """
+    layout = StateLayout(model.n)
+    x = ca.SX.sym("x", layout.size)
+    frictional = [k for k, j in enumerate(model.joints) if j.friction > 0]
+    p0, R, r, xi = layout.split(x)
+    cols = ca.solve(model.f_mass_matrix(r), ca.DM.eye(model.nv)[:, [6 + k for k in frictional]]) if frictional else None
+    total = [0.0] * len(frictional)  # accumulated impulse per joint, clamped as a whole
+    for _ in range(FRICTION_SWEEPS):
+        for c, k in enumerate(frictional):
+            bound = model.joints[k].friction * dt
+            new = ca.fmin(ca.fmax(total[c] - xi[6 + k] / cols[6 + k, c], -bound), bound)
+            xi = xi + cols[:, c] * (new - total[c])
+            total[c] = new
+    return ca.Function("joint_friction", [x], [layout.join(p0, R, r, xi)], ["x"], ["x_next"])
 
 
 def rkmk4(x, t, dt: float, rates, k1=None):

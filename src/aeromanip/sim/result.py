@@ -22,8 +22,10 @@ class Result:
     meta: dict = field(default_factory=dict)
 
     @classmethod
-    def from_trajectory(cls, traj: Trajectory, joint_names, wall_time: float, meta: dict | None = None) -> "Result":
+    def from_trajectory(cls, traj: Trajectory, joints, wall_time: float, meta: dict | None = None) -> "Result":
+        """Summarize a run; ``joints`` are the model's moving joints (names, effort limits)."""
         d = traj.data
+        joint_names = [j.name for j in joints]
         columns = [c for c in traj.names if not c.startswith(("margin_", "value_")) and c != "saturated"]
         com_err = np.sqrt(sum((d[f"com_{a}"] - d[f"com_ref_{a}"]) ** 2 for a in "xyz"))
         summary = {
@@ -34,6 +36,12 @@ class Result:
             jerr = np.abs(np.stack([d[f"r_{j}"] - d[f"r_ref_{j}"] for j in joint_names]))
             summary["final_joint_error_rad"] = float(jerr[:, -1].max())
             summary["max_joint_error_rad"] = float(jerr.max())
+            limited = [j for j in joints if np.isfinite(j.effort)]
+            if limited:
+                frac = {j.name: float(np.abs(d[f"tau_{j.name}"]).max() / j.effort) for j in limited}
+                worst = max(frac, key=frac.get)
+                summary["max_joint_torque_fraction"] = frac[worst]  # of the description's effort limit
+                summary["max_joint_torque_fraction_joint"] = worst
         if "tip_ref_x" in d:
             terr = np.sqrt(sum((d[f"tip_{a}"] - d[f"tip_ref_{a}"]) ** 2 for a in "xyz"))
             summary["final_tip_error_m"] = float(terr[-1])
