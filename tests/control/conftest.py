@@ -65,3 +65,51 @@ def lyapunov_rate_error(result):
 
 def run_text(write_scenario, text):
     return simulate(load_scenario(write_scenario(text)))
+
+
+def lyapunov_rate_at_states(controller, states):
+    """(dV/dt, Vdot_design) of ``controller`` at each (t, x, u, u_dot) in ``states``.
+
+    dV/dt is taken by AD along the *plant's* flow: x' from the model's forward dynamics (the ABA of
+    aeromanip.model.aba, not the CoM form (32) the law is built on) under the law's own tau, and
+    u'' from the law. Only states where every run-time check passes are kept.
+    """
+    import casadi as ca
+
+    from aeromanip.lie import hat
+    from aeromanip.sim.plant import StateLayout
+
+    model, law = controller.model, controller.law
+    L = StateLayout(model.n)
+    t, x, u, ud = ca.SX.sym("t"), ca.SX.sym("x", L.size), ca.SX.sym("u"), ca.SX.sym("ud")
+    out = dict(zip(law.name_out(), law(t, x, u, ud, controller.reference.values)))
+    _, R, r, xi = L.split(x)
+    xdot = ca.vertcat(R @ xi[3:6], ca.vec(R @ hat(xi[0:3])), xi[6:],
+                      model.f_forward_dynamics(R, r, xi, u, out["tau"]))
+    z, zdot = ca.vertcat(x, u, ud), ca.vertcat(xdot, ud, out["uddot"])
+    dV = ca.jacobian(out["V"], t) + ca.jtimes(out["V"], z, zdot)
+    f = ca.Function("rates", [t, x, u, ud], [dV, out["Vdot_design"], ca.mmin(out["margins"])])
+    got = []
+    for s in states:
+        dv, vd, margin = (float(v) for v in f(*s))
+        if margin > 0:
+            got.append((dv, vd))
+    return np.array(got)
+
+
+def random_states(model, n_states, seed=0, tilt=0.6):
+    """(t, x, u, u_dot) near hover with moderate attitude, joint and velocity offsets."""
+    import casadi as ca
+
+    from aeromanip.lie.so3 import exp
+    from aeromanip.sim.plant import StateLayout
+
+    rng = np.random.default_rng(seed)
+    L = StateLayout(model.n)
+    mg = model.total_mass * model.gravity
+    states = []
+    for _ in range(n_states):
+        R = np.array(exp(ca.DM(rng.uniform(-tilt, tilt, 3))))
+        x = L.join(rng.normal(size=3) * 0.3, R, rng.uniform(-0.8, 0.8, model.n), rng.normal(size=model.nv) * 0.5)
+        states.append((rng.uniform(0.0, 4.0), x, mg * rng.uniform(0.7, 1.3), rng.normal() * 2))
+    return states

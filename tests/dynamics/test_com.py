@@ -86,3 +86,15 @@ def test_position_dynamics_29(model):
         pdd = R @ (vdot + np.cross(xi[:3], v))
         expected = np.array([0, 0, -model.gravity]) + R @ np.array([0, 0, u]) / model.total_mass
         np.testing.assert_allclose(pdd, expected, atol=1e-10)
+
+
+@pytest.mark.xfail(strict=True, reason="docs/ERRATA.md §13: reduced_lagrangian carries the printed sign of the potential in (33)")
+def test_reduced_lagrangian_gives_the_position_dynamics_29(hexrotor):
+    """With v = R^T p_dot, d/dt dL/dp_dot - dL/dp = R e3 u is m p'' = dL/dp + R e3 u, which is (29)
+    (checked against the full dynamics above) only if dL/dp = m a_g = (0, 0, -m g)."""
+    n = hexrotor.n
+    p, r, v, xi = ca.SX.sym("p", 3), ca.SX.sym("r", n), ca.SX.sym("v", 3), ca.SX.sym("xi", 3 + n)
+    dL_dp = ca.Function("dLdp", [p, r, v, xi], [ca.gradient(com.reduced_lagrangian(hexrotor)(p, r, v, xi), p)])
+    rng = np.random.default_rng(4)
+    got = np.array(dL_dp(rng.normal(size=3), rng.normal(size=n), rng.normal(size=3), rng.normal(size=3 + n))).ravel()
+    np.testing.assert_allclose(got, [0.0, 0.0, -hexrotor.total_mass * hexrotor.gravity], atol=1e-12)

@@ -3,7 +3,7 @@
 import casadi as ca
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -131,3 +131,52 @@ def test_quaternion_round_trip(q):
         np.testing.assert_allclose(back, q, atol=1e-12)
     else:
         np.testing.assert_allclose(np.abs(back), np.abs(q), atol=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(RETRACTIONS))
+@given(rho=vectors)
+def test_retraction_of_minus_rho_is_the_transpose(name, rho):
+    """theta(-rho) = theta(rho)^T: with Definition 4.2 this gives theta(rho)^T = I - hat(rho) C(-rho),
+    the step from b_d = R (R_d^T R)^T e3 u_d to (45) (docs/ERRATA.md §7)."""
+    fwd = vec_fn(RETRACTIONS[name].fwd)
+    np.testing.assert_allclose(fwd(-rho), fwd(rho).T, atol=1e-13)
+    C_minus = vec_fn(RETRACTIONS[name].cmap)(-rho)
+    np.testing.assert_allclose(fwd(rho).T, np.eye(3) - vec_fn(hat)(rho) @ C_minus, atol=1e-13)
+
+
+@pytest.mark.parametrize("name", sorted(RETRACTIONS))
+@given(
+    a=arrays(np.float64, 3, elements=st.floats(-1.2, 1.2)),
+    b=arrays(np.float64, 3, elements=st.floats(-1.2, 1.2)),
+    w=arrays(np.float64, 3, elements=st.floats(-2.0, 2.0)),
+    wd=arrays(np.float64, 3, elements=st.floats(-2.0, 2.0)),
+)
+@settings(max_examples=50)
+def test_rho_rate_is_G_times_the_body_velocity_error(name, a, b, w, wd):
+    """(46) corrected (docs/ERRATA.md §8): along R(t) = R0 exp(t w), R_d(t) = Rd0 exp(t wd),
+    rho(t) = theta^{-1}(R_d^T R) moves at d rho/dt = G(rho) (w - R^T R_d wd), by central differences."""
+    ret = RETRACTIONS[name]
+    R0, Rd0 = EXP(a), EXP(b)
+    inv = rot_fn(ret.inv)
+
+    def rho_at(t):
+        return inv((Rd0 @ EXP(t * wd)).T @ (R0 @ EXP(t * w))).ravel()
+
+    assume(np.trace(Rd0.T @ R0) > -0.8)  # away from pi, where cay's rho blows up and exp's log branches
+    rho = rho_at(0.0)
+    h = 1e-6
+    rate = (rho_at(h) - rho_at(-h)) / (2 * h)
+    omega_e = w - R0.T @ Rd0 @ wd
+    np.testing.assert_allclose(rate, vec_fn(ret.G)(rho) @ omega_e, atol=2e-7 * (1 + np.abs(rate).max()))
+
+
+@pytest.mark.parametrize("name", sorted(RETRACTIONS))
+def test_printed_46_rho_rate_is_only_first_order(name):
+    """The paper's d rho/dt = omega_e (G = I) is wrong at a finite error: off by about |rho| |omega_e|/2."""
+    ret = RETRACTIONS[name]
+    R0, w = EXP([0.6, -0.4, 0.3]), np.array([0.5, 1.0, -0.7])
+    inv = rot_fn(ret.inv)
+    h = 1e-6
+    rate = (inv(R0 @ EXP(h * w)).ravel() - inv(R0 @ EXP(-h * w)).ravel()) / (2 * h)  # R_d = I
+    assert np.abs(rate - w).max() > 0.1
+    np.testing.assert_allclose(rate, vec_fn(ret.G)(inv(R0).ravel()) @ w, atol=1e-7)

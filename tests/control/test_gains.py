@@ -1,0 +1,58 @@
+"""The Lyapunov pair (P, Q) of §3.2 (docs/ERRATA.md §6): Q from P and A - B K, checked independently."""
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.linalg import expm
+
+from aeromanip.control.gains import Gains
+
+positive = st.floats(0.5, 50.0)
+
+
+def gains(kp, kd, eps, m):
+    return Gains(np.full(3, kp), np.full(3, kd), eps, np.ones(6), np.ones(6), m)
+
+
+def eps_bound(kp, kd, m):
+    """Largest eps with P, Q > 0 for one axis: eps^2 m < kp and eps (kd^2 + 4 kp m) < 4 kp kd."""
+    return min(np.sqrt(kp / m), 4 * kp * kd / (kd**2 + 4 * kp * m))
+
+
+@given(kp=positive, kd=positive, m=st.floats(0.5, 5.0), frac=st.floats(0.01, 0.99), seed=st.integers(0, 2**31))
+@settings(max_examples=100, deadline=None)
+def test_V0_decays_at_minus_half_zQz_along_the_closed_position_loop(kp, kd, m, frac, seed):
+    """With b = b_d the CoM error obeys z0' = (A - B K) z0; V0 = 1/2 z0^T P z0 then changes at
+    -1/2 z0^T Q z0 (15), here by central differences of the exact flow expm((A - BK) t) z0."""
+    g = gains(kp, kd, frac * eps_bound(kp, kd, m), m)
+    z = np.random.default_rng(seed).normal(size=6)
+    V0 = lambda t: 0.5 * (zt := expm(g.A_cl * t) @ z) @ g.P @ zt  # noqa: E731
+    h = 1e-5 / max(1.0, np.abs(g.A_cl).max())
+    rate = (V0(h) - V0(-h)) / (2 * h)
+    assert abs(rate + 0.5 * z @ g.Q @ z) <= 1e-6 * (abs(rate) + z @ g.P @ z)
+    # the blockwise form derived in docs/ERRATA.md §6
+    e, I = g.eps, np.eye(3)
+    np.testing.assert_allclose(g.Q, np.block([[2 * e * kp * I, e * kd * I], [e * kd * I, 2 * (kd - e * m) * I]]),
+                               rtol=1e-12, atol=1e-12 * max(kp, kd))
+    assert np.linalg.eigvalsh(g.P)[0] > 0 and np.linalg.eigvalsh(g.Q)[0] > 0
+
+
+def test_printed_Q_is_not_the_lyapunov_rate():
+    """The printed Q = [[eps Kp, eps Kd], [eps Kd, Kd - eps m I]] does not satisfy P A_cl + A_cl^T P = -Q."""
+    kp, kd, m = 16.0, 8.0, 1.9
+    g = gains(kp, kd, 0.5 * eps_bound(kp, kd, m), m)
+    e, I = g.eps, np.eye(3)
+    printed = np.block([[e * kp * I, e * kd * I], [e * kd * I, (kd - e * m) * I]])
+    lyap = g.P @ g.A_cl + g.A_cl.T @ g.P
+    assert np.abs(lyap + printed).max() > 0.1 * np.abs(lyap).max()
+    assert np.abs(lyap + 2 * printed).max() > 0.1 * np.abs(lyap).max()  # nor is it Q/2
+
+
+@given(kp=positive, kd=positive, m=st.floats(0.5, 5.0))
+@settings(max_examples=100, deadline=None)
+def test_eps_bound_is_sharp(kp, kd, m):
+    """The bound Gains.build uses for its default eps: P, Q > 0 just below it, not just above."""
+    bound = eps_bound(kp, kd, m)
+    below, above = gains(kp, kd, 0.999 * bound, m), gains(kp, kd, 1.001 * bound, m)
+    assert np.linalg.eigvalsh(below.P)[0] > 0 and np.linalg.eigvalsh(below.Q)[0] > 0
+    assert min(np.linalg.eigvalsh(above.P)[0], np.linalg.eigvalsh(above.Q)[0]) < 0
