@@ -1,4 +1,4 @@
-"""Zero-order hold, gains (P, Q of ERRATA 6) and the hand formula (23) against AD."""
+"""Zero-order hold, gains (P, Q of docs/ERRATA.md §6) and the hand formula (23) against AD."""
 
 import casadi as ca
 import numpy as np
@@ -19,7 +19,7 @@ def test_zero_order_hold_still_tracks(write_scenario):
 def test_default_gains_make_P_and_Q_positive_definite(hexrotor):
     g = Gains.build(hexrotor)
     assert np.linalg.eigvalsh(g.P)[0] > 0 and np.linalg.eigvalsh(g.Q)[0] > 0
-    # ERRATA 6: Q = [[2 eps Kp, eps Kd], [eps Kd, 2 (Kd - eps m I)]]
+    # docs/ERRATA.md §6: Q = [[2 eps Kp, eps Kd], [eps Kd, 2 (Kd - eps m I)]]
     m, e, Kp, Kd = hexrotor.total_mass, g.eps, np.diag(g.kp), np.diag(g.kd)
     expected = np.block([[2 * e * Kp, e * Kd], [e * Kd, 2 * (Kd - e * m * np.eye(3))]])
     np.testing.assert_allclose(g.Q, expected, atol=1e-12)
@@ -40,7 +40,7 @@ def test_bad_gains_are_named(hexrotor, given, msg):
 
 
 def test_corrected_23_matches_AD_and_printed_does_not():
-    """b'' = u'' b/u + 2 u' C (a', b') + u C (a'', b'') + u F (a'^2, a'b', b'^2) with ERRATA's C, F."""
+    """b'' = u'' b/u + 2 u' C (a', b') + u C (a'', b'') + u F (a'^2, a'b', b'^2) with the C, F of docs/ERRATA.md §11."""
     from aeromanip.dynamics.euler import rot_xyz
 
     a, b, u = ca.SX.sym("a"), ca.SX.sym("b"), ca.SX.sym("u")

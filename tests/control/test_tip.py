@@ -74,7 +74,7 @@ def test_shipped_manoeuvre_tracks_com_and_tip(reach_result):
     assert reach_clearance(sc.model, res) >= 0.2
     span = sc.reference.tip.times[-1] - sc.reference.tip.times[0]
     assert span <= 3.0
-    # the Lyapunov identity holds with R_d, r_d depending on the state (ERRATA 10)
+    # the Lyapunov identity holds with R_d, r_d depending on the state (docs/ERRATA.md §10)
     assert np.all(np.diff(res.data["V"]) <= 1e-12 * res.data["V"][0])
     assert lyapunov_rate_error(res).max() < 1e-3
 

@@ -28,7 +28,7 @@ def test_tracks_min_snap_path_with_joint_motion(write_scenario, kind, model):
 
 
 def test_printed_sign_of_45_breaks_the_lyapunov_identity(hexrotor):
-    """ERRATA 7: with the printed cross term rho^T (a x c) dV/dt departs from Vdot_design."""
+    """docs/ERRATA.md §7: with the printed cross term rho^T (a x c) dV/dt departs from Vdot_design."""
     from aeromanip.control import Reference, make_controller
     from aeromanip.reference import MinSnap
     from aeromanip.sim.closed_loop import run

@@ -1,4 +1,4 @@
-"""Coordinate-based backstepping tracking law with XYZ Euler angles (paper §3.2, Prop. 1, ERRATA 5-6).
+"""Coordinate-based backstepping tracking law with XYZ Euler angles (paper §3.2, Prop. 1, docs/ERRATA.md §5-6).
 
 Errors: ``z0 = (p - p_d, p_dot - p_d_dot)``, ``z1 = (b - b_d, gamma - gamma_d, r - r_d)`` with
 ``b = R(eta) e3 u`` (11), ``z2 = Y - Y_d`` with ``Y = (b_dot, gamma_dot, r_dot)`` and

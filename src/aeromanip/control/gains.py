@@ -1,4 +1,4 @@
-"""Controller gains, their defaults from the model, and the Lyapunov pair (P, Q) of §3.2 (ERRATA 6)."""
+"""Controller gains, their defaults from the model, and the Lyapunov pair (P, Q) of §3.2 (docs/ERRATA.md §6)."""
 
 from __future__ import annotations
 
@@ -87,7 +87,7 @@ class Gains:
 
     @property
     def Q(self) -> np.ndarray:
-        """Q = -(P A_cl + A_cl^T P), computed rather than printed (ERRATA 6)."""
+        """Q = -(P A_cl + A_cl^T P), computed rather than printed (docs/ERRATA.md §6)."""
         return -(self.P @ self.A_cl + self.A_cl.T @ self.P)
 
     def check(self) -> None:

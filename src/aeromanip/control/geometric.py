@@ -1,11 +1,11 @@
-"""Coordinate-free backstepping tracking law (paper §4.3, Prop. 3, with ERRATA 6-8).
+"""Coordinate-free backstepping tracking law (paper §4.3, Prop. 3, with docs/ERRATA.md §6-8).
 
 Errors: ``z0 = (p - p_d, p_dot - p_d_dot)``, ``z1 = (u - u_d, rho, r - r_d)`` with
 ``rho = theta^{-1}(R_d^T R)`` for a retraction theta, ``z2 = Y - Y_d`` with ``Y = (u_dot, omega, r_dot)``.
 With ``a = R^T B^T P z0`` and ``c = C_theta(-rho) e3 u_d``:
 
-* (45, ERRATA 7): ``V0_dot = -1/2 z0^T Q z0 + (u - u_d) e3^T a + rho^T (c x a)``;
-* (46, ERRATA 8): ``rho_dot = G(rho) omega_e``, ``omega_e = omega - R^T R_d omega_d``;
+* (45, docs/ERRATA.md §7): ``V0_dot = -1/2 z0^T Q z0 + (u - u_d) e3^T a + rho^T (c x a)``;
+* (46, docs/ERRATA.md §8): ``rho_dot = G(rho) omega_e``, ``omega_e = omega - R^T R_d omega_d``;
 * ``Y_d = (u_d_dot - e3^T a, R^T R_d omega_d - G^{-1}(c x a), r_d_dot) - K1 z1`` (K1's rho block inside G^{-1});
 * (50): ``Z_d = Y_d_dot - diag(1, G, I)^T z1 - K2 z2``; (53): ``u_ddot = Z_d[0]`` and
   ``tau = M Z_d[1:] + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u``,
@@ -35,7 +35,7 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     ``targets(t, b_d, flow)`` returns ``(R_d, r_d, checks)`` with checks as (Check, margin, value);
     by default R_d comes from b_d and the reference
     heading by (43) and r_d from the joint reference. ``cross_sign = -1`` reproduces the printed
-    sign of (45), which breaks the Lyapunov identity (kept to demonstrate ERRATA 7 in a test).
+    sign of (45), which breaks the Lyapunov identity (kept to demonstrate docs/ERRATA.md §7 in a test).
     """
     n, m = model.n, model.total_mass
     ret = RETRACTIONS[retraction]
@@ -75,7 +75,7 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     )
     z2 = ca.vertcat(udot, omega, rdot) - Y_d
     D = ca.diagcat(1, ret.G(rho), ca.SX.eye(n))
-    Z_d = flow.d(Y_d) - D.T @ z1 - k2 * z2  # (50) with ERRATA 8
+    Z_d = flow.d(Y_d) - D.T @ z1 - k2 * z2  # (50) with docs/ERRATA.md §8
 
     xi = ca.vertcat(omega, rdot)
     M = com.reduced_mass_matrix(model)(r)

@@ -1,4 +1,4 @@
-"""Simultaneous CoM and tip tracking for a planar two-link arm (paper §5, (57)-(61), ERRATA 9-10).
+"""Simultaneous CoM and tip tracking for a planar two-link arm (paper §5, (57)-(61), docs/ERRATA.md §9-10).
 
 The arm's joints turn about the base y axis; the tip relative to the *system* CoM is then a
 two-link chain in the base x-z plane, ``t(r) - c(r) = -L1 (s1, 0, c1) - L2 (s12, 0, c12)`` with
@@ -7,7 +7,7 @@ effective lengths L1, L2 (for rods with joint 1 at the base CoM,
 c3 = b_d/|b_d| (58) and ``w = y_d - x_d``, ``c2 = s c3 x w/|c3 x w|`` (59), ``R_d = [c2 x c3, c2, c3]``
 (60), and (61) ``R_d^T w = t(r_d) - c(r_d)`` is solved in closed form, elbow sign ``e``. The four
 solutions are the choices of ``s`` and ``e``. R_d and r_d depend on the state through b_d, so their
-derivatives are total time derivatives along the flow (ERRATA 10), taken by AD.
+derivatives are total time derivatives along the flow (docs/ERRATA.md §10), taken by AD.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ class TipError(ValueError):
 
 @dataclass(frozen=True)
 class PlanarTwoLinkIK:
-    """Effective two-link geometry of a model's arm about the system CoM (ERRATA 9)."""
+    """Effective two-link geometry of a model's arm about the system CoM (docs/ERRATA.md §9)."""
 
     L1: float
     L2: float

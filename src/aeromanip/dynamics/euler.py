@@ -1,10 +1,10 @@
-"""Standard-coordinate dynamics with XYZ Euler angles (paper §3, eqs. 2-10, ERRATA 4-5).
+"""Standard-coordinate dynamics with XYZ Euler angles (paper §3, eqs. 2-10, docs/ERRATA.md §4-5).
 
 Coordinates ``q_s = (p0, eta, r)`` with ``eta = (alpha, beta, gamma)`` and
 ``R(eta) = Rx(alpha) Ry(beta) Rz(gamma)`` (10). The standard mass matrix of (2) is
 ``Gamma^T M_s Gamma`` with ``xi_s = Gamma(q_s) q_s_dot``; after the CoM change (4)-(5),
 (6) ``m p'' = m a_g + R e3 u`` and (7) ``M(q) q'' + C q' + N = B(q) tau - S(q)^T R e3 u`` with
-world-frame ``S`` (ERRATA 5). ``C q' + N`` comes from the Lagrangian of ``M(q)`` by AD.
+world-frame ``S`` (docs/ERRATA.md §5). ``C q' + N`` comes from the Lagrangian of ``M(q)`` by AD.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""SO(3) toolkit as CasADi expressions (paper §4.2 with ERRATA 1-3, 8).
+"""SO(3) toolkit as CasADi expressions (paper §4.2 with docs/ERRATA.md §1-3, §8).
 
 Every function takes and returns CasADi expressions (SX, MX or DM), so the same formula serves
 symbolic differentiation, code generation and numeric evaluation. A retraction
@@ -7,7 +7,7 @@ symbolic differentiation, code generation and numeric evaluation. A retraction
 * ``fwd(rho)`` and ``inv(R)`` (the map and its inverse),
 * ``cmap(rho)``: the matrix C(rho) of Definition 4.2, ``theta(rho) = I + hat(rho) C(rho)``,
 * ``dtheta(rho)``: the body-trivialized differential, ``(theta^T d theta)^vee = dtheta(rho) d rho``,
-* ``G(rho) = dtheta(rho)^{-1}``, so that ``d rho/dt = G(rho) omega`` (ERRATA 8).
+* ``G(rho) = dtheta(rho)^{-1}``, so that ``d rho/dt = G(rho) omega`` (docs/ERRATA.md §8).
 
 All three retractions agree with ``exp`` to first order: ``theta(rho) = I + hat(rho) + O(|rho|^2)``.
 """
@@ -25,7 +25,7 @@ _SMALL2 = 1e-6
 
 
 def hat(w):
-    """Skew matrix of a 3-vector, ``hat(w) @ x = w x x`` (36, corrected by ERRATA 1)."""
+    """Skew matrix of a 3-vector, ``hat(w) @ x = w x x`` (36, corrected by docs/ERRATA.md §1)."""
     return ca.vertcat(
         ca.horzcat(0, -w[2], w[1]),
         ca.horzcat(w[2], 0, -w[0]),
@@ -34,7 +34,7 @@ def hat(w):
 
 
 def vee(W):
-    """Inverse of :func:`hat`: ``(W[2,1], W[0,2], W[1,0])`` (ERRATA 1)."""
+    """Inverse of :func:`hat`: ``(W[2,1], W[0,2], W[1,0])`` (docs/ERRATA.md §1)."""
     return ca.vertcat(W[2, 1], W[0, 2], W[1, 0])
 
 
@@ -97,7 +97,7 @@ def exp(rho):
 
 
 def log(R):
-    """Rotation vector of R, ``|rho| <= pi`` (38 with ERRATA 2), accurate at and near pi.
+    """Rotation vector of R, ``|rho| <= pi`` (38 with docs/ERRATA.md §2), accurate at and near pi.
 
     Computed from the quaternion: ``rho = 2 atan2(|q_v|, q_w) q_v/|q_v|``.
     """
@@ -137,12 +137,12 @@ def dexp_inv(x):
 
 
 def dtheta_exp(rho):
-    """Body-trivialized differential of exp: ``dexp(-rho)`` (ERRATA 8)."""
+    """Body-trivialized differential of exp: ``dexp(-rho)`` (docs/ERRATA.md §8)."""
     return dexp(-rho)
 
 
 def G_exp(rho):
-    """``G = dexp(-rho)^{-1}``, so that ``d rho/dt = G omega`` for ``R = exp(rho)`` (ERRATA 8)."""
+    """``G = dexp(-rho)^{-1}``, so that ``d rho/dt = G omega`` for ``R = exp(rho)`` (docs/ERRATA.md §8)."""
     return dexp_inv(-rho)
 
 
@@ -161,7 +161,7 @@ def cay_inv(R):
 
 
 def cmap_cay(rho):
-    """C-map of cay (42 with ERRATA 3): ``4/(4+|rho|^2) (I + hat(rho)/2)``."""
+    """C-map of cay (42 with docs/ERRATA.md §3): ``4/(4+|rho|^2) (I + hat(rho)/2)``."""
     return 4 / (4 + ca.dot(rho, rho)) * (ca.DM.eye(3) + hat(rho) / 2)
 
 
@@ -171,15 +171,15 @@ def dtheta_cay(rho):
 
 
 def G_cay(rho):
-    """``G = I + hat(rho)/2 + rho rho^T/4`` (ERRATA 8)."""
+    """``G = I + hat(rho)/2 + rho rho^T/4`` (docs/ERRATA.md §8)."""
     return ca.DM.eye(3) + hat(rho) / 2 + rho @ rho.T / 4
 
 
-# --- modified Rodrigues parameters, scaled rho = 4 s (ERRATA 8) ----------------------------------
+# --- modified Rodrigues parameters, scaled rho = 4 s (docs/ERRATA.md §8) -------------------------
 
 
 def rod2(rho):
-    """Modified-Rodrigues retraction with ``s = rho/4 = n tan(angle/4)`` (ERRATA 8).
+    """Modified-Rodrigues retraction with ``s = rho/4 = n tan(angle/4)`` (docs/ERRATA.md §8).
 
     ``R = I + (4(1-|s|^2) hat(s) + 8 hat(s)^2)/(1+|s|^2)^2``; defined for every rho and covers
     rotations up to 2 pi.
@@ -211,7 +211,7 @@ def dtheta_rod2(rho):
 
 
 def G_rod2(rho):
-    """``G = (1-|s|^2) I + 2 hat(s) + 2 s s^T`` with ``s = rho/4`` (ERRATA 8, scaled by 4)."""
+    """``G = (1-|s|^2) I + 2 hat(s) + 2 s s^T`` with ``s = rho/4`` (docs/ERRATA.md §8, scaled by 4)."""
     s = rho / 4
     return (1 - ca.dot(s, s)) * ca.DM.eye(3) + 2 * hat(s) + 2 * s @ s.T
 
