@@ -47,7 +47,7 @@ def test_lagrangians_agree(model):
         p0 = rng.normal(size=3)
         v0, xi = split(model, xi_s)
         p = p0 + R @ model.com(r)
-        Ls = model.kinetic_energy(r, xi_s) + m * g * p[2]  # -sum m_i a_g^T p_i = m g p_z
+        Ls = model.kinetic_energy(r, xi_s) - m * g * p[2]  # T - V with V = m g p_z (docs/ERRATA.md §13)
         v = v0 + np.array(S(r)) @ xi
         assert float(L(p, r, v, xi)) == pytest.approx(Ls, rel=1e-13, abs=1e-13)
 
@@ -88,7 +88,6 @@ def test_position_dynamics_29(model):
         np.testing.assert_allclose(pdd, expected, atol=1e-10)
 
 
-@pytest.mark.xfail(strict=True, reason="docs/ERRATA.md §13: reduced_lagrangian carries the printed sign of the potential in (33)")
 def test_reduced_lagrangian_gives_the_position_dynamics_29(hexrotor):
     """With v = R^T p_dot, d/dt dL/dp_dot - dL/dp = R e3 u is m p'' = dL/dp + R e3 u, which is (29)
     (checked against the full dynamics above) only if dL/dp = m a_g = (0, 0, -m g)."""

@@ -67,9 +67,12 @@ def mass_matrix_rate(model: Model) -> ca.Function:
 
 @cache
 def reduced_lagrangian(model: Model) -> ca.Function:
-    """L of (33): ``1/2 m v^T v + 1/2 xi^T M(r) xi - m a_g^T p`` for (p, r, v, xi), J."""
+    """L of (33): ``1/2 m v^T v + 1/2 xi^T M(r) xi + m a_g^T p`` for (p, r, v, xi), J.
+
+    The potential enters with the sign of T - V (docs/ERRATA.md §13; the print has -m a_g^T p).
+    """
     n = model.n
     p, r, v, xi = ca.SX.sym("p", 3), ca.SX.sym("r", n), ca.SX.sym("v", 3), ca.SX.sym("xi", 3 + n)
     m = model.total_mass
-    L = 0.5 * m * ca.dot(v, v) + 0.5 * ca.bilin(reduced_mass_matrix(model)(r), xi, xi) + m * model.gravity * p[2]
+    L = 0.5 * m * ca.dot(v, v) + 0.5 * ca.bilin(reduced_mass_matrix(model)(r), xi, xi) - m * model.gravity * p[2]
     return ca.Function("L", [p, r, v, xi], [L], ["p", "r", "v", "xi"], ["L"])
