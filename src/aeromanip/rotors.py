@@ -9,8 +9,10 @@ from itertools import combinations, product
 import casadi as ca
 import numpy as np
 
+from aeromanip.errors import Error
 
-class LayoutError(ValueError):
+
+class LayoutError(Error, ValueError):
     """A rotor layout is invalid; the message names the rotor or the missing axis."""
 
 

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeromanip.errors import Error
 from aeromanip.model import Model
 
 # Default closed-loop rates (1/s). The control laws cancel the model exactly, so the error
@@ -15,7 +16,7 @@ INNER_RATE = 8.0  # K1 and K2: decay rates of the attitude/lift/joint errors
 EPS_FRACTION = 0.7  # eps as a fraction of its bound; it also sets how hard attitude corrects position
 
 
-class GainError(ValueError):
+class GainError(Error, ValueError):
     """A gain is invalid; the message names it (as ``controller.gains.<name>``)."""
 
 

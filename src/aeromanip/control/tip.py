@@ -18,12 +18,13 @@ import casadi as ca
 import numpy as np
 
 from aeromanip.control.core import Check
+from aeromanip.errors import Error
 from aeromanip.model import Model
 
 MIN_ARM_PLANE_SINE = 0.02  # |c3 x w|/|w|: the tip must not lie on the thrust axis through the CoM
 
 
-class TipError(ValueError):
+class TipError(Error, ValueError):
     """Tip tracking is impossible: unsuitable model or a target out of reach."""
 
 

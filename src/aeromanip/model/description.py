@@ -22,11 +22,13 @@ import numpy as np
 import urdf_parser_py.urdf as urdf
 from urdf_parser_py.xml_reflection.core import ParseError
 
+from aeromanip.errors import Error
+
 MOVING_JOINTS = ("revolute", "continuous", "prismatic")
 SUPPORTED_JOINTS = (*MOVING_JOINTS, "fixed")
 
 
-class ModelError(ValueError):
+class ModelError(Error, ValueError):
     """A model file or description is invalid; the message names the file and the element."""
 
 

@@ -22,14 +22,11 @@ import casadi as ca
 import numpy as np
 
 from aeromanip.compiled import compile_function
+from aeromanip.errors import SimulationError
 from aeromanip.control import Controller
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import RotorLayout
 from aeromanip.sim.plant import StateLayout, joint_friction, plant_rates, rkmk4
-
-
-class SimulationError(RuntimeError):
-    """A monitored condition failed during a run; the message names the time and the condition."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -219,4 +216,4 @@ def _raise_on_failed_check(controller: Controller, data) -> None:
             sat = data["saturated"][:k] > 0
             context = (f" (the rotors could not produce the commanded lift and torque in {100 * sat.mean():.0f} % of the"
                        f" samples before, first at t = {data['t'][np.argmax(sat)]:.4f} s)")
-        raise SimulationError(f"t = {t:.4f} s: {why}; the run was stopped there{context}")
+        raise SimulationError(f"t = {t:.4f} s: {why}; the run was stopped there{context}", float(t), c.name, float(value))
