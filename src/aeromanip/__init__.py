@@ -1,26 +1,45 @@
-"""aeromanip: trajectory control of multirotor aerial manipulators."""
+"""aeromanip: trajectory control of multirotor aerial manipulators.
 
-__version__ = "0.1.0"
+The public names below are imported on first use, so ``import aeromanip`` (or any of its
+sub-packages) stays cheap.
+"""
 
-from aeromanip.model import GRAVITY, Model, ModelError, load_urdf
-from aeromanip.model import presets
-from aeromanip.scenario import Scenario, ScenarioError, load_scenario, simulate
-from aeromanip.sim.closed_loop import SimulationError
-from aeromanip.sim.result import Result
-from aeromanip.sweep import SweepResult, sweep
+from importlib import import_module
+from importlib.metadata import PackageNotFoundError, version
 
-__all__ = [
-    "GRAVITY",
-    "Model",
-    "ModelError",
-    "Result",
-    "Scenario",
-    "ScenarioError",
-    "SimulationError",
-    "load_scenario",
-    "load_urdf",
-    "presets",
-    "simulate",
-    "sweep",
-    "SweepResult",
-]
+try:
+    __version__ = version("aeromanip")
+except PackageNotFoundError:  # a source tree that is not installed
+    __version__ = "0+unknown"
+
+_PUBLIC = {
+    "Error": "aeromanip.errors",
+    "GRAVITY": "aeromanip.model",
+    "Model": "aeromanip.model",
+    "ModelError": "aeromanip.model",
+    "load_urdf": "aeromanip.model",
+    "presets": "aeromanip.model.presets",
+    "Result": "aeromanip.sim.result",
+    "Scenario": "aeromanip.scenario",
+    "ScenarioError": "aeromanip.scenario",
+    "load_scenario": "aeromanip.scenario",
+    "simulate": "aeromanip.scenario",
+    "SimulationError": "aeromanip.errors",
+    "SweepResult": "aeromanip.sweep",
+    "sweep": "aeromanip.sweep",
+}
+
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name: str):
+    if name not in _PUBLIC:
+        raise AttributeError(f"module 'aeromanip' has no attribute {name!r}")
+    module = import_module(_PUBLIC[name])
+    value = module if name == "presets" else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_PUBLIC))

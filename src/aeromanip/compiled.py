@@ -19,7 +19,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from aeromanip import __version__
+from importlib.metadata import version
 
 CACHE_ENV = "AEROMANIP_CACHE_DIR"
 COMPILE_ENV = "AEROMANIP_COMPILE"
@@ -51,7 +51,7 @@ def enabled() -> bool:
 
 def function_key(fn: ca.Function) -> str:
     h = hashlib.sha256()
-    for part in (fn.serialize(), ca.__version__, __version__, " ".join(CFLAGS)):
+    for part in (fn.serialize(), ca.__version__, version("aeromanip"), " ".join(CFLAGS)):
         h.update(part.encode())
     return h.hexdigest()[:24]
 

@@ -18,16 +18,17 @@ from aeromanip.control import KINDS, RETRACTION_NAMES, GainError, Gains, Referen
 from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.dynamics.euler import rot_xyz
+from aeromanip.errors import Error
 from aeromanip.model import Model, ModelError, load_urdf
 from aeromanip.model.presets import PRESETS
 from aeromanip.reference import MinSnap
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
 from aeromanip.sim.closed_loop import Actuators, run
-from aeromanip.sim.plant import StateLayout
+from aeromanip.model.state import StateLayout
 from aeromanip.sim.result import Result
 
 
-class ScenarioError(ValueError):
+class ScenarioError(Error, ValueError):
     """A scenario is invalid; the message names the file and the key."""
 
 
@@ -393,20 +394,6 @@ def shipped_scenario(name: str) -> Path:
     from importlib.resources import files
 
     return Path(str(files("aeromanip") / "scenarios" / f"{name}.toml"))
-
-
-def reach_clearance(model: Model, result: Result) -> float:
-    """Final horizontal distance of the tip beyond the propeller discs, along the base-to-tip direction, m."""
-    from aeromanip.viz.frames import vehicle_pose
-
-    k = len(result.data["t"]) - 1
-    p0, R, r = vehicle_pose(model, result, k)
-    tip = np.array([result.data[f"tip_{a}"][k] for a in "xyz"])
-    d_world = (tip - p0) * np.array([1.0, 1.0, 0.0])
-    dist = np.linalg.norm(d_world)
-    direction = R.T @ (d_world / dist)  # in base coordinates
-    extent = model.rotors.outer_extent(direction / max(np.linalg.norm(direction[:2]), 1e-12)) if model.rotors else 0.0
-    return float(dist - extent)
 
 
 def simulate(scenario: Scenario) -> Result:

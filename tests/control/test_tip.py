@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError
-from aeromanip.scenario import ScenarioError, load_scenario, reach_clearance, shipped_scenario, simulate
+from aeromanip.scenario import ScenarioError, load_scenario, shipped_scenario, simulate
+from aeromanip.viz.frames import reach_clearance
 from conftest import lyapunov_rate_error
 
 

@@ -10,9 +10,22 @@ import typer
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False)
 
 
+def _version(show: bool) -> None:
+    if show:
+        from aeromanip import __version__
+
+        typer.echo(f"aeromanip {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _root() -> None:
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True, help="print the version and exit"),
+) -> None:
     """Trajectory control of multirotor aerial manipulators (backstepping on CasADi)."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # the commands write figures to files; the library leaves the backend to its user
 
 
 def _fail(msg: str, code: int = 2):
@@ -125,9 +138,9 @@ def reach(
     Writes trajectory.csv, summary.json, history.png (Fig. 3), frames.png (Fig. 2) and reach.gif.
     """
     from aeromanip.control import KINDS, RETRACTION_NAMES
-    from aeromanip.scenario import load_scenario, reach_clearance, shipped_scenario, simulate
+    from aeromanip.scenario import load_scenario, shipped_scenario, simulate
     from aeromanip.sim.closed_loop import SimulationError
-    from aeromanip.viz.frames import write_animation, write_frames
+    from aeromanip.viz.frames import reach_clearance, write_animation, write_frames
     from aeromanip.viz.history import write_history
 
     if controller not in KINDS:

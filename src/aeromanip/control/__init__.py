@@ -11,7 +11,7 @@ from aeromanip.control.core import Check, Reference, com_coordinates
 from aeromanip.control.gains import GainError, Gains
 from aeromanip.dynamics import euler as ed
 from aeromanip.model import Model
-from aeromanip.sim.plant import StateLayout
+from aeromanip.model.state import StateLayout
 
 KINDS = ("euler", "geometric")
 RETRACTION_NAMES = ("exp", "cay", "rod2")

@@ -11,7 +11,6 @@ so R stays on SO(3) to round-off. A run of many steps is one ``mapaccum`` loop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cache
 
 import casadi as ca
@@ -19,29 +18,7 @@ import numpy as np
 
 from aeromanip.lie import so3
 from aeromanip.model import Model
-
-
-@dataclass(frozen=True)
-class StateLayout:
-    """Index ranges of the plant state vector for a model with n joints."""
-
-    n: int
-
-    @property
-    def size(self) -> int:
-        return 18 + 2 * self.n
-
-    def split(self, x):
-        """Return (p0, R, r, xi) views of a state vector (CasADi or numpy)."""
-        n = self.n
-        p0, Rv, r, xi = x[0:3], x[3:12], x[12 : 12 + n], x[12 + n : 18 + 2 * n]
-        R = ca.reshape(Rv, 3, 3) if isinstance(x, (ca.SX, ca.MX, ca.DM)) else np.reshape(Rv, (3, 3), order="F")
-        return p0, R, r, xi
-
-    def join(self, p0, R, r, xi):
-        if isinstance(R, (ca.SX, ca.MX, ca.DM)):
-            return ca.vertcat(p0, ca.vec(R), r, xi)
-        return np.concatenate([np.ravel(p0), np.ravel(R, order="F"), np.ravel(r), np.ravel(xi)])
+from aeromanip.model.state import StateLayout
 
 
 def plant_rates(model: Model, x, w, joint_losses: bool = False):

@@ -4,17 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FuncAnimation, PillowWriter
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+import casadi as ca
 
-import casadi as ca  # noqa: E402
-
-from aeromanip.lie import rot_from_quat  # noqa: E402
-from aeromanip.sim.result import Result  # noqa: E402
+from aeromanip.lie import rot_from_quat
+from aeromanip.sim.result import Result
 
 
 _q = ca.SX.sym("q", 4)
@@ -145,3 +142,15 @@ def write_animation(model, result: Result, path, fps: int = 12, seconds_per_seco
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     anim.save(path, writer=PillowWriter(fps=fps))
     plt.close(fig)
+
+
+def reach_clearance(model, result: Result) -> float:
+    """Final horizontal distance of the tip beyond the propeller discs, along the base-to-tip direction, m."""
+    k = len(result.data["t"]) - 1
+    p0, R, r = vehicle_pose(model, result, k)
+    tip = np.array([result.data[f"tip_{a}"][k] for a in "xyz"])
+    d_world = (tip - p0) * np.array([1.0, 1.0, 0.0])
+    dist = np.linalg.norm(d_world)
+    direction = R.T @ (d_world / dist)  # in base coordinates
+    extent = model.rotors.outer_extent(direction / max(np.linalg.norm(direction[:2]), 1e-12)) if model.rotors else 0.0
+    return float(dist - extent)

@@ -4,17 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import casadi as ca
 
-import casadi as ca  # noqa: E402
-
-from aeromanip.dynamics.euler import euler_angles  # noqa: E402
-from aeromanip.lie import rot_from_quat  # noqa: E402
-from aeromanip.sim.result import Result  # noqa: E402
+from aeromanip.dynamics.euler import euler_angles
+from aeromanip.lie import rot_from_quat
+from aeromanip.sim.result import Result
 
 _COLORS = {"x": "tab:red", "y": "tab:green", "z": "tab:blue"}
 

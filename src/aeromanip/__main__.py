@@ -1,0 +1,5 @@
+"""``python -m aeromanip``: the command line."""
+
+from aeromanip.cli.main import app
+
+app(prog_name="aeromanip")
