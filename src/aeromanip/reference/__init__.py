@@ -1,5 +1,7 @@
-"""Reference trajectories as symbolic functions of time."""
+"""Reference trajectories as symbolic functions of time: minimum-snap through waypoints, or a
+smooth spline through a sampled trajectory."""
 
 from aeromanip.reference.minsnap import MinSnap
+from aeromanip.reference.sampled import Sampled
 
-__all__ = ["MinSnap"]
+__all__ = ["MinSnap", "Sampled"]
