@@ -1,4 +1,11 @@
-"""Rotor layouts: rotor geometry and constants, and the map from squared speeds to (u, tau_R) (eq. 1)."""
+"""Rotor layouts: rotor geometry and constants, the wrench the rotors produce, and the prioritized
+allocation of a lift and torque request to rotor thrusts (eq. 1 for parallel axes).
+
+A rotor is known either by speed (thrust and drag constants, speed limits: the variables are the
+squared speeds) or only by thrust (thrust limits and drag torque per newton, as MuJoCo's drone
+models give them: the variables are the thrusts). Per unit thrust both are the same contract:
+``min_thrust``, ``max_thrust`` and ``torque_per_thrust``; the allocation works on thrusts.
+"""
 
 from __future__ import annotations
 
@@ -18,16 +25,56 @@ class LayoutError(ValueError):
 class Rotor:
     """One rotor: position (m, base frame), thrust axis (unit, base frame), spin (+1 counter-clockwise
     about the axis, -1 clockwise), thrust constant kt (N/(rad/s)^2), drag-torque constant km
-    (N m/(rad/s)^2), speed limits (rad/s) and propeller radius (m, for drawing and clearance)."""
+    (N m/(rad/s)^2), speed limits (rad/s) and propeller radius (m, for drawing and clearance).
+
+    A rotor known only by thrust (:meth:`from_thrust`) has ``kt``, ``km`` and the speed limits
+    None; its thrust limits and drag torque per newton are stored instead.
+    """
 
     position: np.ndarray
     axis: np.ndarray
     spin: int
-    kt: float
-    km: float
-    min_speed: float
-    max_speed: float
+    kt: float | None
+    km: float | None
+    min_speed: float | None
+    max_speed: float | None
     radius: float = 0.0
+    # set by from_thrust only: (min_thrust N, max_thrust N, torque_per_thrust N m/N)
+    thrust_model: tuple[float, float, float] | None = None
+
+    @classmethod
+    def from_thrust(cls, position, axis, torque_per_thrust: float, min_thrust: float, max_thrust: float,
+                    radius: float = 0.0) -> "Rotor":
+        """A rotor known by thrust: limits (N) and signed drag torque about the axis per newton of
+        thrust (N m/N); the spin is the sign that torque implies (-sign, +1 when zero)."""
+        spin = -1 if torque_per_thrust > 0 else 1
+        return cls(np.asarray(position, float), np.asarray(axis, float), spin, None, None, None, None, float(radius),
+                   (float(min_thrust), float(max_thrust), float(torque_per_thrust)))
+
+    @property
+    def speed_based(self) -> bool:
+        """True for a rotor known by speed (kt, km, speed limits)."""
+        return self.thrust_model is None
+
+    @property
+    def min_thrust(self) -> float:
+        """Least thrust, N."""
+        return self.kt * self.min_speed**2 if self.speed_based else self.thrust_model[0]
+
+    @property
+    def max_thrust(self) -> float:
+        """Largest thrust, N."""
+        return self.kt * self.max_speed**2 if self.speed_based else self.thrust_model[1]
+
+    @property
+    def torque_per_thrust(self) -> float:
+        """Drag torque about the thrust axis per newton of thrust, N m/N (signed: -spin km/kt)."""
+        return -self.spin * self.km / self.kt if self.speed_based else self.thrust_model[2]
+
+    @property
+    def unit(self) -> float:
+        """Thrust per unit of the allocation variable: kt (N/(rad/s)^2) on squared speeds, 1 on thrusts."""
+        return self.kt if self.speed_based else 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,11 +87,17 @@ class RotorLayout:
     def __post_init__(self):
         if not self.rotors:
             raise LayoutError("a rotor layout needs at least one rotor")
+        if len({r.speed_based for r in self.rotors}) > 1:
+            raise LayoutError("a layout cannot mix rotors known by speed with rotors known only by thrust")
         for i, r in enumerate(self.rotors, 1):
-            if not r.min_speed <= r.max_speed:
-                raise LayoutError(f"rotor {i}: min_speed {r.min_speed} > max_speed {r.max_speed}")
-            if r.min_speed < 0 or r.kt <= 0 or r.km < 0:
-                raise LayoutError(f"rotor {i}: needs kt > 0, km >= 0 and min_speed >= 0")
+            if r.speed_based:
+                if not r.min_speed <= r.max_speed:
+                    raise LayoutError(f"rotor {i}: min_speed {r.min_speed} > max_speed {r.max_speed}")
+                if r.min_speed < 0 or r.kt <= 0 or r.km < 0:
+                    raise LayoutError(f"rotor {i}: needs kt > 0, km >= 0 and min_speed >= 0")
+            elif not 0 <= r.min_thrust < r.max_thrust or not np.isfinite([r.max_thrust, r.torque_per_thrust]).all():
+                raise LayoutError(f"rotor {i}: needs finite thrust limits 0 <= min_thrust < max_thrust, got "
+                                  f"{r.min_thrust}..{r.max_thrust} N")
             if abs(np.linalg.norm(r.axis) - 1) > 1e-9:
                 raise LayoutError(f"rotor {i}: thrust axis {np.asarray(r.axis).tolist()} is not a unit vector")
             if r.spin not in (1, -1):
@@ -60,37 +113,83 @@ class RotorLayout:
                 raise LayoutError(f"the layout cannot produce {axis} torque independently of lift")
         if np.linalg.matrix_rank(A) < 4:
             raise LayoutError("the layout cannot produce lift, roll, pitch and yaw torque independently")
+        if self.tilted:
+            W = self.wrench_matrix()
+            if np.linalg.matrix_rank(W) < 4 + np.linalg.matrix_rank(W[3:5]):
+                raise LayoutError("the tilted rotors cannot hold the lateral force at zero while producing lift, "
+                                  "roll, pitch and yaw torque independently")
 
-    def allocation_matrix(self) -> np.ndarray:
-        """4 x k matrix: rows (u, tau_x, tau_y, tau_z), columns rotors, acting on squared speeds.
+    @property
+    def speed_based(self) -> bool:
+        """True when the rotors are known by speed (kt, km, speed limits), False when only by thrust."""
+        return self.rotors[0].speed_based
 
-        Rotor i contributes thrust ``kt a_i`` at ``p_i`` and drag torque ``-spin_i km a_i``; ``u`` is the
-        base-z component of the total thrust.
+    @property
+    def tilted(self) -> bool:
+        """True when some thrust axis has a component across base z (more than round-off)."""
+        return bool(np.abs(np.array([r.axis for r in self.rotors], float)[:, :2]).max() > _TILT_TOL)
+
+    def wrench_matrix(self) -> np.ndarray:
+        """6 x k matrix from rotor thrusts (N) to the base wrench (torque N m, force N; base frame,
+        at the base origin).
+
+        Rotor i's thrust ``f_i a_i`` at ``p_i`` comes with drag torque ``torque_per_thrust_i f_i a_i``.
         """
         cols = []
         for r in self.rotors:
-            f = r.kt * np.asarray(r.axis, float)
-            tau = np.cross(r.position, f) - r.spin * r.km * np.asarray(r.axis, float)
-            cols.append(np.r_[f[2], tau])
+            a = np.asarray(r.axis, float)
+            cols.append(np.r_[np.cross(r.position, a) + r.torque_per_thrust * a, a])
         return np.array(cols).T
+
+    def allocation_matrix(self) -> np.ndarray:
+        """4 x k matrix: rows (u, tau_x, tau_y, tau_z), columns rotors, acting on the rotor variables:
+        squared speeds ((rad/s)^2) for speed rotors, thrusts (N) for thrust rotors.
+
+        ``u`` is the base-z component of the total thrust (rows of :meth:`wrench_matrix`).
+        """
+        return self.wrench_matrix()[[5, 0, 1, 2]] * np.array([r.unit for r in self.rotors])
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds of the squared speeds, (rad/s)^2."""
-        return (np.array([r.min_speed**2 for r in self.rotors]), np.array([r.max_speed**2 for r in self.rotors]))
+        """Bounds of the rotor variables of :meth:`allocation_matrix`: squared speeds, (rad/s)^2, or thrusts, N."""
+        unit = np.array([r.unit for r in self.rotors])
+        lo, hi = self.thrust_bounds
+        return lo / unit, hi / unit
+
+    @property
+    def thrust_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Thrust limits of the rotors, N."""
+        return np.array([r.min_thrust for r in self.rotors]), np.array([r.max_thrust for r in self.rotors])
+
+    @cached_property
+    def f_wrench(self) -> ca.Function:
+        """CasADi function: rotor speeds (rad/s; thrusts, N, for thrust rotors) -> base wrench of
+        :meth:`wrench_matrix` (torque N m, force N)."""
+        v = ca.SX.sym("v", len(self.rotors))
+        thrust = ca.DM([r.kt for r in self.rotors]) * v * v if self.speed_based else v
+        return ca.Function("rotor_wrench", [v], [ca.DM(self.wrench_matrix()) @ thrust], ["v"], ["wrench"])
 
     @cached_property
     def f_allocate(self) -> ca.Function:
-        """CasADi function (u, tau_R) -> (speeds, achieved (u, tau), stage): see :meth:`allocate`."""
+        """CasADi function (u, tau_R) -> (rotor, thrusts, wrench, stage): see :meth:`allocate`.
+
+        ``rotor`` is the speeds (rad/s) for speed rotors, the thrusts (N) for thrust rotors;
+        ``wrench`` (6) is what the thrusts produce (torque, force; base frame, at the base origin);
+        ``stage`` 1 when the request is met exactly, 2-4 the priority stage that was needed.
+        """
         return _allocation_function(self)
 
     def allocate(self, u, tau_R) -> "Allocation":
-        """Rotor speeds (rad/s) for lift u (N) and base torque tau_R (N m), one request or arrays.
+        """Rotor thrusts (N) and speeds (rad/s) for lift u (N) and base torque tau_R (N m), with zero
+        lateral force; one request or arrays.
 
-        A request that the speed limits allow is met exactly (squared speeds as close to mid-range
-        as possible). Otherwise lift and roll/pitch torque are kept and yaw torque is given up as
-        little as the limits allow; if that too is impossible, roll/pitch torque is scaled down
-        (same direction) as little as possible, lift first clipped to its achievable range.
+        A request that the limits allow is met exactly (thrusts as close to mid-range as possible,
+        relative to each rotor's range; with tilted rotors the base-x and -y force is held at zero).
+        Otherwise, in order: lift, roll/pitch torque and zero lateral force are kept and yaw torque
+        is given up as little as the limits allow; if that too is impossible, roll/pitch torque is
+        scaled down (same direction) as little as possible, lift first clipped to its achievable
+        range; as a last resort, the clipped least-squares thrusts (lateral force then a by-product
+        of that fit).
         """
         u = np.asarray(u, float)
         tau = np.asarray(tau_R, float)
@@ -99,10 +198,10 @@ class RotorLayout:
         if T.shape[-1] != 3 or T.shape[0] != U.shape[0]:
             raise ValueError(f"allocate: tau_R must be 3 values per request, got shape {tau.shape} for {U.size} lifts")
         f = self.f_allocate.map(U.size)
-        speeds, achieved, stage = (np.array(v) for v in f(U.reshape(1, -1), T.T))
-        speeds, achieved, stage = speeds.T, achieved.T, stage.ravel()
-        request = np.c_[U, T]
-        res = Allocation(speeds, achieved[:, 0], achieved[:, 1:], stage > 1, request - achieved)
+        rotor, thrusts, wrench, stage = (np.array(v).T for v in f(U.reshape(1, -1), T.T))
+        achieved = wrench[:, [5, 0, 1, 2]]
+        res = Allocation(rotor if self.speed_based else None, thrusts, achieved[:, 0], achieved[:, 1:], wrench[:, 3:],
+                         stage.ravel() > 1, np.c_[U, T] - achieved)
         return res.first() if single else res
 
     def outer_extent(self, direction) -> float:
@@ -137,48 +236,65 @@ class RotorLayout:
 
 @dataclass(frozen=True)
 class Allocation:
-    """Result of :meth:`RotorLayout.allocate`: speeds (rad/s), achieved lift (N) and torque (N m),
-    ``saturated`` (the request could not be met exactly) and the residual request - achieved."""
+    """Result of :meth:`RotorLayout.allocate`: speeds (rad/s; None for thrust rotors), thrusts (N),
+    achieved lift (N), torque (N m) and force (N, base frame; x and y are the lateral force),
+    ``saturated`` (the request could not be met exactly) and the residual (u, tau) request - achieved."""
 
-    speeds: np.ndarray
+    speeds: np.ndarray | None
+    thrusts: np.ndarray
     u: np.ndarray
     tau: np.ndarray
+    force: np.ndarray
     saturated: np.ndarray
     residual: np.ndarray
 
     def first(self) -> "Allocation":
-        return Allocation(self.speeds[0], float(self.u[0]), self.tau[0], bool(self.saturated[0]), self.residual[0])
+        return Allocation(None if self.speeds is None else self.speeds[0], self.thrusts[0], float(self.u[0]),
+                          self.tau[0], self.force[0], bool(self.saturated[0]), self.residual[0])
 
 
 _FEAS_TOL = 1e-12
+_TILT_TOL = 1e-9  # lateral axis components below this are round-off (axes read from rotated frames)
 MAX_ALLOCATION_ROTORS = 8
 
 
 def _allocation_function(layout: RotorLayout) -> ca.Function:
     """Prioritized allocation as one CasADi expression, exact by enumeration of active sets.
 
-    In scaled variables ``y = (s - mid)/(hi - lo)`` (s the squared speeds), ``|y_i| <= 1/2``:
+    Rows: lift u, roll and pitch torque, lateral force (f_x, f_y, tilted layouts only: for parallel
+    axes these rows are zero), then yaw torque; m = 4 or 6 rows, the first m - 1 "kept". In scaled
+    variables ``y = (f - mid)/(hi - lo)`` (f the thrusts), ``|y_i| <= 1/2``:
 
-    1. min |y|^2 s.t. ``B y = c`` (all four rows): the optimum is the min-norm point with some set
-       of bounds active, so every active set of size <= k - 4 is a candidate;
-    2. else keep (u, tau_x, tau_y) exactly and make the yaw torque as close as possible: an LP,
-       optimal at a vertex (k - 3 bounds active);
-    3. else maximize the roll/pitch scale lambda in [0, 1] with lift kept: an LP in (y, lambda).
+    1. min |y|^2 s.t. ``B y = c`` (all m rows): the optimum is the min-norm point with some set of
+       bounds active, so every active set of size <= k - m is a candidate;
+    2. else keep the m - 1 kept rows exactly and make the yaw torque as close as possible: an LP,
+       optimal at a vertex (k - m + 1 bounds active);
+    3. else maximize the roll/pitch scale lambda in [0, 1] with lift (and zero lateral force)
+       kept: an LP in (y, lambda), optimal at a vertex (lambda free with m - 2 free y, or lambda = 0);
+    4. else the least-squares y over all rows, clipped to the box.
 
-    The layout is fixed, so every candidate's linear solve is a constant matrix computed here;
-    the expression is a few multiplications per candidate and a selection.
+    Candidates: stage 1 sum_{s <= k-m} C(k, s) 2^s, stage 2 C(k, m-1) 2^(k-m+1), stage 3
+    C(k, m-2) 2^(k-m+2) plus stage 2's count. At most 8 rotors: 7073 candidates for 8 parallel
+    rotors, 2145 for 8 tilted ones, 85 for a tilted hexarotor (its 6 x 6 system is square: one
+    exact candidate, and the stage 2 and 3 vertices of a line and a plane in the box).
+    The layout is fixed, so every candidate's linear solve is a constant matrix computed here
+    (stage 3's request-dependent column is eliminated with a left null vector); the expression
+    is a few multiplications per candidate and a selection.
     """
-    A = layout.allocation_matrix()
-    k = A.shape[1]
+    W = layout.wrench_matrix()
+    k = W.shape[1]
     if k > MAX_ALLOCATION_ROTORS:
         raise LayoutError(f"allocation supports up to {MAX_ALLOCATION_ROTORS} rotors (the active-set enumeration grows as 2^k); this layout has {k}")
-    lo, hi = layout.bounds
+    rows = [5, 0, 1, 3, 4, 2] if layout.tilted else [5, 0, 1, 2]
+    A, m = W[rows], len(rows)
+    mk = m - 1  # kept rows
+    lo, hi = layout.thrust_bounds
     mid, span = (lo + hi) / 2, hi - lo
-    B = A * span  # B y = w - A mid
+    B = A * span  # B y = A f - A mid
     u, tau = ca.SX.sym("u"), ca.SX.sym("tau", 3)
-    u_min, u_max = float(A[0] @ lo), float(A[0] @ hi)
+    u_min, u_max = float(np.minimum(A[0] * lo, A[0] * hi).sum()), float(np.maximum(A[0] * lo, A[0] * hi).sum())
     u_c = ca.fmin(ca.fmax(u, u_min), u_max)
-    c = ca.vertcat(u_c, tau) - A @ mid
+    c = ca.vertcat(u_c, tau[0], tau[1], ca.DM.zeros(m - 4), tau[2]) - A @ mid
 
     def feasible(y, extra=None):
         ok = ca.mmax(ca.fabs(y)) <= 0.5 + _FEAS_TOL
@@ -202,11 +318,11 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
 
     # stage 1
     cands = []
-    for size in range(0, k - 3):
+    for size in range(0, k - m + 1):
         for S in combinations(range(k), size):
             F = [i for i in range(k) if i not in S]
             BF = B[:, F]
-            if np.linalg.matrix_rank(BF) < 4:
+            if np.linalg.matrix_rank(BF) < m:
                 continue
             K = BF.T @ np.linalg.inv(BF @ BF.T)
             for signs in product((-1, 1), repeat=size):
@@ -216,41 +332,47 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
                 cands.append((y, feasible(y), ca.dot(y, y)))
     y1, ok1 = select(cands)
 
-    # stage 2: rows u, tau_x, tau_y exact; yaw as close as possible
-    B3, Bz = B[:3], B[3]
+    # stage 2: kept rows exact; yaw as close as possible
+    BK, Bz = B[:mk], B[mk]
 
     def vertices(rhs, cost):
-        """Candidates with three free y solving B3 y = rhs and the others at their bounds."""
+        """Candidates with mk free y solving BK y = rhs and the others at their bounds."""
         out = []
-        for F in combinations(range(k), 3):
-            if abs(np.linalg.det(B3[:, F])) < 1e-12 * np.abs(B3).max() ** 3:
+        for F in combinations(range(k), mk):
+            if abs(np.linalg.det(BK[:, F])) < 1e-12 * np.abs(BK).max() ** mk:
                 continue
-            Kinv = np.linalg.inv(B3[:, F])
+            Kinv = np.linalg.inv(BK[:, F])
             S = [i for i in range(k) if i not in F]
             for signs in product((-1, 1), repeat=len(S)):
                 y = fixed(S, signs)
-                y[list(F)] = Kinv @ (rhs - B3[:, S] @ (0.5 * np.array(signs)))
+                y[list(F)] = Kinv @ (rhs - BK[:, S] @ (0.5 * np.array(signs)))
                 out.append((y, feasible(y), cost(y)))
         return out
 
-    y2, ok2 = select(vertices(c[:3], lambda y: ca.fabs(ca.dot(ca.DM(Bz), y) - c[3])))
+    y2, ok2 = select(vertices(c[:mk], lambda y: ca.fabs(ca.dot(ca.DM(Bz), y) - c[mk])))
 
-    # stage 3: max lambda with B3 y = (c_u, lambda tau_xy - (A mid)_xy)
-    d = ca.vertcat(0, tau[0], tau[1])  # direction of the torque request
-    base = c[:3] - d
+    # stage 3: max lambda with BK y = c_K - (1 - lambda) d, d the roll/pitch request
+    d = ca.vertcat(0, tau[0], tau[1], ca.DM.zeros(mk - 3))
+    base = c[:mk] - d
     cands = []
-    for F in combinations(range(k), 2):  # lambda free, two free y
+    for F in combinations(range(k), mk - 1):  # lambda free, mk - 1 free y
+        BF = BK[:, F]
+        if np.linalg.matrix_rank(BF) < mk - 1:
+            continue
+        # [BF, -d] (y_F, lambda) = rhs: n^T BF = 0 gives lambda = -n.rhs / n.d, then y_F = BF^+ (rhs + lambda d);
+        # det([BF, -d]) = -(n.d) det([BF, n]), the same singularity test as a direct solve
+        n = np.linalg.svd(BF)[0][:, -1]
+        g = np.linalg.det(np.c_[BF, n])
+        P = np.linalg.pinv(BF)
+        nd = ca.dot(ca.DM(n), d)
         S = [i for i in range(k) if i not in F]
         for signs in product((-1, 1), repeat=len(S)):
             y = fixed(S, signs)
-            rhs = base - B3[:, S] @ (0.5 * np.array(signs))
-            # [B3_F, -d] (y_F, lambda) = rhs, solved symbolically since d depends on the request
-            Msym = ca.horzcat(ca.DM(B3[:, F]), -d)
-            sol = ca.solve(Msym, rhs)
-            y[list(F)] = sol[:2]
-            lam = sol[2]
+            rhs = base - BK[:, S] @ (0.5 * np.array(signs))
+            lam = -ca.dot(ca.DM(n), rhs) / nd
+            y[list(F)] = P @ (rhs + lam * d)
             ok = feasible(y, ca.logic_and(lam >= -_FEAS_TOL, lam <= 1 + _FEAS_TOL))
-            ok = ca.logic_and(ok, ca.fabs(ca.det(Msym)) > 1e-12)
+            ok = ca.logic_and(ok, ca.fabs(g * nd) > 1e-12)
             cands.append((y, ok, -lam))
     cands += vertices(base, lambda y: ca.DM(0.0))  # lambda = 0
     y3, ok3 = select(cands)
@@ -259,10 +381,11 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     y = ca.if_else(ok1, y1, ca.if_else(ok2, y2, ca.if_else(ok3, y3, fallback)))
     stage = ca.if_else(ok1, 1, ca.if_else(ok2, 2, ca.if_else(ok3, 3, 4)))
     stage = ca.if_else(ca.logic_and(stage == 1, u_c != u), 2, stage)  # lift clipped: not met exactly
-    s_sq = mid + span * y
-    speeds = ca.sqrt(ca.fmax(s_sq, 0))
-    achieved = ca.DM(A) @ s_sq
-    return ca.Function("allocate", [u, tau], [speeds, achieved, stage], ["u", "tau_R"], ["speeds", "achieved", "stage"])
+    thrusts = mid + span * y
+    rotor = ca.sqrt(ca.fmax(thrusts / ca.DM([r.kt for r in layout.rotors]), 0)) if layout.speed_based else thrusts
+    wrench = ca.DM(W) @ thrusts
+    return ca.Function("allocate", [u, tau], [rotor, thrusts, wrench, stage], ["u", "tau_R"],
+                       ["rotor", "thrusts", "wrench", "stage"])
 
 
 # Hexrotor preset (paper §5: Y6, three spokes at 120 degrees): 0.275 m spokes and 10-inch

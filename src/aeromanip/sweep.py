@@ -95,7 +95,7 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     col = {k: i for i, k in enumerate(names)}
     hover = model.total_mass * model.gravity
     extra = [] if scenario.actuators is None or scenario.actuators.time_constant == 0 else [
-        scenario.actuators.layout.allocate(hover, np.zeros(3)).speeds]
+        scenario.actuators.hover(hover)]
     ts = (np.arange(steps) * period).reshape(1, -1)
     out = {k: np.empty(runs) for k in ("fce", "mce", "fje", "fte", "stop")}
     stop_check = [""] * runs

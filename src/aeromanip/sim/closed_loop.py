@@ -9,7 +9,8 @@ carried along unchanged.
 By default the law is evaluated at every integrator stage (the continuous-time closed loop);
 with ``control_dt`` its outputs are held over each control period (zero-order hold). With
 actuators the commanded lift and base torque are allocated to rotor speeds once per period and
-the plant receives the wrench the rotors produce (after a first-order motor lag if any).
+the plant receives the full wrench the rotors produce (torque and force, base frame, at the base
+origin; after a first-order motor lag if any), lateral force included for tilted rotors.
 The whole run is one CasADi ``mapaccum`` loop.
 """
 
@@ -25,7 +26,7 @@ from aeromanip.compiled import compile_function
 from aeromanip.control import Controller
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import RotorLayout
-from aeromanip.sim.plant import StateLayout, plant_rates, rkmk4
+from aeromanip.sim.plant import StateLayout, plant_rates, plant_rates_wrench, rkmk4
 
 
 class SimulationError(RuntimeError):
@@ -34,7 +35,11 @@ class SimulationError(RuntimeError):
 
 @dataclass(frozen=True, eq=False)
 class Actuators:
-    """Rotors between controller and plant: layout and first-order motor time constant (s, 0 = ideal)."""
+    """Rotors between controller and plant: layout and first-order motor time constant (s, 0 = ideal).
+
+    The rotor variables (lagged, recorded) are the speeds (rad/s) of speed rotors, the thrusts (N)
+    of thrust rotors.
+    """
 
     layout: RotorLayout
     time_constant: float = 0.0
@@ -42,6 +47,15 @@ class Actuators:
     @property
     def k(self) -> int:
         return len(self.layout.rotors)
+
+    @property
+    def names(self) -> list[str]:
+        """Record columns of the rotor variables: ``w_i`` (speeds) or ``f_i`` (thrusts)."""
+        return [f"{'w' if self.layout.speed_based else 'f'}_{i + 1}" for i in range(self.k)]
+
+    def hover(self, lift: float) -> np.ndarray:
+        """Rotor variables of the allocation of lift (N) with zero torque: the motors' start state."""
+        return np.array(self.layout.f_allocate(lift, np.zeros(3))[0]).ravel()
 
 
 def record_names(controller: Controller, tip_frame: str | None, actuators: Actuators | None = None) -> list[str]:
@@ -55,7 +69,7 @@ def record_names(controller: Controller, tip_frame: str | None, actuators: Actua
     if controller.reference.tip is not None:
         names += ["tip_ref_x", "tip_ref_y", "tip_ref_z"]
     if actuators is not None:
-        names += [f"w_{i + 1}" for i in range(actuators.k)] + ["saturated"]
+        names += actuators.names + ["saturated"]
     names += [f"margin_{c.name}" for c in controller.checks] + [f"value_{c.name}" for c in controller.checks]
     return names
 
@@ -106,16 +120,20 @@ def loop_step(
     z0, halted, P = X[:nz], X[nz], X[nz + 1 :]
     x, u = X[:nx], X[nx]
 
-    def rates_with(uddot, tau, wrench=None, w_cmd=None):
+    def rates_with(uddot, tau, wrench=None, v_cmd=None):
         def rates(tt, z):
-            if lag:
-                w = z[nx + 2 :]
-                achieved = ca.DM(actuators.layout.allocation_matrix()) @ (w * w)
-                dw = (w_cmd - w) / actuators.time_constant
+            dv = ca.DM.zeros(0, 1)
+            if actuators is None:
+                plant = plant_rates(model, z[:nx], ca.vertcat(z[nx], tau))
             else:
-                achieved, dw = (ca.vertcat(z[nx], tau[:3]) if wrench is None else wrench), ca.DM.zeros(0, 1)
-            w_plant = ca.vertcat(achieved, tau[3:])
-            return ca.vertcat(plant_rates(model, z[:nx], w_plant), z[nx + 1], uddot, dw)
+                if lag:
+                    v = z[nx + 2 :]
+                    wrench_now = actuators.layout.f_wrench(v)
+                    dv = (v_cmd - v) / actuators.time_constant
+                else:
+                    wrench_now = wrench
+                plant = plant_rates_wrench(model, z[:nx], wrench_now, tau[3:])
+            return ca.vertcat(plant, z[nx + 1], uddot, dv)
 
         return rates
 
@@ -130,12 +148,11 @@ def loop_step(
     else:
         out0 = law(t, x, u, X[nx + 1], P)
         uddot, tau = out0[0], out0[1]
-        wrench = w_cmd = None
+        wrench = v_cmd = None
         if actuators is not None:
-            w_cmd, achieved, stage = actuators.layout.f_allocate(u, tau[:3])
-            wrench = achieved
-            rotor = [X[nx + 2 : nx + 2 + nw] if lag else w_cmd, stage > 1]
-        held = rates_with(uddot, tau, wrench, w_cmd)
+            v_cmd, _, wrench, stage = actuators.layout.f_allocate(u, tau[:3])
+            rotor = [X[nx + 2 : nx + 2 + nw] if lag else v_cmd, stage > 1]
+        held = rates_with(uddot, tau, wrench, v_cmd)
         z = z0
         for k in range(int(round((control_dt or dt) / dt))):
             z = rkmk4(z, t + k * dt, dt, held)
@@ -165,7 +182,7 @@ def run(
 ) -> Trajectory:
     """Simulate the closed loop from plant state x0 with hover lift ``u = m g``, ``u_dot = 0``.
 
-    Rotors with a time constant start at the speeds of the hover allocation. Raises
+    Rotors with a time constant start at the speeds (thrusts) of the hover allocation. Raises
     :class:`SimulationError` naming the time and condition if a monitored check fails.
     """
     model = controller.model
@@ -175,7 +192,7 @@ def run(
     hover = model.total_mass * model.gravity
     X0 = [np.asarray(x0, float), [hover, 0.0]]
     if actuators is not None and actuators.time_constant > 0:
-        X0.append(actuators.layout.allocate(hover, np.zeros(3)).speeds)
+        X0.append(actuators.hover(hover))
     X0 = np.concatenate(X0 + [[0.0], controller.reference.values])
     ts = np.arange(steps) * period
     X_all, recs = compile_function(_loop(step, steps))(X0, ts.reshape(1, -1))

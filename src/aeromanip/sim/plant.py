@@ -45,13 +45,23 @@ class StateLayout:
 
 
 def plant_rates(model: Model, x, w):
-    """Rates of the plant state in local form: (dp0/dt, omega0, dr/dt, dxi/dt).
+    """Rates of the plant state in local form: (dp0/dt, omega0, dr/dt, dxi/dt) under inputs
+    ``w = (u, tau_R, tau_r)`` (lift along base z at the base origin, N; torques, N m).
 
     The attitude entry is the body angular velocity; :func:`rkmk4` turns it into ``dR/dt = R hat(omega)``.
     """
-    layout = StateLayout(model.n)
-    _, R, r, xi = layout.split(x)
-    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics(R, r, xi, w[0], w[1:]))
+    return _rates(model, x, lambda R, r, xi: model.f_forward_dynamics(R, r, xi, w[0], w[1:]))
+
+
+def plant_rates_wrench(model: Model, x, wrench, tau_r):
+    """Rates of the plant state as :func:`plant_rates`, under any base wrench (torque N m, force N;
+    base frame, at the base origin) and joint torques tau_r (N m or N)."""
+    return _rates(model, x, lambda R, r, xi: model.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r))
+
+
+def _rates(model: Model, x, xidot):
+    _, R, r, xi = StateLayout(model.n).split(x)
+    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], xidot(R, r, xi))
 
 
 def rkmk4(x, t, dt: float, rates, k1=None):

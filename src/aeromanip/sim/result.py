@@ -12,6 +12,15 @@ import numpy as np
 from aeromanip.sim.closed_loop import Trajectory
 
 
+def rotor_columns(data) -> tuple[list[np.ndarray], str]:
+    """Recorded rotor variables ``w_1..w_k`` (speeds) or ``f_1..f_k`` (thrust rotors) and their axis label."""
+    prefix, label = ("w", "rotor speed [rad/s]") if "w_1" in data else ("f", "rotor thrust [N]")
+    values = []
+    while f"{prefix}_{len(values) + 1}" in data:
+        values.append(data[f"{prefix}_{len(values) + 1}"])
+    return values, label
+
+
 @dataclass
 class Result:
     """A run's samples (``data[column]``), the CSV column order and a summary dict."""
@@ -46,13 +55,10 @@ class Result:
             summary["saturated_fraction"] = float(np.mean(d["saturated"] > 0))
             first = np.flatnonzero(d["saturated"] > 0)
             summary["first_saturation_s"] = float(d["t"][first[0]]) if first.size else None
-            k = 1
-            speeds = []
-            while f"w_{k}" in d:
-                speeds.append(d[f"w_{k}"])
-                k += 1
-            summary["min_rotor_speed_rad_s"] = float(np.min(speeds))
-            summary["max_rotor_speed_rad_s"] = float(np.max(speeds))
+            values, label = rotor_columns(d)
+            unit = "speed_rad_s" if label.startswith("rotor speed") else "thrust_n"
+            summary[f"min_rotor_{unit}"] = float(np.min(values))
+            summary[f"max_rotor_{unit}"] = float(np.max(values))
         summary["samples"] = int(len(d["t"]))
         summary["wall_time_s"] = float(wall_time)
         return cls(columns, {c: d[c] for c in columns}, summary, dict(meta or {}))

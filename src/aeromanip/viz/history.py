@@ -14,7 +14,7 @@ import casadi as ca  # noqa: E402
 
 from aeromanip.dynamics.euler import euler_angles  # noqa: E402
 from aeromanip.lie import rot_from_quat  # noqa: E402
-from aeromanip.sim.result import Result  # noqa: E402
+from aeromanip.sim.result import Result, rotor_columns  # noqa: E402
 
 _COLORS = {"x": "tab:red", "y": "tab:green", "z": "tab:blue"}
 
@@ -32,7 +32,7 @@ def _rpy(d):
 def history_figure(result: Result, joint_names, title: str = ""):
     """Return a matplotlib figure: CoM (and tip), attitude, joints, lift, torques, V."""
     d, t = result.data, result.data["t"]
-    extra = [c for c in ("w_1",) if c in d]
+    extra = [c for c in ("w_1", "f_1") if c in d]
     rows = 4 if not extra else 5
     fig, ax = plt.subplots(rows, 2, figsize=(12, 2.6 * rows), sharex=True, constrained_layout=True)
     a = ax[0, 0]
@@ -83,11 +83,10 @@ def history_figure(result: Result, joint_names, title: str = ""):
     a.legend(fontsize=7)
     if extra:
         a = ax[4, 0]
-        k = 1
-        while f"w_{k}" in d:
-            a.plot(t, d[f"w_{k}"], label=f"rotor {k}")
-            k += 1
-        a.set_ylabel("rotor speed [rad/s]")
+        values, label = rotor_columns(d)
+        for k, v in enumerate(values, 1):
+            a.plot(t, v, label=f"rotor {k}")
+        a.set_ylabel(label)
         a.legend(ncol=3, fontsize=7)
         ax[4, 1].axis("off")
     for a in ax[-1]:
