@@ -42,7 +42,7 @@ _SECTIONS = {
     "initial": {"com_offset", "rpy_offset", "joint_offset"},
     "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
 }
-_ROTOR_KEYS = {"position", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius"}
+_ROTOR_KEYS = {"position", "frame", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius"}
 
 
 @dataclass
@@ -274,11 +274,17 @@ def _actuators(rd: _Reader, model: Model) -> Actuators:
                 for k in rs:
                     if k not in _ROTOR_KEYS:
                         rd.fail(f"{where}.{k}", f"unknown key (known: {', '.join(sorted(_ROTOR_KEYS))})")
-                for k in ("position", "spin", "kt", "km", "min_speed", "max_speed"):
+                if "frame" in rs and "position" in rs:
+                    rd.fail(where, "give frame or position, not both")
+                for k in ("spin", "kt", "km", "min_speed", "max_speed") + (() if "frame" in rs else ("position",)):
                     if k not in rs:
                         rd.fail(f"{where}.{k}", "missing key")
                 axis = rd.array(rs, "axis", f"{where}.axis", (3,)) if "axis" in rs else np.array([0.0, 0.0, 1.0])
-                rotors.append(Rotor(rd.array(rs, "position", f"{where}.position", (3,)), axis, int(rs["spin"]),
+                if "frame" in rs:
+                    position, axis = _frame_rotor(rd, model, str(rs["frame"]), axis, f"{where}.frame")
+                else:
+                    position = rd.array(rs, "position", f"{where}.position", (3,))
+                rotors.append(Rotor(position, axis, int(rs["spin"]),
                                     rd.number(rs, "kt", f"{where}.kt"), rd.number(rs, "km", f"{where}.km", positive=False),
                                     rd.number(rs, "min_speed", f"{where}.min_speed", positive=False),
                                     rd.number(rs, "max_speed", f"{where}.max_speed"),
@@ -304,6 +310,21 @@ def _actuators(rd: _Reader, model: Model) -> Actuators:
     except LayoutError as e:
         rd.fail("actuators", str(e))
     return Actuators(layout, tc)
+
+
+def _frame_rotor(rd: _Reader, model: Model, frame: str, axis: np.ndarray, where: str):
+    """Position (m) and thrust axis (base frame) of a rotor on ``frame``: its origin and ``axis``
+    (frame coordinates) at r = 0. The frame must not move with a joint: rotors are fixed to the base."""
+    if frame not in model.frame_names:
+        rd.fail(where, f"no frame {frame!r} in the model (frames: {', '.join(model.frame_names)})")
+    pose = model.f_frame_pose(frame)
+    moving = sorted(set(pose.jac_sparsity(0, 0).get_col()))
+    if moving:
+        joints = ", ".join(repr(model.joint_names[j]) for j in moving)
+        rd.fail(where, f"frame {frame!r} moves with joint{'s' if len(moving) > 1 else ''} {joints}: a rotor must be fixed to the base "
+                       "(on links behind fixed joints only)")
+    T = np.array(pose(np.zeros(model.n)))
+    return T[:3, 3], T[:3, :3] @ axis
 
 
 def _evaluate(expr) -> np.ndarray:
