@@ -1,4 +1,10 @@
-"""Rotor layouts: rotor geometry and constants, and the map from squared speeds to (u, tau_R) (eq. 1)."""
+"""Rotor layouts: rotor geometry and constants, and the map from the rotor variables to (u, tau_R) (eq. 1).
+
+A rotor is known either by speed (thrust and drag constants, speed limits: the variables are the
+squared speeds) or only by thrust (thrust limits and drag torque per newton, as MuJoCo's drone
+models give them: the variables are the thrusts). Per unit thrust both are the same contract:
+``min_thrust``, ``max_thrust`` and ``torque_per_thrust``.
+"""
 
 from __future__ import annotations
 
@@ -18,16 +24,56 @@ class LayoutError(ValueError):
 class Rotor:
     """One rotor: position (m, base frame), thrust axis (unit, base frame), spin (+1 counter-clockwise
     about the axis, -1 clockwise), thrust constant kt (N/(rad/s)^2), drag-torque constant km
-    (N m/(rad/s)^2), speed limits (rad/s) and propeller radius (m, for drawing and clearance)."""
+    (N m/(rad/s)^2), speed limits (rad/s) and propeller radius (m, for drawing and clearance).
+
+    A rotor known only by thrust (:meth:`from_thrust`) has ``kt``, ``km`` and the speed limits
+    None; its thrust limits and drag torque per newton are stored instead.
+    """
 
     position: np.ndarray
     axis: np.ndarray
     spin: int
-    kt: float
-    km: float
-    min_speed: float
-    max_speed: float
+    kt: float | None
+    km: float | None
+    min_speed: float | None
+    max_speed: float | None
     radius: float = 0.0
+    # set by from_thrust only: (min_thrust N, max_thrust N, torque_per_thrust N m/N)
+    thrust_model: tuple[float, float, float] | None = None
+
+    @classmethod
+    def from_thrust(cls, position, axis, torque_per_thrust: float, min_thrust: float, max_thrust: float,
+                    radius: float = 0.0) -> "Rotor":
+        """A rotor known by thrust: limits (N) and signed drag torque about the axis per newton of
+        thrust (N m/N); the spin is the sign that torque implies (-sign, +1 when zero)."""
+        spin = -1 if torque_per_thrust > 0 else 1
+        return cls(np.asarray(position, float), np.asarray(axis, float), spin, None, None, None, None, float(radius),
+                   (float(min_thrust), float(max_thrust), float(torque_per_thrust)))
+
+    @property
+    def speed_based(self) -> bool:
+        """True for a rotor known by speed (kt, km, speed limits)."""
+        return self.thrust_model is None
+
+    @property
+    def min_thrust(self) -> float:
+        """Least thrust, N."""
+        return self.kt * self.min_speed**2 if self.speed_based else self.thrust_model[0]
+
+    @property
+    def max_thrust(self) -> float:
+        """Largest thrust, N."""
+        return self.kt * self.max_speed**2 if self.speed_based else self.thrust_model[1]
+
+    @property
+    def torque_per_thrust(self) -> float:
+        """Drag torque about the thrust axis per newton of thrust, N m/N (signed: -spin km/kt)."""
+        return -self.spin * self.km / self.kt if self.speed_based else self.thrust_model[2]
+
+    @property
+    def unit(self) -> float:
+        """Thrust per unit of the allocation variable: kt (N/(rad/s)^2) on squared speeds, 1 on thrusts."""
+        return self.kt if self.speed_based else 1.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,11 +86,17 @@ class RotorLayout:
     def __post_init__(self):
         if not self.rotors:
             raise LayoutError("a rotor layout needs at least one rotor")
+        if len({r.speed_based for r in self.rotors}) > 1:
+            raise LayoutError("a layout cannot mix rotors known by speed with rotors known only by thrust")
         for i, r in enumerate(self.rotors, 1):
-            if not r.min_speed <= r.max_speed:
-                raise LayoutError(f"rotor {i}: min_speed {r.min_speed} > max_speed {r.max_speed}")
-            if r.min_speed < 0 or r.kt <= 0 or r.km < 0:
-                raise LayoutError(f"rotor {i}: needs kt > 0, km >= 0 and min_speed >= 0")
+            if r.speed_based:
+                if not r.min_speed <= r.max_speed:
+                    raise LayoutError(f"rotor {i}: min_speed {r.min_speed} > max_speed {r.max_speed}")
+                if r.min_speed < 0 or r.kt <= 0 or r.km < 0:
+                    raise LayoutError(f"rotor {i}: needs kt > 0, km >= 0 and min_speed >= 0")
+            elif not 0 <= r.min_thrust < r.max_thrust or not np.isfinite([r.max_thrust, r.torque_per_thrust]).all():
+                raise LayoutError(f"rotor {i}: needs finite thrust limits 0 <= min_thrust < max_thrust, got "
+                                  f"{r.min_thrust}..{r.max_thrust} N")
             if abs(np.linalg.norm(r.axis) - 1) > 1e-9:
                 raise LayoutError(f"rotor {i}: thrust axis {np.asarray(r.axis).tolist()} is not a unit vector")
             if r.spin not in (1, -1):
@@ -61,23 +113,31 @@ class RotorLayout:
         if np.linalg.matrix_rank(A) < 4:
             raise LayoutError("the layout cannot produce lift, roll, pitch and yaw torque independently")
 
-    def allocation_matrix(self) -> np.ndarray:
-        """4 x k matrix: rows (u, tau_x, tau_y, tau_z), columns rotors, acting on squared speeds.
+    @property
+    def speed_based(self) -> bool:
+        """True when the allocation variables are squared speeds, False when they are thrusts."""
+        return self.rotors[0].speed_based
 
-        Rotor i contributes thrust ``kt a_i`` at ``p_i`` and drag torque ``-spin_i km a_i``; ``u`` is the
-        base-z component of the total thrust.
+    def allocation_matrix(self) -> np.ndarray:
+        """4 x k matrix: rows (u, tau_x, tau_y, tau_z), columns rotors, acting on the allocation
+        variables: squared speeds ((rad/s)^2) for speed rotors, thrusts (N) for thrust rotors.
+
+        Rotor i's thrust ``f_i a_i`` at ``p_i`` comes with drag torque ``torque_per_thrust_i f_i a_i``
+        (``-spin_i km a_i`` per squared speed); ``u`` is the base-z component of the total thrust.
         """
         cols = []
         for r in self.rotors:
-            f = r.kt * np.asarray(r.axis, float)
-            tau = np.cross(r.position, f) - r.spin * r.km * np.asarray(r.axis, float)
+            f = r.unit * np.asarray(r.axis, float)
+            tau = np.cross(r.position, f) + r.torque_per_thrust * f
             cols.append(np.r_[f[2], tau])
         return np.array(cols).T
 
     @property
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds of the squared speeds, (rad/s)^2."""
-        return (np.array([r.min_speed**2 for r in self.rotors]), np.array([r.max_speed**2 for r in self.rotors]))
+        """Bounds of the allocation variables: squared speeds, (rad/s)^2, or thrusts, N."""
+        if self.speed_based:
+            return (np.array([r.min_speed**2 for r in self.rotors]), np.array([r.max_speed**2 for r in self.rotors]))
+        return (np.array([r.min_thrust for r in self.rotors]), np.array([r.max_thrust for r in self.rotors]))
 
     @cached_property
     def f_allocate(self) -> ca.Function:
@@ -85,7 +145,8 @@ class RotorLayout:
         return _allocation_function(self)
 
     def allocate(self, u, tau_R) -> "Allocation":
-        """Rotor speeds (rad/s) for lift u (N) and base torque tau_R (N m), one request or arrays.
+        """Rotor speeds (rad/s; thrusts in N for thrust rotors) for lift u (N) and base torque tau_R
+        (N m), one request or arrays.
 
         A request that the speed limits allow is met exactly (squared speeds as close to mid-range
         as possible). Otherwise lift and roll/pitch torque are kept and yaw torque is given up as
@@ -137,8 +198,9 @@ class RotorLayout:
 
 @dataclass(frozen=True)
 class Allocation:
-    """Result of :meth:`RotorLayout.allocate`: speeds (rad/s), achieved lift (N) and torque (N m),
-    ``saturated`` (the request could not be met exactly) and the residual request - achieved."""
+    """Result of :meth:`RotorLayout.allocate`: speeds (rad/s; thrusts in N for thrust rotors),
+    achieved lift (N) and torque (N m), ``saturated`` (the request could not be met exactly) and
+    the residual request - achieved."""
 
     speeds: np.ndarray
     u: np.ndarray
@@ -260,7 +322,7 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     stage = ca.if_else(ok1, 1, ca.if_else(ok2, 2, ca.if_else(ok3, 3, 4)))
     stage = ca.if_else(ca.logic_and(stage == 1, u_c != u), 2, stage)  # lift clipped: not met exactly
     s_sq = mid + span * y
-    speeds = ca.sqrt(ca.fmax(s_sq, 0))
+    speeds = ca.sqrt(ca.fmax(s_sq, 0)) if layout.speed_based else s_sq  # thrust rotors: thrusts, N
     achieved = ca.DM(A) @ s_sq
     return ca.Function("allocate", [u, tau], [speeds, achieved, stage], ["u", "tau_R"], ["speeds", "achieved", "stage"])
 
