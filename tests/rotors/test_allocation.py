@@ -202,3 +202,24 @@ time_constant = 0.015
     path.write_text(text)
     with pytest.raises(SimulationError, match=r"the rotors could not produce the commanded lift and torque in \d+ % of the samples before"):
         simulate(load_scenario(path))
+
+
+def test_thrust_only_rotors_record_thrusts_equal_to_the_speed_rotors_run(tmp_path):
+    """The reach manoeuvre's Y6 as thrust-only rotors (ideal motors): columns f_1..f_6 (N) are
+    kt w^2 of the same run with speed rotors, and the flight is the same."""
+    from dataclasses import replace
+
+    from aeromanip.sim.closed_loop import Actuators
+
+    sc = replace(load_scenario(with_actuators(tmp_path, "")), duration=1.5)
+    lay = sc.actuators.layout
+    thrust = RotorLayout(tuple(Rotor.from_thrust(r.position, r.axis, r.torque_per_thrust, r.min_thrust, r.max_thrust)
+                               for r in lay.rotors))
+    a = simulate(sc)
+    b = simulate(replace(sc, actuators=Actuators(thrust)))
+    assert "w_1" not in b.data and "f_6" in b.data
+    kt = lay.rotors[0].kt
+    for i in range(1, 7):
+        np.testing.assert_allclose(b.data[f"f_{i}"], kt * a.data[f"w_{i}"] ** 2, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(b.data["com_x"], a.data["com_x"], atol=1e-9)
+    assert b.summary["max_rotor_thrust_n"] == pytest.approx(kt * a.summary["max_rotor_speed_rad_s"] ** 2, rel=1e-9)
