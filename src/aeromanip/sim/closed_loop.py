@@ -1,14 +1,14 @@
 """The closed loop: plant (original coordinates, RKMK4) with the controller and the dynamic extension.
 
 Loop state ``X = (x, u, u_dot, [w], halted, ref)``: plant state, lift and its rate (controller
-states of the dynamic extension), rotor speeds when motors have a time constant, a flag set when
+states of the dynamic extension), rotor speeds (thrusts for thrust-only rotors) when motors have a time constant, a flag set when
 a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the Python
 layer reports the condition with its time and value), and the reference's waypoint values,
 carried along unchanged.
 
 By default the law is evaluated at every integrator stage (the continuous-time closed loop);
 with ``control_dt`` its outputs are held over each control period (zero-order hold). With
-actuators the commanded lift and base torque are allocated to rotor speeds once per period and
+actuators the commanded lift and base torque are allocated to rotor thrusts once per period and
 the plant receives the full wrench the rotors produce (torque and force, base frame, at the base
 origin; after a first-order motor lag if any), lateral force included for tilted rotors.
 The whole run is one CasADi ``mapaccum`` loop.
