@@ -21,20 +21,24 @@ from aeromanip.model import Model
 from aeromanip.model.state import StateLayout
 
 
-def plant_rates(model: Model, x, w, joint_losses: bool = False):
-    """Rates of the plant state in local form: (dp0/dt, omega0, dr/dt, dxi/dt).
+def lift_wrench(u, tau_R):
+    """Base wrench (torque, force; base frame, at the base origin) of lift u along base z and torque tau_R."""
+    return ca.vertcat(tau_R, 0, 0, u)
+
+
+def plant_rates(model: Model, x, wrench, tau_r, joint_losses: bool = False):
+    """Rates of the plant state in local form: (dp0/dt, omega0, dr/dt, dxi/dt) under a base wrench
+    (torque N m, force N; base frame, at the base origin; see :func:`lift_wrench`) and joint torques
+    tau_r (N m or N).
 
     The attitude entry is the body angular velocity; :func:`rkmk4` turns it into ``dR/dt = R hat(omega)``.
     With ``joint_losses`` the description's viscous joint damping acts too (Coulomb friction is
     applied per step by :func:`joint_friction`).
     """
-    layout = StateLayout(model.n)
-    _, R, r, xi = layout.split(x)
-    tau = w[1:]
+    _, R, r, xi = StateLayout(model.n).split(x)
     if joint_losses and model.n:
-        damping = ca.DM([0, 0, 0] + [j.damping for j in model.joints])
-        tau = tau - damping * ca.vertcat(0, 0, 0, xi[6:])
-    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics(R, r, xi, w[0], tau))
+        tau_r = tau_r - ca.DM([j.damping for j in model.joints]) * xi[6:]
+    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r))
 
 
 FRICTION_SWEEPS = 3  # Gauss-Seidel sweeps over the joints: exact for one joint, close for coupled ones
@@ -93,7 +97,7 @@ def plant_step(model: Model, dt: float) -> ca.Function:
     """CasADi function (x, w) -> x after one RKMK4 step of ``dt`` seconds."""
     layout = StateLayout(model.n)
     x, w = ca.SX.sym("x", layout.size), ca.SX.sym("w", 4 + model.n)
-    x_next = rkmk4(x, 0.0, dt, lambda t, xx: plant_rates(model, xx, w))
+    x_next = rkmk4(x, 0.0, dt, lambda t, xx: plant_rates(model, xx, lift_wrench(w[0], w[1:4]), w[4:]))
     return ca.Function("plant_step", [x, w], [x_next], ["x", "w"], ["x_next"])
 
 
