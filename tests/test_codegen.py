@@ -25,7 +25,7 @@ def test_generated_controller_matches_python(tmp_path, kind):
     res = CliRunner().invoke(app, ["codegen", str(path), "--out", str(out)])
     assert res.exit_code == 0, res.output
     exe = tmp_path / "example"
-    subprocess.run([cc, str(out / "example.c"), str(out / "aeromanip_controller.c"), "-lm", "-o", str(exe)], check=True)
+    subprocess.run([*cc, str(out / "example.c"), str(out / "aeromanip_controller.c"), "-lm", "-o", str(exe)], check=True)
     printed = np.array([float(v) for v in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()])
 
     sc = load_scenario(path)

@@ -1,19 +1,34 @@
 """Generated C for CasADi functions, compiled with the system C compiler and cached on disk.
 
 A function is keyed by its serialized form (which holds everything baked into it: model,
-controller, retraction, gains, references, dt, steps), the CasADi and aeromanip versions and the
-compiler flags. The cache lives in the platform's cache folder, or in ``$AEROMANIP_CACHE_DIR``.
-Without a C compiler (or with ``AEROMANIP_COMPILE=0``) CasADi's own virtual machine evaluates the
-function instead; a warning says so once.
+controller, retraction, gains, references, dt, steps), the CasADi and aeromanip versions, the
+platform, the compiler (path and version) and the compiler flags. The cache lives in the
+platform's cache folder, or in ``$AEROMANIP_CACHE_DIR``.
+
+Each entry is a folder ``<name>/`` holding ``<name>.so`` and ``<name>.so.sha256``; it is built in
+a temporary folder and renamed into place whole, so concurrent runs see a complete entry or none.
+Before an entry is loaded, its checksum and the exported symbol are verified without loading it
+(a damaged library can crash the process in ``dlopen``); a bad entry is removed and rebuilt with
+a warning. An unusable cache folder falls back to a temporary one; without a working C compiler
+(or with ``AEROMANIP_COMPILE=0``) CasADi's own virtual machine evaluates the function instead.
+Each fallback is announced by one warning.
 """
 
 from __future__ import annotations
 
+import atexit
+import functools
 import hashlib
 import os
+import platform
+import shlex
 import shutil
+import struct
 import subprocess
+import sys
 import tempfile
+import time
+import uuid
 import warnings
 from pathlib import Path
 
@@ -24,7 +39,22 @@ from aeromanip import __version__
 CACHE_ENV = "AEROMANIP_CACHE_DIR"
 COMPILE_ENV = "AEROMANIP_COMPILE"
 CFLAGS = ["-O1", "-fPIC", "-shared"]  # -O1: as fast as -O2 here on these straight-line bodies, half the compile time
-_warned = False
+TMP_PREFIX = ".tmp-"  # build and trash folders inside the cache folder
+STALE_S = 3600.0  # temporary folders older than this are leftovers of killed runs
+_warned: set[str] = set()
+_cleaned: set[Path] = set()
+
+
+class _Unusable(Exception):
+    """The compiler or the cache cannot be used; the message says why."""
+
+
+def _warn_once(kind: str, msg: str, stacklevel: int) -> None:
+    """Warn with ``msg`` (``stacklevel`` as seen from the caller) unless this process already
+    warned of this kind of fallback."""
+    if kind not in _warned:
+        _warned.add(kind)
+        warnings.warn(msg, stacklevel=stacklevel + 1)
 
 
 def cache_dir() -> Path:
@@ -36,53 +66,207 @@ def cache_dir() -> Path:
     return Path(user_cache_dir("aeromanip"))
 
 
-def c_compiler() -> str | None:
-    """The C compiler to use: ``$CC`` or the first of cc, gcc, clang on PATH."""
-    for cand in ([os.environ["CC"]] if os.environ.get("CC") else []) + ["cc", "gcc", "clang"]:
+def c_compiler() -> list[str] | None:
+    """The C compiler command: ``$CC`` (split like a shell word list) or the first of cc, gcc,
+    clang on PATH; None if ``$CC`` names no program or none of those is found."""
+    if os.environ.get("CC"):
+        argv = shlex.split(os.environ["CC"])
+        path = shutil.which(argv[0]) if argv else None
+        return [path, *argv[1:]] if path else None
+    for cand in ("cc", "gcc", "clang"):
         path = shutil.which(cand)
         if path:
-            return path
+            return [path]
     return None
+
+
+@functools.cache
+def compiler_version(argv: tuple[str, ...]) -> str:
+    """First line of ``argv --version``; raises _Unusable if the compiler does not answer."""
+    try:
+        proc = subprocess.run([*argv, "--version"], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired) as e:
+        raise _Unusable(f"the C compiler {shlex.join(argv)} does not run ({e})") from None
+    lines = proc.stdout.strip().splitlines()
+    if proc.returncode != 0 or not lines:
+        raise _Unusable(f"the C compiler {shlex.join(argv)} fails on --version (exit code {proc.returncode})")
+    return lines[0]
 
 
 def enabled() -> bool:
     return os.environ.get(COMPILE_ENV, "1") != "0"
 
 
-def function_key(fn: ca.Function) -> str:
+def function_key(fn: ca.Function, compiler: list[str]) -> str:
+    """Hex key of ``fn`` compiled by ``compiler`` on this platform with these versions and flags."""
     h = hashlib.sha256()
-    for part in (fn.serialize(), ca.__version__, __version__, " ".join(CFLAGS)):
-        h.update(part.encode())
+    parts = (fn.serialize(), ca.__version__, __version__, sys.platform, platform.machine(),
+             shlex.join(compiler), compiler_version(tuple(compiler)), " ".join(CFLAGS))
+    for part in parts:
+        h.update(part.encode() + b"\0")
     return h.hexdigest()[:24]
 
 
-def compile_function(fn: ca.Function) -> ca.Function:
-    """Return the compiled (cached) version of ``fn``, or ``fn`` itself when compilation is off."""
-    global _warned
-    if not enabled():
-        return fn
-    cc = c_compiler()
-    if cc is None:
-        if not _warned:
-            warnings.warn("no C compiler found (cc, gcc, clang or $CC): using CasADi's virtual machine, which is slower", stacklevel=2)
-            _warned = True
-        return fn
-    key = function_key(fn)
-    name = f"{fn.name()}_{key}"
-    folder = cache_dir()
-    lib = folder / f"{name}.so"
-    if not lib.exists():
+def elf_exports(data: bytes, symbol: str) -> bool:
+    """Whether ``data`` is an ELF shared library whose dynamic symbol table defines ``symbol``.
+
+    Reads the section headers and ``.dynsym`` directly, so a damaged file is rejected, not loaded.
+    """
+    if data[:4] != b"\x7fELF" or data[4] not in (1, 2) or data[5] not in (1, 2):
+        return False
+    is64, end = data[4] == 2, "<" if data[5] == 1 else ">"
+    try:
+        if is64:
+            shoff, = struct.unpack_from(end + "Q", data, 0x28)
+            shentsize, shnum = struct.unpack_from(end + "HH", data, 0x3A)
+            shdr, sym = end + "IIQQQQIIQQ", end + "IBBHQQ"
+        else:
+            shoff, = struct.unpack_from(end + "I", data, 0x20)
+            shentsize, shnum = struct.unpack_from(end + "HH", data, 0x2E)
+            shdr, sym = end + "IIIIIIIIII", end + "IIIBBH"
+        sections = [struct.unpack_from(shdr, data, shoff + i * shentsize) for i in range(shnum)]
+        want = symbol.encode() + b"\0"
+        for sh in sections:
+            if sh[1] != 11:  # SHT_DYNSYM
+                continue
+            offset, size, link, entsize = sh[4], sh[5], sh[6], sh[9]
+            if entsize == 0 or offset + size > len(data):
+                return False
+            stroff = sections[link][4]
+            for k in range(size // entsize):
+                fields = struct.unpack_from(sym, data, offset + k * entsize)
+                name, shndx = fields[0], fields[3] if is64 else fields[5]
+                if shndx != 0 and data[stroff + name : stroff + name + len(want)] == want:
+                    return True
+    except (struct.error, IndexError, OverflowError):
+        return False
+    return False
+
+
+@functools.cache
+def _fallback_folder() -> Path:
+    """A private temporary cache folder for this process, removed at exit."""
+    folder = Path(tempfile.mkdtemp(prefix="aeromanip-cache-"))
+    atexit.register(shutil.rmtree, folder, True)
+    return folder
+
+
+def _usable_folder(folder: Path) -> Path:
+    """``folder`` if entries can be created in it (its stale temporary folders are then removed,
+    once per process), else a temporary fallback, with a warning."""
+    try:
         folder.mkdir(parents=True, exist_ok=True)
+        os.rmdir(tempfile.mkdtemp(prefix=TMP_PREFIX, dir=folder))
+    except OSError as e:
+        try:
+            fallback = _fallback_folder()
+        except OSError as e2:
+            raise _Unusable(f"neither the compile cache folder {folder} nor a temporary folder is usable ({e2})") from None
+        _warn_once("folder", f"compile cache folder {folder} is unusable ({e.strerror or e}): caching in {fallback} for this run", 3)
+        return fallback
+    if folder not in _cleaned:
+        _cleaned.add(folder)
+        now = time.time()
+        for p in folder.glob(TMP_PREFIX + "*"):
+            try:
+                stale = now - p.stat().st_mtime > STALE_S
+            except OSError:
+                continue  # removed meanwhile by a concurrent run
+            if stale:
+                shutil.rmtree(p, ignore_errors=True)
+    return folder
+
+
+def _problem(lib: Path, symbol: str) -> str | None:
+    """Why the cached library ``lib`` must not be loaded, or None if it matches its checksum
+    file and exports ``symbol``."""
+    sha = lib.with_name(lib.name + ".sha256")
+    try:
+        data = lib.read_bytes()
+        expected = sha.read_bytes().strip()
+    except FileNotFoundError as e:
+        return f"{e.filename} is missing"
+    except OSError as e:
+        return f"{lib} cannot be read ({e.strerror or e})"
+    if hashlib.sha256(data).hexdigest().encode() != expected:
+        return f"{lib} does not match its checksum {sha.name}"
+    if sys.platform != "darwin" and not elf_exports(data, symbol):  # macOS libraries are Mach-O
+        return f"{lib} does not export {symbol}"
+    return None
+
+
+def _discard(entry: Path) -> None:
+    """Remove a cache entry, renaming it away first so that no run sees it half-deleted."""
+    trash = entry.with_name(f"{TMP_PREFIX}{uuid.uuid4().hex}")
+    try:
+        os.rename(entry, trash)
+    except OSError:
+        return  # already removed by a concurrent run
+    shutil.rmtree(trash, ignore_errors=True)
+
+
+def _build(fn: ca.Function, name: str, compiler: list[str], folder: Path) -> None:
+    """Generate and compile ``fn`` as ``name`` and commit it as the entry ``folder/name`` (unless
+    a concurrent run committed a good one first). Raises _Unusable if the compiler fails."""
+    tmp = Path(tempfile.mkdtemp(prefix=TMP_PREFIX, dir=folder))
+    try:
         args = fn.mx_in()
         wrapped = ca.Function(name, args, fn.call(args), fn.name_in(), fn.name_out())
-        with tempfile.TemporaryDirectory(dir=folder) as tmp:
-            src = Path(tmp) / f"{name}.c"
-            gen = ca.CodeGenerator(src.name, {"with_header": False})
-            gen.add(wrapped)
-            gen.generate(tmp + os.sep)
-            out = Path(tmp) / lib.name
-            proc = subprocess.run([cc, *CFLAGS, "-o", str(out), str(src), "-lm"], capture_output=True, text=True)
-            if proc.returncode != 0:
-                raise RuntimeError(f"compiling {src.name} with {cc} failed:\n{proc.stderr[-2000:]}")
-            os.replace(out, lib)  # atomic: a concurrent run sees the whole library or none
-    return ca.external(name, str(lib))
+        gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+        gen.add(wrapped)
+        gen.generate(str(tmp) + os.sep)
+        lib = tmp / f"{name}.so"
+        cmd = [*compiler, *CFLAGS, "-o", lib.name, f"{name}.c", "-lm"]
+        # relative names: the library's bytes do not depend on the build folder's name
+        try:
+            proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)
+        except OSError as e:
+            raise _Unusable(f"the C compiler {shlex.join(compiler)} does not run ({e})") from None
+        if proc.returncode != 0:
+            lines = proc.stderr.strip().splitlines() or ["no message"]
+            first = next((ln for ln in lines if "error" in ln), lines[-1])
+            raise _Unusable(f"compiling {name}.c with {shlex.join(compiler)} failed (exit code {proc.returncode}: {first})")
+        data = lib.read_bytes() if lib.is_file() else b""
+        if sys.platform != "darwin" and not elf_exports(data, name):
+            raise _Unusable(f"{shlex.join(compiler)} made no shared library exporting {name}")
+        (tmp / f"{name}.so.sha256").write_text(hashlib.sha256(data).hexdigest() + "\n")
+        (tmp / f"{name}.c").unlink()
+        entry = folder / name
+        try:
+            os.rename(tmp, entry)  # atomic; fails if a concurrent run committed the entry first
+        except OSError:
+            if _problem(entry / lib.name, name) is not None:
+                raise _Unusable(f"the cache entry {entry} is damaged and cannot be replaced") from None
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def compile_function(fn: ca.Function) -> ca.Function:
+    """Return the compiled (cached) version of ``fn``; ``fn`` itself when compilation is off, or,
+    with a warning, when no compiler or cache folder works."""
+    if not enabled():
+        return fn
+    try:
+        compiler = c_compiler()
+        if compiler is None:
+            cc = os.environ.get("CC")
+            raise _Unusable(f"no C compiler found ({f'$CC = {cc!r}' if cc else 'cc, gcc, clang or $CC'})")
+        name = f"{fn.name()}_{function_key(fn, compiler)}"
+        folder = _usable_folder(cache_dir())
+        entry = folder / name
+        lib = entry / f"{name}.so"
+        build = not entry.exists()
+        if not build and (problem := _problem(lib, name)):
+            warnings.warn(f"compile cache: {problem}; rebuilding it", stacklevel=2)
+            _discard(entry)
+            build = True
+        if build:
+            _build(fn, name, compiler, folder)
+        try:
+            return ca.external(name, str(lib))
+        except RuntimeError as e:
+            _discard(entry)
+            raise _Unusable(f"{lib} does not load ({str(e).strip().splitlines()[-1]})") from None
+    except _Unusable as e:
+        _warn_once("vm", f"{e}: using CasADi's virtual machine, which is slower", 2)
+        return fn
