@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import shutil
+import tempfile
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from aeromanip.control import LAW_OUTPUTS, make_controller
+from aeromanip.io import atomic_paths
 from aeromanip.scenario import Scenario, initial_state
 
 NAME = "aeromanip_controller"
+FILES = (f"{NAME}.c", f"{NAME}.h", "example.c", "README.txt")
 
 _EXAMPLE = r"""/* Example: evaluate the controller once and print its outputs.
    Build: cc example.c {name}.c -lm -o example */
@@ -49,22 +53,32 @@ int main(void) {{
 
 
 def export_controller(scenario: Scenario, out: Path) -> list[Path]:
-    """Write ``aeromanip_controller.c/.h``, ``example.c`` and ``README.txt`` to ``out``."""
+    """Write ``aeromanip_controller.c/.h``, ``example.c`` and ``README.txt`` to ``out``, all four
+    or (on an error or interrupt) none; return their paths."""
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    targets = [out / name for name in FILES]
+    with atomic_paths(*targets) as (c_file, h_file, example, readme):
+        _write_controller(scenario, c_file, h_file, example, readme)
+    return targets
+
+
+def _write_controller(scenario: Scenario, c_file: Path, h_file: Path, example: Path, readme: Path) -> None:
     c = make_controller(scenario.model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets)
     law = c.law
     f = ca.Function(NAME, law.sx_in(), law.call(law.sx_in()), law.name_in(), law.name_out(), {"cse": True})
     gen = ca.CodeGenerator(f"{NAME}.c", {"with_header": True})
     gen.add(f)
-    gen.generate(str(out) + "/")
+    with tempfile.TemporaryDirectory() as tmp:  # CasADi writes both files under their final names
+        gen.generate(tmp + "/")
+        shutil.move(f"{tmp}/{NAME}.c", c_file)
+        shutil.move(f"{tmp}/{NAME}.h", h_file)
 
     x0 = initial_state(scenario)
     sizes = [f.size1_out(i) * f.size2_out(i) for i in range(f.n_out())]
     offsets = np.r_[0, np.cumsum(sizes)].astype(int)
     res_setup = "\n".join(f"  res[{i}] = out + {offsets[i]};" for i in range(f.n_out()))
     m = scenario.model
-    (out / "example.c").write_text(
+    example.write_text(
         _EXAMPLE.format(
             name=NAME, t=0.0, nx=len(x0), x=", ".join(repr(float(v)) for v in x0), u=m.total_mass * m.gravity,
             nref=max(1, c.reference.values.size), ref=", ".join(repr(float(v)) for v in c.reference.values),
@@ -95,5 +109,4 @@ def export_controller(scenario: Scenario, out: Path) -> list[Path]:
              "values": "the checks' values"}
     for i, name in enumerate(LAW_OUTPUTS):
         lines.append(f"  res[{i}] {name:12s} ({sizes[i]}) {units[name]}")
-    (out / "README.txt").write_text("\n".join(lines) + "\n")
-    return [out / f"{NAME}.c", out / f"{NAME}.h", out / "example.c", out / "README.txt"]
+    readme.write_text("\n".join(lines) + "\n")

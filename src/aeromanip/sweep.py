@@ -10,12 +10,12 @@ import csv
 import os
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from aeromanip.compiled import compile_function
 from aeromanip.control import make_controller
+from aeromanip.io import atomic_path
 from aeromanip.scenario import Scenario, initial_state_fn
 from aeromanip.sim.closed_loop import _loop, loop_step, record_names
 
@@ -40,8 +40,7 @@ class SweepResult:
         return ~np.isnan(self.stop_time_s)
 
     def to_csv(self, path) -> None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
+        """Write one row per run: offsets, errors, stop time (nan if not stopped) and check."""
         cols = {f"com_offset_{a}": self.com_offsets[:, i] for i, a in enumerate("xyz")}
         cols |= {f"rpy_offset_{a}": self.rpy_offsets[:, i] for i, a in enumerate("xyz")}
         cols |= {f"joint_offset_{i + 1}": self.joint_offsets[:, i] for i in range(self.joint_offsets.shape[1])}
@@ -50,7 +49,7 @@ class SweepResult:
         if self.final_tip_error_m is not None:
             cols["final_tip_error_m"] = self.final_tip_error_m
         cols["stop_time_s"] = self.stop_time_s
-        with path.open("w", newline="") as fh:
+        with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow([*cols, "stop_check"])
             for k in range(len(self.stop_check)):

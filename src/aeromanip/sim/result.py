@@ -4,12 +4,24 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
+from aeromanip.io import atomic_path
 from aeromanip.sim.closed_loop import Trajectory
+
+
+def strict_json(value):
+    """``value`` with every NaN or infinite float replaced by None, as JSON has neither."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json(v) for v in value]
+    return value
 
 
 @dataclass
@@ -59,15 +71,13 @@ class Result:
 
     def to_csv(self, path) -> None:
         """Write the trajectory as CSV with a header row; SI units, radians."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         table = np.column_stack([self.data[c] for c in self.columns])
-        with path.open("w", newline="") as fh:
+        with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(self.columns)
             w.writerows([[repr(float(v)) for v in row] for row in table])
 
     def write_summary(self, path) -> None:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps({**self.meta, **self.summary}, indent=2) + "\n")
+        """Write the run's description and summary as strict JSON (null for NaN or infinity)."""
+        with atomic_path(path) as tmp:
+            tmp.write_text(json.dumps(strict_json({**self.meta, **self.summary}), indent=2, allow_nan=False) + "\n")

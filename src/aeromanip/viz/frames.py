@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -13,6 +11,7 @@ from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 import casadi as ca  # noqa: E402
 
+from aeromanip.io import atomic_path  # noqa: E402
 from aeromanip.lie import rot_from_quat  # noqa: E402
 from aeromanip.sim.result import Result  # noqa: E402
 
@@ -111,8 +110,8 @@ def write_frames(model, result: Result, path, count: int = 7, title: str = "") -
     ax.legend(loc="upper left", fontsize=8)
     if title:
         ax.set_title(title)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120)
     plt.close(fig)
 
 
@@ -142,6 +141,6 @@ def write_animation(model, result: Result, path, fps: int = 12, seconds_per_seco
         return drawn
 
     anim = FuncAnimation(fig, frame, frames=len(ks), blit=False)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    anim.save(path, writer=PillowWriter(fps=fps))
+    with atomic_path(path) as tmp:
+        anim.save(tmp, writer=PillowWriter(fps=fps))
     plt.close(fig)

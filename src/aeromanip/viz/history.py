@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -13,6 +11,7 @@ import numpy as np  # noqa: E402
 import casadi as ca  # noqa: E402
 
 from aeromanip.dynamics.euler import euler_angles  # noqa: E402
+from aeromanip.io import atomic_path  # noqa: E402
 from aeromanip.lie import rot_from_quat  # noqa: E402
 from aeromanip.sim.result import Result  # noqa: E402
 
@@ -100,8 +99,8 @@ def history_figure(result: Result, joint_names, title: str = ""):
 
 
 def write_history(result: Result, joint_names, path, title: str = "") -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write :func:`history_figure` as an image; the format follows the suffix of ``path``."""
     fig = history_figure(result, joint_names, title)
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
