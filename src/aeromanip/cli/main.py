@@ -2,22 +2,80 @@
 
 from __future__ import annotations
 
+import contextlib
+import functools
+import signal
+import warnings
 from pathlib import Path
 
 import numpy as np
 import typer
 
+from aeromanip.io import OutputError, atomic_paths, check_output_folder
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    typer.echo(f"warning: {message}", err=True)
 
 
 @app.callback()
 def _root() -> None:
     """Trajectory control of multirotor aerial manipulators (backstepping on CasADi)."""
+    warnings.showwarning = _show_warning  # one line each, without the source location
+
+
+def _interrupt(signum, frame):
+    """SIGINT handler: raise KeyboardInterrupt, and send SIGINT again in 0.25 s (SIGALRM)."""
+    signal.setitimer(signal.ITIMER_REAL, 0.25)
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _insistent_interrupts():
+    """Within the block, Ctrl-C raises KeyboardInterrupt again every 0.25 s until the block ends:
+    CasADi's argument conversion swallows exceptions raised inside it, KeyboardInterrupt too."""
+    if not hasattr(signal, "setitimer"):  # Windows: Python's own handling
+        yield
+        return
+    previous = (signal.signal(signal.SIGINT, _interrupt),
+                signal.signal(signal.SIGALRM, lambda *_: signal.raise_signal(signal.SIGINT)))
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGINT, previous[0])
+        signal.signal(signal.SIGALRM, previous[1])
+
+
+def _command(fn):
+    """Register ``fn`` as a subcommand that answers Ctrl-C, within a second, with the line
+    ``interrupted`` and exit code 130."""
+
+    @functools.wraps(fn)
+    def run(*args, **kwargs):
+        try:
+            with _insistent_interrupts():
+                return fn(*args, **kwargs)
+        except KeyboardInterrupt:
+            typer.echo("interrupted", err=True)
+            raise typer.Exit(130) from None
+
+    return app.command()(run)
 
 
 def _fail(msg: str, code: int = 2):
     typer.echo(f"error: {msg}", err=True)
     raise typer.Exit(code)
+
+
+def _check_out(out: Path, names) -> None:
+    """Fail unless the files ``names`` can be written to the folder ``out``."""
+    try:
+        check_output_folder(out, names)
+    except OutputError as e:
+        _fail(f"--out {e}")
 
 
 def _load(scenario: Path):
@@ -35,7 +93,7 @@ def _print_summary(summary: dict) -> None:
         typer.echo(f"  {k:24s} {v:.6g}" if isinstance(v, float) else f"  {k:24s} {v}")
 
 
-@app.command()
+@_command
 def track(
     scenario: Path = typer.Argument(..., help="scenario TOML file"),
     out: Path = typer.Option(Path("aeromanip-out/track"), "--out", help="output folder"),
@@ -46,34 +104,38 @@ def track(
     from aeromanip.viz.history import write_history
 
     sc = _load(scenario)
+    names = ("trajectory.csv", "summary.json", "history.png")
+    _check_out(out, names)
     typer.echo(f"{sc.kind} controller{f' ({sc.retraction})' if sc.retraction else ''} on {sc.model!r}: "
                f"{sc.duration:g} s at dt = {sc.dt:g} s", err=True)
     try:
         result = simulate(sc)
     except SimulationError as e:
         _fail(str(e), 1)
-    out.mkdir(parents=True, exist_ok=True)
-    result.to_csv(out / "trajectory.csv")
-    result.write_summary(out / "summary.json")
-    write_history(result, sc.model.joint_names, out / "history.png", title=f"{scenario.name}: {sc.kind}")
+    with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path):
+        result.to_csv(csv_path)
+        result.write_summary(summary_path)
+        write_history(result, sc.model.joint_names, history_path, title=f"{scenario.name}: {sc.kind}")
     _print_summary(result.summary)
     typer.echo(f"wrote {out}/trajectory.csv, summary.json, history.png")
 
 
-@app.command()
+@_command
 def codegen(
     scenario: Path = typer.Argument(..., help="scenario TOML file"),
     out: Path = typer.Option(Path("aeromanip-out/codegen"), "--out", help="output folder"),
 ):
     """Standalone C source of the scenario's controller (time and state in; u_ddot and tau out)."""
-    from aeromanip.codegen import export_controller
+    from aeromanip.codegen import FILES, export_controller
 
-    files = export_controller(_load(scenario), out)
+    sc = _load(scenario)
+    _check_out(out, FILES)
+    files = export_controller(sc, out)
     typer.echo(f"wrote {', '.join(p.name for p in files)} to {out}; build the example with: "
                f"cc example.c aeromanip_controller.c -lm -o example")
 
 
-@app.command()
+@_command
 def sweep(
     scenario: Path = typer.Argument(..., help="scenario TOML file"),
     runs: int = typer.Option(100, "--runs", min=1, help="number of runs"),
@@ -90,6 +152,7 @@ def sweep(
     from aeromanip.sweep import sweep as run_sweep
 
     sc = _load(scenario)
+    _check_out(out, ["sweep.csv"])
     rng = np.random.default_rng(seed)
     res = run_sweep(
         sc,
@@ -109,7 +172,7 @@ def sweep(
     typer.echo(f"wrote {out / 'sweep.csv'}")
 
 
-@app.command()
+@_command
 def reach(
     out: Path = typer.Option(Path("aeromanip-out/reach"), "--out", help="output folder"),
     controller: str = typer.Option("geometric", "--controller", help="geometric | euler"),
@@ -140,6 +203,8 @@ def reach(
         if motor_lag < 0:
             _fail(f"--actuators: the motor time constant must not be negative, got {motor_lag}")
         sc.actuators = Actuators(sc.model.rotors, motor_lag)
+    names = ["trajectory.csv", "summary.json", "history.png", "frames.png"] + (["reach.gif"] if gif else [])
+    _check_out(out, names)
     label = f"{controller}" + (f" ({retraction})" if controller == "geometric" else "")
     typer.echo(f"reach: {label} controller, {sc.duration:g} s at dt = {sc.dt:g} s ...", err=True)
     try:
@@ -147,20 +212,17 @@ def reach(
     except SimulationError as e:
         _fail(str(e), 1)
     result.summary["tip_beyond_propellers_m"] = reach_clearance(sc.model, result)
-    out.mkdir(parents=True, exist_ok=True)
-    result.to_csv(out / "trajectory.csv")
-    result.write_summary(out / "summary.json")
-    names = sc.model.joint_names
-    write_history(result, names, out / "history.png", title=f"Aggressive reach, {label}: states, inputs and V")
-    write_frames(sc.model, result, out / "frames.png", title=f"Aggressive reach, {label}")
-    written = ["trajectory.csv", "summary.json", "history.png", "frames.png"]
-    if gif:
-        with typer.progressbar(length=1, label="reach.gif", file=__import__("sys").stderr) as bar:
-            def progress(i, n):
-                bar.length = n
-                bar.update(1)
-            write_animation(sc.model, result, out / "reach.gif", progress=progress)
-        written.append("reach.gif")
+    with atomic_paths(*(out / n for n in names)) as paths:
+        result.to_csv(paths[0])
+        result.write_summary(paths[1])
+        write_history(result, sc.model.joint_names, paths[2], title=f"Aggressive reach, {label}: states, inputs and V")
+        write_frames(sc.model, result, paths[3], title=f"Aggressive reach, {label}")
+        if gif:
+            with typer.progressbar(length=1, label="reach.gif", file=__import__("sys").stderr) as bar:
+                def progress(i, n):
+                    bar.length = n
+                    bar.update(1)
+                write_animation(sc.model, result, paths[4], progress=progress)
     s = result.summary
     typer.echo(f"final error: CoM {s['final_com_error_m']:.2e} m, tip {s['final_tip_error_m']:.2e} m; "
                f"max error: CoM {s['max_com_error_m']:.2e} m, tip {s['max_tip_error_m']:.2e} m")
@@ -169,4 +231,4 @@ def reach(
     if "saturated_fraction" in s:
         typer.echo(f"rotor speeds {s['min_rotor_speed_rad_s']:.0f}..{s['max_rotor_speed_rad_s']:.0f} rad/s; "
                    f"saturated in {100 * s['saturated_fraction']:.1f} % of samples")
-    typer.echo(f"wrote {', '.join(written)} to {out}")
+    typer.echo(f"wrote {', '.join(names)} to {out}")

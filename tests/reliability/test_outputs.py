@@ -1,0 +1,230 @@
+"""Outputs are written whole or not at all: a bad --out fails before any simulation, naming the
+path; a failed or interrupted run (Ctrl-C, in a subprocess) leaves the previous files byte for
+byte; summary.json is strict JSON."""
+
+import importlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from aeromanip.cli.main import app
+from aeromanip.io import atomic_path, atomic_paths
+from aeromanip.sim.result import Result
+
+EXAMPLE = Path(__file__).parents[2] / "examples" / "track.toml"
+TRACK_OUTPUTS = ("trajectory.csv", "summary.json", "history.png")
+
+
+def short_track(folder: Path, duration: float) -> Path:
+    """examples/track.toml shortened to ``duration`` seconds (waypoint times scaled alike)."""
+    text = EXAMPLE.read_text()
+    for old, new in [("duration = 4.0", f"duration = {duration}"),
+                     ("com_times = [0.0, 2.0, 4.0]", f"com_times = [0.0, {duration / 2}, {duration}]"),
+                     ("yaw_times = [0.0, 4.0]", f"yaw_times = [0.0, {duration}]"),
+                     ("joint_times = [0.0, 4.0]", f"joint_times = [0.0, {duration}]")]:
+        assert old in text, old
+        text = text.replace(old, new)
+    path = folder / "short.toml"
+    path.write_text(text)
+    return path
+
+
+def previous_outputs(out: Path, names=TRACK_OUTPUTS) -> dict:
+    """Fill ``out`` with stand-ins for a previous run's files; return their bytes by name."""
+    out.mkdir(parents=True, exist_ok=True)
+    old = {name: f"previous {name}\n".encode() + os.urandom(16) for name in names}
+    for name, data in old.items():
+        (out / name).write_bytes(data)
+    return old
+
+
+def contents(folder: Path) -> dict:
+    return {p.name: p.read_bytes() for p in folder.iterdir()}
+
+
+# --- the helper ---------------------------------------------------------------------------------
+
+def test_atomic_paths_replace_all_targets_when_the_block_succeeds(tmp_path):
+    old = previous_outputs(tmp_path, ["a.csv", "b.png"])
+    with atomic_paths(tmp_path / "a.csv", tmp_path / "b.png", tmp_path / "new" / "c.json") as tmps:
+        assert [t.suffix for t in tmps] == [".csv", ".png", ".json"]
+        assert all(t.parent == p for t, p in zip(tmps, [tmp_path, tmp_path, tmp_path / "new"]))
+        for t in tmps:
+            t.write_text(f"new {t.suffix}")
+        assert (tmp_path / "a.csv").read_bytes() == old["a.csv"]
+    assert (tmp_path / "a.csv").read_text() == "new .csv" and (tmp_path / "b.png").read_text() == "new .png"
+    assert contents(tmp_path / "new") == {"c.json": b"new .json"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.csv", "b.png", "new"]
+
+
+@pytest.mark.parametrize("exc", [RuntimeError, KeyboardInterrupt])
+def test_atomic_paths_leave_the_targets_when_the_block_fails(tmp_path, exc):
+    old = previous_outputs(tmp_path, ["a.csv", "b.png"])
+    with pytest.raises(exc):
+        with atomic_paths(tmp_path / "a.csv", tmp_path / "b.png") as (a, b):
+            a.write_text("new, complete")
+            b.write_text("new, half wri")
+            raise exc()
+    assert contents(tmp_path) == old
+
+
+def test_atomic_path_of_one_file(tmp_path):
+    target = tmp_path / "x.txt"
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        tmp.write_text("partial")
+        raise RuntimeError
+    assert list(tmp_path.iterdir()) == []
+    with atomic_path(target) as tmp:
+        tmp.write_text("whole")
+    assert contents(tmp_path) == {"x.txt": b"whole"}
+
+
+def test_summary_json_is_strict(tmp_path):
+    result = Result(["t"], {"t": np.zeros(1)}, {"final": float("nan"), "peak": float("inf"), "ok": 0.5},
+                    {"gains": {"kp": [1.0, float("-inf")]}})
+    result.write_summary(tmp_path / "summary.json")
+
+    def no_constants(name):
+        raise AssertionError(f"not strict JSON: {name}")
+
+    loaded = json.loads((tmp_path / "summary.json").read_text(), parse_constant=no_constants)
+    assert loaded == {"gains": {"kp": [1.0, None]}, "final": None, "peak": None, "ok": 0.5}
+
+
+# --- --out checked before any work ---------------------------------------------------------------
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """Make every long computation of the CLI fail the test if it is reached."""
+    def reached(*args, **kwargs):
+        raise AssertionError("the run started despite a bad --out")
+
+    monkeypatch.setattr(importlib.import_module("aeromanip.scenario"), "simulate", reached)
+    monkeypatch.setattr(importlib.import_module("aeromanip.sweep"), "sweep", reached)
+    monkeypatch.setattr(importlib.import_module("aeromanip.codegen"), "export_controller", reached)
+
+
+COMMANDS = {
+    "track": lambda sc: ["track", str(sc)],
+    "reach": lambda sc: ["reach"],
+    "sweep": lambda sc: ["sweep", str(sc), "--runs", "2"],
+    "codegen": lambda sc: ["codegen", str(sc)],
+}
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_an_out_that_is_a_file_fails_before_the_run(tmp_path, no_work, command):
+    out = tmp_path / "results"
+    out.write_bytes(b"not a folder")
+    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(tmp_path, 0.2)), "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    assert f"error: --out {out}: exists and is not a folder" in res.output
+    assert out.read_bytes() == b"not a folder"
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_an_out_inside_a_file_fails_before_the_run(tmp_path, no_work, command):
+    (tmp_path / "file").write_bytes(b"")
+    out = tmp_path / "file" / "results"
+    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(tmp_path, 0.2)), "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    assert f"error: --out {out}: cannot write to this folder (Not a directory)" in res.output
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes to read-only folders")
+def test_a_read_only_out_fails_before_the_run(tmp_path, no_work):
+    out = tmp_path / "results"
+    out.mkdir(mode=0o555)
+    res = CliRunner().invoke(app, ["track", str(short_track(tmp_path, 0.2)), "--out", str(out)])
+    assert res.exit_code == 2 and f"error: --out {out}: cannot write to this folder" in res.output
+
+
+@pytest.mark.parametrize("command, target", [("track", "history.png"), ("reach", "reach.gif"),
+                                             ("sweep", "sweep.csv"), ("codegen", "aeromanip_controller.h")])
+def test_an_output_that_is_a_folder_fails_before_the_run(tmp_path, no_work, command, target):
+    out = tmp_path / "results"
+    (out / target).mkdir(parents=True)
+    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(tmp_path, 0.2)), "--out", str(out)])
+    assert res.exit_code == 2, res.output
+    assert f"error: --out {out / target}: is a folder, not a file" in res.output
+    assert os.listdir(out) == [target]
+
+
+# --- failed and interrupted runs -----------------------------------------------------------------
+
+def test_a_run_replaces_all_outputs(tmp_path):
+    out = tmp_path / "out"
+    old = previous_outputs(out)
+    res = CliRunner().invoke(app, ["track", str(short_track(tmp_path, 0.2)), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    new = contents(out)
+    assert sorted(new) == sorted(TRACK_OUTPUTS) and all(new[n] != old[n] for n in TRACK_OUTPUTS)
+    assert new["trajectory.csv"].startswith(b"t,") and len(new["trajectory.csv"].splitlines()) == 202
+    assert json.loads(new["summary.json"])["samples"] == 201
+    assert new["history.png"].startswith(b"\x89PNG")
+
+
+def test_a_run_failing_while_it_writes_leaves_the_previous_outputs(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    old = previous_outputs(out)
+
+    def broken(result, joint_names, path, title=""):
+        assert (out / "trajectory.csv").read_bytes() == old["trajectory.csv"]  # not replaced yet
+        Path(path).write_bytes(b"\x89PNG half")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(importlib.import_module("aeromanip.viz.history"), "write_history", broken)
+    res = CliRunner().invoke(app, ["track", str(short_track(tmp_path, 0.2)), "--out", str(out)])
+    assert isinstance(res.exception, OSError)
+    assert contents(out) == old
+
+
+def _interrupt_track(tmp_path, when) -> tuple[int, str, float, dict, dict]:
+    """Run ``aeromanip track`` on a 1 s scenario in a subprocess over previous outputs, send it
+    SIGINT once ``when(out, proc)`` returns; return (exit code, stderr, seconds from SIGINT to
+    exit, previous outputs, outputs after)."""
+    out = tmp_path / "out"
+    old = previous_outputs(out)
+    exe = Path(sys.executable).with_name("aeromanip")
+    proc = subprocess.Popen([str(exe), "track", str(short_track(tmp_path, 1.0)), "--out", str(out)],
+                            env={**os.environ, "AEROMANIP_COMPILE": "0"}, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        when(out, proc)
+        proc.send_signal(signal.SIGINT)
+        sent = time.monotonic()
+        _, err = proc.communicate(timeout=60)
+        took = time.monotonic() - sent
+    finally:
+        proc.kill()
+    return proc.returncode, err, took, old, contents(out)
+
+
+def _writing(out, proc):
+    """Wait until the first temporary output file appears."""
+    deadline = time.monotonic() + 60
+    while not any(name.startswith(".") for name in os.listdir(out)):
+        assert proc.poll() is None and time.monotonic() < deadline, "the run ended before writing"
+        time.sleep(0.002)
+
+
+def _started(out, proc):
+    """Wait until the run announces its simulation (the closed loop is being built)."""
+    assert "controller" in proc.stderr.readline()
+
+
+@pytest.mark.parametrize("when", [_writing, _started], ids=["while writing", "while building"])
+def test_an_interrupted_run_leaves_the_previous_outputs_byte_for_byte(tmp_path, when):
+    code, err, took, old, after = _interrupt_track(tmp_path, when)
+    assert code == 130, err
+    assert err.splitlines()[-1:] == ["interrupted"] and "Traceback" not in err
+    assert took < 1.0
+    assert after == old
