@@ -14,8 +14,10 @@ from pathlib import Path
 
 import casadi as ca
 import pytest
+from typer.testing import CliRunner
 
 from aeromanip import compiled
+from aeromanip.cli.main import app
 
 # Compiles ``sq`` twice in a fresh process (a damaged library may crash the process that loads it)
 # and prints, for each call, the kind of function returned, its value at 3 and the warnings.
@@ -241,3 +243,12 @@ def test_leftover_build_folders_are_removed_when_stale(fresh, tmp_path, recwarn)
     assert compiled.compile_function(fresh).class_name() == "External"
     assert not old.exists() and (recent / "half.c").exists()
     assert recwarn.list == []
+
+
+def test_the_cli_reports_a_fallback_on_one_line(fresh, tmp_path, monkeypatch, short_track):
+    cc = tmp_path / "no-such-cc"
+    monkeypatch.setenv("CC", str(cc))
+    res = CliRunner().invoke(app, ["track", str(short_track(0.2)), "--out", str(tmp_path / "out")])
+    assert res.exit_code == 0, res.output
+    assert [line for line in res.output.splitlines() if "warning" in line.lower() or "C compiler" in line] == [
+        f"warning: no C compiler found ($CC = '{cc}'): using CasADi's virtual machine, which is slower"]

@@ -19,22 +19,7 @@ from aeromanip.cli.main import app
 from aeromanip.io import atomic_path, atomic_paths
 from aeromanip.sim.result import Result
 
-EXAMPLE = Path(__file__).parents[2] / "examples" / "track.toml"
 TRACK_OUTPUTS = ("trajectory.csv", "summary.json", "history.png")
-
-
-def short_track(folder: Path, duration: float) -> Path:
-    """examples/track.toml shortened to ``duration`` seconds (waypoint times scaled alike)."""
-    text = EXAMPLE.read_text()
-    for old, new in [("duration = 4.0", f"duration = {duration}"),
-                     ("com_times = [0.0, 2.0, 4.0]", f"com_times = [0.0, {duration / 2}, {duration}]"),
-                     ("yaw_times = [0.0, 4.0]", f"yaw_times = [0.0, {duration}]"),
-                     ("joint_times = [0.0, 4.0]", f"joint_times = [0.0, {duration}]")]:
-        assert old in text, old
-        text = text.replace(old, new)
-    path = folder / "short.toml"
-    path.write_text(text)
-    return path
 
 
 def previous_outputs(out: Path, names=TRACK_OUTPUTS) -> dict:
@@ -121,38 +106,38 @@ COMMANDS = {
 
 
 @pytest.mark.parametrize("command", COMMANDS)
-def test_an_out_that_is_a_file_fails_before_the_run(tmp_path, no_work, command):
+def test_an_out_that_is_a_file_fails_before_the_run(tmp_path, no_work, command, short_track):
     out = tmp_path / "results"
     out.write_bytes(b"not a folder")
-    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(tmp_path, 0.2)), "--out", str(out)])
+    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(0.2)), "--out", str(out)])
     assert res.exit_code == 2, res.output
     assert f"error: --out {out}: exists and is not a folder" in res.output
     assert out.read_bytes() == b"not a folder"
 
 
 @pytest.mark.parametrize("command", COMMANDS)
-def test_an_out_inside_a_file_fails_before_the_run(tmp_path, no_work, command):
+def test_an_out_inside_a_file_fails_before_the_run(tmp_path, no_work, command, short_track):
     (tmp_path / "file").write_bytes(b"")
     out = tmp_path / "file" / "results"
-    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(tmp_path, 0.2)), "--out", str(out)])
+    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(0.2)), "--out", str(out)])
     assert res.exit_code == 2, res.output
     assert f"error: --out {out}: cannot write to this folder (Not a directory)" in res.output
 
 
 @pytest.mark.skipif(os.geteuid() == 0, reason="root writes to read-only folders")
-def test_a_read_only_out_fails_before_the_run(tmp_path, no_work):
+def test_a_read_only_out_fails_before_the_run(tmp_path, no_work, short_track):
     out = tmp_path / "results"
     out.mkdir(mode=0o555)
-    res = CliRunner().invoke(app, ["track", str(short_track(tmp_path, 0.2)), "--out", str(out)])
+    res = CliRunner().invoke(app, ["track", str(short_track(0.2)), "--out", str(out)])
     assert res.exit_code == 2 and f"error: --out {out}: cannot write to this folder" in res.output
 
 
 @pytest.mark.parametrize("command, target", [("track", "history.png"), ("reach", "reach.gif"),
                                              ("sweep", "sweep.csv"), ("codegen", "aeromanip_controller.h")])
-def test_an_output_that_is_a_folder_fails_before_the_run(tmp_path, no_work, command, target):
+def test_an_output_that_is_a_folder_fails_before_the_run(tmp_path, no_work, command, target, short_track):
     out = tmp_path / "results"
     (out / target).mkdir(parents=True)
-    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(tmp_path, 0.2)), "--out", str(out)])
+    res = CliRunner().invoke(app, [*COMMANDS[command](short_track(0.2)), "--out", str(out)])
     assert res.exit_code == 2, res.output
     assert f"error: --out {out / target}: is a folder, not a file" in res.output
     assert os.listdir(out) == [target]
@@ -160,10 +145,10 @@ def test_an_output_that_is_a_folder_fails_before_the_run(tmp_path, no_work, comm
 
 # --- failed and interrupted runs -----------------------------------------------------------------
 
-def test_a_run_replaces_all_outputs(tmp_path):
+def test_a_run_replaces_all_outputs(tmp_path, short_track):
     out = tmp_path / "out"
     old = previous_outputs(out)
-    res = CliRunner().invoke(app, ["track", str(short_track(tmp_path, 0.2)), "--out", str(out)])
+    res = CliRunner().invoke(app, ["track", str(short_track(0.2)), "--out", str(out)])
     assert res.exit_code == 0, res.output
     new = contents(out)
     assert sorted(new) == sorted(TRACK_OUTPUTS) and all(new[n] != old[n] for n in TRACK_OUTPUTS)
@@ -172,7 +157,7 @@ def test_a_run_replaces_all_outputs(tmp_path):
     assert new["history.png"].startswith(b"\x89PNG")
 
 
-def test_a_run_failing_while_it_writes_leaves_the_previous_outputs(tmp_path, monkeypatch):
+def test_a_run_failing_while_it_writes_leaves_the_previous_outputs(tmp_path, monkeypatch, short_track):
     out = tmp_path / "out"
     old = previous_outputs(out)
 
@@ -182,19 +167,19 @@ def test_a_run_failing_while_it_writes_leaves_the_previous_outputs(tmp_path, mon
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(importlib.import_module("aeromanip.viz.history"), "write_history", broken)
-    res = CliRunner().invoke(app, ["track", str(short_track(tmp_path, 0.2)), "--out", str(out)])
+    res = CliRunner().invoke(app, ["track", str(short_track(0.2)), "--out", str(out)])
     assert isinstance(res.exception, OSError)
     assert contents(out) == old
 
 
-def _interrupt_track(tmp_path, when) -> tuple[int, str, float, dict, dict]:
-    """Run ``aeromanip track`` on a 1 s scenario in a subprocess over previous outputs, send it
+def _interrupt_track(tmp_path, scenario, when) -> tuple[int, str, float, dict, dict]:
+    """Run ``aeromanip track`` on ``scenario`` in a subprocess over previous outputs, send it
     SIGINT once ``when(out, proc)`` returns; return (exit code, stderr, seconds from SIGINT to
     exit, previous outputs, outputs after)."""
     out = tmp_path / "out"
     old = previous_outputs(out)
     exe = Path(sys.executable).with_name("aeromanip")
-    proc = subprocess.Popen([str(exe), "track", str(short_track(tmp_path, 1.0)), "--out", str(out)],
+    proc = subprocess.Popen([str(exe), "track", str(scenario), "--out", str(out)],
                             env={**os.environ, "AEROMANIP_COMPILE": "0"}, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
@@ -222,8 +207,8 @@ def _started(out, proc):
 
 
 @pytest.mark.parametrize("when", [_writing, _started], ids=["while writing", "while building"])
-def test_an_interrupted_run_leaves_the_previous_outputs_byte_for_byte(tmp_path, when):
-    code, err, took, old, after = _interrupt_track(tmp_path, when)
+def test_an_interrupted_run_leaves_the_previous_outputs_byte_for_byte(tmp_path, short_track, when):
+    code, err, took, old, after = _interrupt_track(tmp_path, short_track(1.0), when)
     assert code == 130, err
     assert err.splitlines()[-1:] == ["interrupted"] and "Traceback" not in err
     assert took < 1.0
