@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import matplotlib.pyplot as plt
 import numpy as np
 
 import casadi as ca
 
 from aeromanip.dynamics.euler import euler_angles
+from aeromanip.io import atomic_path
 from aeromanip.lie import rot_from_quat
 from aeromanip.sim.result import Result, rotor_columns
 
@@ -96,8 +95,8 @@ def history_figure(result: Result, joint_names, title: str = ""):
 
 
 def write_history(result: Result, joint_names, path, title: str = "") -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Write :func:`history_figure` as an image; the format follows the suffix of ``path``."""
     fig = history_figure(result, joint_names, title)
-    fig.savefig(path, dpi=110)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110)
     plt.close(fig)
