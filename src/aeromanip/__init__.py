@@ -2,7 +2,7 @@
 
 __version__ = "0.1.0"
 
-from aeromanip.model import GRAVITY, Model, ModelError, load_urdf
+from aeromanip.model import GRAVITY, Model, ModelError, load_mjcf, load_model, load_urdf
 from aeromanip.model import presets
 from aeromanip.scenario import Scenario, ScenarioError, load_scenario, simulate
 from aeromanip.sim.closed_loop import SimulationError
@@ -17,6 +17,8 @@ __all__ = [
     "Scenario",
     "ScenarioError",
     "SimulationError",
+    "load_mjcf",
+    "load_model",
     "load_scenario",
     "load_urdf",
     "presets",

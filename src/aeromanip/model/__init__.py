@@ -1,8 +1,8 @@
-"""Model description, URDF import and presets (paper §2, §5)."""
+"""Model description, URDF and MJCF import, and presets (paper §2, §5)."""
 
 from pathlib import Path
 
-from aeromanip.model.description import ModelError, describe_file
+from aeromanip.model.description import ModelError, describe_file, read_text, root_tag
 from aeromanip.model.model import GRAVITY, Model
 
 
@@ -11,4 +11,32 @@ def load_urdf(path, base_link: str | None = None, gravity: float = GRAVITY) -> M
     return Model(describe_file(Path(path), base_link), gravity=gravity)
 
 
-__all__ = ["GRAVITY", "Model", "ModelError", "load_urdf"]
+def load_mjcf(path, base_link: str | None = None, gravity: float = GRAVITY) -> Model:
+    """Load an MJCF (MuJoCo) file as a free-flying :class:`Model`, compiled by MuJoCo; its site
+    thrusters, if any, become ``model.rotors`` (rotors known by thrust). Raise :class:`ModelError`."""
+    from aeromanip.model.mjcf import describe_mjcf
+    from aeromanip.rotors import LayoutError, RotorLayout
+
+    path = Path(path)
+    description, thrusters = describe_mjcf(path, base_link=base_link)
+    model = Model(description, gravity=gravity)
+    if thrusters:
+        try:
+            model.rotors = RotorLayout(thrusters, path.stem)
+        except LayoutError as e:
+            raise ModelError(f"{path}: thrusters (in actuator order): {e}") from None
+    return model
+
+
+def load_model(path, base_link: str | None = None, gravity: float = GRAVITY) -> Model:
+    """Load a URDF or MJCF file, told apart by the root element (``<robot>`` or ``<mujoco>``)."""
+    path = Path(path)
+    tag = root_tag(read_text(path), str(path))
+    if tag == "mujoco":
+        return load_mjcf(path, base_link, gravity)
+    if tag == "robot":
+        return load_urdf(path, base_link, gravity)
+    raise ModelError(f"{path}: root element <{tag}> is neither <robot> (URDF) nor <mujoco> (MJCF)")
+
+
+__all__ = ["GRAVITY", "Model", "ModelError", "load_mjcf", "load_model", "load_urdf"]

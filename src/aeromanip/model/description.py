@@ -202,11 +202,17 @@ def _check_inertia(where: str, inertia: np.ndarray) -> None:
         )
 
 
-def _parse(text: str, source: str) -> urdf.URDF:
+def root_tag(text: str, source: str) -> str:
+    """The root element's tag of XML text; ModelError if the text is not well-formed XML."""
     try:
-        ET.fromstring(text)
+        return ET.fromstring(text).tag
     except ET.ParseError as e:
         raise ModelError(f"{source}: not well-formed XML: {e}") from None
+
+
+def _parse(text: str, source: str) -> urdf.URDF:
+    if root_tag(text, source) == "mujoco":
+        raise ModelError(f"{source}: this is an MJCF (MuJoCo) file; use load_mjcf or load_model")
     try:
         with contextlib.redirect_stderr(io.StringIO()):
             return urdf.URDF.from_xml_string(text)
@@ -421,13 +427,17 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
     return ModelDescription(robot.name, base, bodies, joints, source)
 
 
-def describe_file(path, base_link: str | None = None) -> ModelDescription:
-    """Read and validate a URDF file (see :func:`describe_urdf`)."""
-    path = Path(path)
+def read_text(path: Path) -> str:
+    """A model file's text; ModelError naming the file if it cannot be read."""
     try:
-        text = path.read_text()
+        return path.read_text()
     except FileNotFoundError:
         raise ModelError(f"{path}: file not found") from None
     except OSError as e:
         raise ModelError(f"{path}: cannot read: {e.strerror}") from None
-    return describe_urdf(text, str(path), base_link)
+
+
+def describe_file(path, base_link: str | None = None) -> ModelDescription:
+    """Read and validate a URDF file (see :func:`describe_urdf`)."""
+    path = Path(path)
+    return describe_urdf(read_text(path), str(path), base_link)

@@ -1,0 +1,259 @@
+"""MJCF import through MuJoCo's own compiler: body tree, inertias, hinge and slide joints, thrusters.
+
+The file is compiled by MuJoCo (``MjSpec`` -> ``MjModel``), so includes, defaults and compiler
+settings (degrees, ``inertiafromgeom``, ...) mean what they mean to MuJoCo; the description is read
+from the compiled model. The body carrying the one free joint is the base; bodies outside its
+subtree (a floor, a table) are ignored. Every body and site becomes a link (sites are zero-mass
+frames); a hinge that is not at its body's origin gets a zero-mass frame at the joint, so that
+our convention (child = parent * origin * rotation about the axis) reproduces MuJoCo's
+kinematics exactly.
+
+Thrusters are MuJoCo's drone convention: a ``motor`` on a site fixed to the base whose ``gear``
+is a force along an axis plus a torque about the same axis (the drag torque per unit control),
+with a ``ctrlrange`` on thrust. They become thrust-parameterized rotors.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from aeromanip.model.description import Body, Joint, ModelDescription, ModelError, _duplicates, read_text, root_tag
+from aeromanip.rotors import Rotor
+
+_OBJ = mujoco.mjtObj
+# MuJoCo's enums as ints: the compiled model's arrays hold ints, which do not compare equal to enums
+FREE, BALL, SLIDE, HINGE = (int(mujoco.mjtJoint.mjJNT_FREE), int(mujoco.mjtJoint.mjJNT_BALL),
+                            int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))
+TRN_JOINT, TRN_SITE = int(mujoco.mjtTrn.mjTRN_JOINT), int(mujoco.mjtTrn.mjTRN_SITE)
+DYN_NONE, GAIN_FIXED, BIAS_NONE = int(mujoco.mjtDyn.mjDYN_NONE), int(mujoco.mjtGain.mjGAIN_FIXED), int(mujoco.mjtBias.mjBIAS_NONE)
+
+
+def _transform(pos, quat=None) -> np.ndarray:
+    """4x4 pose from a position (m) and a MuJoCo quaternion (w, x, y, z)."""
+    T = np.eye(4)
+    if quat is not None:
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, np.asarray(quat, float))
+        T[:3, :3] = R.reshape(3, 3)
+    T[:3, 3] = pos
+    return T
+
+
+def _names(m: mujoco.MjModel, obj, count: int, prefix: str) -> list[str]:
+    """Element names; an unnamed element is ``prefix`` followed by its MuJoCo id."""
+    return [mujoco.mj_id2name(m, obj, i) or f"{prefix}{i}" for i in range(count)]
+
+
+def _compile(path_or_text, source: str | None) -> tuple[mujoco.MjModel, str, str]:
+    """(compiled model, model name, source) from a file path or MJCF text."""
+    if isinstance(path_or_text, Path) or not str(path_or_text).lstrip().startswith("<"):
+        path = Path(path_or_text)
+        source = source or str(path)
+        text = read_text(path)
+        load = lambda: mujoco.MjSpec.from_file(str(path))  # noqa: E731 (includes resolve next to the file)
+    else:
+        text, source = str(path_or_text), source or "<string>"
+        load = lambda: mujoco.MjSpec.from_string(text)  # noqa: E731
+    tag = root_tag(text, source)
+    if tag != "mujoco":
+        hint = "; this is a URDF file: use load_urdf or load_model" if tag == "robot" else ""
+        raise ModelError(f"{source}: root element <{tag}> is not <mujoco>: not an MJCF file{hint}")
+    try:
+        spec = load()
+        return spec.compile(), spec.modelname, source
+    except ValueError as e:
+        raise ModelError(f"{source}: MuJoCo cannot compile it: {str(e).strip().replace(chr(10), '; ')}") from None
+
+
+def _force_range(m: mujoco.MjModel, a: int) -> tuple[float, float]:
+    """Range of actuator a's scalar force (N or N m, before the gear): the control range times the
+    gain for a direct motor, within ``forcerange`` when limited; unbounded otherwise."""
+    lo, hi = -math.inf, math.inf
+    direct = m.actuator_gaintype[a] == GAIN_FIXED and m.actuator_biastype[a] == BIAS_NONE
+    if direct and m.actuator_dyntype[a] == DYN_NONE and m.actuator_ctrllimited[a]:
+        lo, hi = sorted(m.actuator_gainprm[a, 0] * m.actuator_ctrlrange[a])
+    if m.actuator_forcelimited[a]:
+        lo, hi = max(lo, m.actuator_forcerange[a, 0]), min(hi, m.actuator_forcerange[a, 1])
+    return float(lo), float(hi)
+
+
+def _effort(m: mujoco.MjModel, j: int) -> float:
+    """Joint j's effort limit (N m or N): its ``actuatorfrcrange``, or what its motors can give."""
+    limits = []
+    if m.jnt_actfrclimited[j]:
+        limits.append(float(np.abs(m.jnt_actfrcrange[j]).max()))
+    motors = [a for a in range(m.nu) if m.actuator_trntype[a] == TRN_JOINT and m.actuator_trnid[a, 0] == j]
+    if motors:
+        limits.append(sum(max(map(abs, _force_range(m, a))) * abs(m.actuator_gear[a, 0]) for a in motors))
+    return min(limits, default=math.inf)
+
+
+def _base_body(m: mujoco.MjModel, bodies: list[str], source: str) -> int:
+    free = np.flatnonzero(m.jnt_type == FREE)
+    if len(free) != 1:
+        where = "" if not len(free) else f" (on bodies {', '.join(repr(bodies[m.jnt_bodyid[j]]) for j in free)})"
+        raise ModelError(
+            f"{source}: needs exactly one free joint, on the body that is the free-flying base; found {len(free)}{where}"
+        )
+    return int(m.jnt_bodyid[free[0]])
+
+
+def _check_dynamics(m: mujoco.MjModel, b: int, js, bodies, joints, source: str) -> None:
+    """Refuse what MuJoCo would simulate and our dynamics leave out: gravity compensation, joint
+    springs, armature (rotor inertia), and reference positions other than zero."""
+    if m.body_gravcomp[b]:
+        raise ModelError(f"{source}: body '{bodies[b]}': gravcomp is not supported")
+    for j in js:
+        where = f"{source}: joint '{joints[j]}' on body '{bodies[b]}'"
+        dofs = range(m.jnt_dofadr[j], m.jnt_dofadr[j] + (6 if m.jnt_type[j] == FREE else 1))
+        if m.jnt_stiffness[j]:
+            raise ModelError(f"{where}: joint stiffness (a spring) is not supported")
+        if np.any(m.dof_armature[list(dofs)]):
+            raise ModelError(f"{where}: armature is not supported")
+        if m.jnt_type[j] in (HINGE, SLIDE) and m.qpos0[m.jnt_qposadr[j]]:
+            raise ModelError(f"{where}: ref = {m.qpos0[m.jnt_qposadr[j]]:g} is not supported (r = 0 must be the compiled pose)")
+
+
+def _joint(m: mujoco.MjModel, j: int, name: str, parent: str, child: str, origin: np.ndarray) -> Joint:
+    """Our joint for MuJoCo hinge or slide j, its frame at ``origin`` in the parent link."""
+    slide = m.jnt_type[j] == SLIDE
+    limits = {}
+    if m.jnt_limited[j]:
+        limits = dict(lower=float(m.jnt_range[j, 0]), upper=float(m.jnt_range[j, 1]))
+    kind = "prismatic" if slide else "revolute" if limits else "continuous"
+    dof = m.jnt_dofadr[j]
+    return Joint(name, kind, parent, child, origin, np.array(m.jnt_axis[j], float), effort=_effort(m, j),
+                 damping=float(m.dof_damping[dof]), friction=float(m.dof_frictionloss[dof]), **limits)
+
+
+def _reroot(joints: list[Joint], base: str, base_link: str, source: str) -> list[Joint]:
+    """Make ``base_link`` the root by reversing the fixed joints between it and ``base``."""
+    by_child = {j.child: j for j in joints}
+    reversed_ = {}
+    link = base_link
+    while link != base:
+        j = by_child[link]
+        if j.type != "fixed":
+            raise ModelError(
+                f"{source}: base_link '{base_link}' is not fixed to the free body '{base}': joint '{j.name}' ({j.type}) "
+                "lies between them"
+            )
+        reversed_[j.name] = Joint(j.name, "fixed", j.child, j.parent, np.linalg.inv(j.origin), j.axis)
+        link = j.parent
+    return [reversed_.get(j.name, j) for j in joints]
+
+
+def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None = None) -> tuple[ModelDescription, tuple[Rotor, ...]]:
+    """Compile MJCF (a file path, or text starting with ``<``) with MuJoCo; return the description
+    of the free-flying tree and its thrusters (rotors known by thrust, in MuJoCo's actuator order).
+
+    ``base_link`` names the base frame (lift along its z at its origin): by default the body
+    carrying the free joint; another body or site fixed to it also works. Raise
+    :class:`ModelError` naming the file and the element at fault.
+    """
+    m, model_name, source = _compile(path_or_text, source)
+    bodies = _names(m, _OBJ.mjOBJ_BODY, m.nbody, "body")
+    joints = _names(m, _OBJ.mjOBJ_JOINT, m.njnt, "joint")
+    sites = _names(m, _OBJ.mjOBJ_SITE, m.nsite, "site")
+    base = _base_body(m, bodies, source)
+
+    inside = np.zeros(m.nbody, bool)  # the free body's subtree; MuJoCo numbers parents first
+    for b in range(base, m.nbody):
+        inside[b] = b == base or inside[m.body_parentid[b]]
+    links: dict[str, Body] = {}
+    tree_joints: list[Joint] = []
+
+    def link(name: str, mass=0.0, com=np.zeros(3), inertia=np.zeros((3, 3))) -> None:
+        if name in links:  # MuJoCo's names are unique per kind; bodies, sites and joint frames share ours
+            raise ModelError(f"{source}: two links (bodies, sites or joint frames) are named '{name}'; rename one")
+        links[name] = Body(name, float(mass), com, inertia)
+
+    for b in np.flatnonzero(inside):
+        name = bodies[b]
+        R = _transform(np.zeros(3), m.body_iquat[b])[:3, :3]
+        link(name, m.body_mass[b], np.array(m.body_ipos[b], float), R @ np.diag(m.body_inertia[b]) @ R.T)
+        js = list(range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]))
+        _check_dynamics(m, b, js, bodies, joints, source)
+        if b == base:
+            if len(js) > 1:
+                raise ModelError(f"{source}: body '{name}': the free body has other joints besides the free joint "
+                                 f"({', '.join(repr(joints[j]) for j in js if m.jnt_type[j] != FREE)})")
+            continue
+        if len(js) > 1:
+            raise ModelError(f"{source}: body '{name}' has {len(js)} joints ({', '.join(repr(joints[j]) for j in js)}); "
+                             "one joint per body is supported")
+        parent, origin = bodies[m.body_parentid[b]], _transform(m.body_pos[b], m.body_quat[b])
+        if not js:
+            tree_joints.append(Joint(f"{name}_fixed", "fixed", parent, name, origin, np.array([1.0, 0.0, 0.0])))
+            continue
+        j = js[0]
+        if m.jnt_type[j] not in (HINGE, SLIDE):
+            kind = "ball" if m.jnt_type[j] == BALL else "free"
+            raise ModelError(f"{source}: joint '{joints[j]}' on body '{name}': {kind} joints are not supported "
+                             "(hinge and slide are; the free joint belongs to the base)")
+        anchor = np.array(m.jnt_pos[j], float)
+        if m.jnt_type[j] == HINGE and anchor.any():
+            # rotation about an axis through the anchor: origin at the anchor, then back to the body frame
+            frame = f"{joints[j]}_frame"
+            link(frame)
+            tree_joints.append(_joint(m, j, joints[j], parent, frame, origin @ _transform(anchor)))
+            tree_joints.append(Joint(f"{frame}_fixed", "fixed", frame, name, _transform(-anchor), np.array([1.0, 0.0, 0.0])))
+        else:  # a slide moves the same wherever its anchor is
+            tree_joints.append(_joint(m, j, joints[j], parent, name, origin))
+    for s in range(m.nsite):
+        if inside[m.site_bodyid[s]]:
+            link(sites[s])
+            tree_joints.append(Joint(f"{sites[s]}_fixed", "fixed", bodies[m.site_bodyid[s]], sites[s],
+                                     _transform(m.site_pos[s], m.site_quat[s]), np.array([1.0, 0.0, 0.0])))
+
+    dup = _duplicates(j.name for j in tree_joints if j.type != "fixed")
+    if dup:
+        raise ModelError(f"{source}: two joints are named '{dup[0]}' (an unnamed joint is named by its id); rename one")
+    if base_link is not None and base_link not in links:
+        raise ModelError(f"{source}: base_link '{base_link}' is not a body or site of the free-flying tree")
+    if base_link is not None and base_link != bodies[base]:
+        tree_joints = _reroot(tree_joints, bodies[base], base_link, source)
+    description = ModelDescription(model_name, base_link or bodies[base], links, tree_joints, source)
+    return description, _thrusters(m, description, sites, inside, source)
+
+
+def _thrusters(m: mujoco.MjModel, description: ModelDescription, sites: list[str], inside, source: str) -> tuple[Rotor, ...]:
+    """Rotors from the site motors fixed to the base: axis and thrust per unit control from the gear's
+    force part, drag torque from its torque part (which must be about the same axis)."""
+    names = _names(m, _OBJ.mjOBJ_ACTUATOR, m.nu, "actuator")
+    frames = description.tree.frames
+    rotors = []
+    for a in range(m.nu):
+        if m.actuator_trntype[a] != TRN_SITE or not inside[m.site_bodyid[m.actuator_trnid[a, 0]]]:
+            continue
+        site = sites[m.actuator_trnid[a, 0]]
+        where = f"{source}: actuator '{names[a]}' on site '{site}'"
+        if m.actuator_trnid[a, 1] >= 0:
+            raise ModelError(f"{where}: actuators with a refsite are not supported as thrusters")
+        if (m.actuator_dyntype[a] != DYN_NONE or m.actuator_gaintype[a] != GAIN_FIXED
+                or m.actuator_biastype[a] != BIAS_NONE or m.actuator_gainprm[a, 0] <= 0):
+            raise ModelError(f"{where}: a thruster must be a motor (no activation dynamics, fixed positive gain, no bias)")
+        if not m.actuator_ctrllimited[a]:
+            raise ModelError(f"{where}: a thruster needs a ctrlrange (its thrust limits)")
+        frame = frames[site]
+        if frame.body != 0:
+            raise ModelError(f"{where}: the site moves with joint '{description.tree.joints[frame.body - 1].name}'; "
+                             "thrusters must be fixed to the base")
+        force, torque = np.array(m.actuator_gear[a, :3], float), np.array(m.actuator_gear[a, 3:], float)
+        scale = np.linalg.norm(force)
+        if scale == 0:
+            raise ModelError(f"{where}: the gear has no force part (its first three entries), so no thrust axis")
+        axis = force / scale
+        drag = float(torque @ axis)
+        if np.linalg.norm(torque - drag * axis) > 1e-9 * np.linalg.norm(torque):
+            raise ModelError(f"{where}: the gear's torque {torque.tolist()} is not about its force axis {axis.tolist()}")
+        lo, hi = (scale * f for f in _force_range(m, a))
+        if lo < 0:
+            raise ModelError(f"{where}: the thrust range {lo:g}..{hi:g} N goes below zero; reversible rotors are not supported")
+        R, p = frame.pose[:3, :3], frame.pose[:3, 3]
+        rotors.append(Rotor.from_thrust(p.copy(), R @ axis, drag / scale, lo, hi))
+    return tuple(rotors)
