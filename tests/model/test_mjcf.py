@@ -213,6 +213,10 @@ ERRORS = {
                             r"actuator 't' on site 's': the thrust range -1..5 N goes below zero"),
     "massless_moving_body": (mjcf(BODY.format("a", '<freejoint/><body name="b"><joint name="j"/></body>')),
                              r"MuJoCo cannot compile it: Error: mass and inertia of moving bodies"),
+    "armature": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" armature="0.01"/>'))),
+                 r"joint 'j' on body 'b': armature is not supported"),
+    "spring": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" stiffness="2"/>'))),
+               r"joint 'j' on body 'b': joint stiffness \(a spring\) is not supported"),
     "not_xml": ("<mujoco><worldbody>", r"not well-formed XML"),
 }
 

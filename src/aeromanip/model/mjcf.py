@@ -27,7 +27,7 @@ from aeromanip.rotors import Rotor
 _OBJ = mujoco.mjtObj
 # MuJoCo's enums as ints: the compiled model's arrays hold ints, which do not compare equal to enums
 FREE, BALL, SLIDE, HINGE = (int(mujoco.mjtJoint.mjJNT_FREE), int(mujoco.mjtJoint.mjJNT_BALL),
-                            int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))
+                            int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))  # MuJoCo has no others
 TRN_JOINT, TRN_SITE = int(mujoco.mjtTrn.mjTRN_JOINT), int(mujoco.mjtTrn.mjTRN_SITE)
 DYN_NONE, GAIN_FIXED, BIAS_NONE = int(mujoco.mjtDyn.mjDYN_NONE), int(mujoco.mjtGain.mjGAIN_FIXED), int(mujoco.mjtBias.mjBIAS_NONE)
 
@@ -92,14 +92,14 @@ def _effort(m: mujoco.MjModel, j: int) -> float:
     return min(limits, default=math.inf)
 
 
-def _base_body(m: mujoco.MjModel, bodies: list[str], source: str) -> int:
+def _free_joint(m: mujoco.MjModel, bodies: list[str], source: str) -> int:
     free = np.flatnonzero(m.jnt_type == FREE)
     if len(free) != 1:
         where = "" if not len(free) else f" (on bodies {', '.join(repr(bodies[m.jnt_bodyid[j]]) for j in free)})"
         raise ModelError(
             f"{source}: needs exactly one free joint, on the body that is the free-flying base; found {len(free)}{where}"
         )
-    return int(m.jnt_bodyid[free[0]])
+    return int(free[0])
 
 
 def _check_dynamics(m: mujoco.MjModel, b: int, js, bodies, joints, source: str) -> None:
@@ -159,7 +159,7 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
     bodies = _names(m, _OBJ.mjOBJ_BODY, m.nbody, "body")
     joints = _names(m, _OBJ.mjOBJ_JOINT, m.njnt, "joint")
     sites = _names(m, _OBJ.mjOBJ_SITE, m.nsite, "site")
-    base = _base_body(m, bodies, source)
+    base = int(m.jnt_bodyid[_free_joint(m, bodies, source)])
 
     inside = np.zeros(m.nbody, bool)  # the free body's subtree; MuJoCo numbers parents first
     for b in range(base, m.nbody):
@@ -177,24 +177,21 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
         R = _transform(np.zeros(3), m.body_iquat[b])[:3, :3]
         link(name, m.body_mass[b], np.array(m.body_ipos[b], float), R @ np.diag(m.body_inertia[b]) @ R.T)
         js = list(range(m.body_jntadr[b], m.body_jntadr[b] + m.body_jntnum[b]))
-        _check_dynamics(m, b, js, bodies, joints, source)
-        if b == base:
-            if len(js) > 1:
-                raise ModelError(f"{source}: body '{name}': the free body has other joints besides the free joint "
-                                 f"({', '.join(repr(joints[j]) for j in js if m.jnt_type[j] != FREE)})")
-            continue
+        for j in js:
+            if m.jnt_type[j] == BALL:
+                raise ModelError(f"{source}: joint '{joints[j]}' on body '{name}': ball joints are not supported "
+                                 "(hinge and slide are)")
         if len(js) > 1:
             raise ModelError(f"{source}: body '{name}' has {len(js)} joints ({', '.join(repr(joints[j]) for j in js)}); "
                              "one joint per body is supported")
+        _check_dynamics(m, b, js, bodies, joints, source)
+        if b == base:
+            continue
         parent, origin = bodies[m.body_parentid[b]], _transform(m.body_pos[b], m.body_quat[b])
         if not js:
             tree_joints.append(Joint(f"{name}_fixed", "fixed", parent, name, origin, np.array([1.0, 0.0, 0.0])))
             continue
         j = js[0]
-        if m.jnt_type[j] not in (HINGE, SLIDE):
-            kind = "ball" if m.jnt_type[j] == BALL else "free"
-            raise ModelError(f"{source}: joint '{joints[j]}' on body '{name}': {kind} joints are not supported "
-                             "(hinge and slide are; the free joint belongs to the base)")
         anchor = np.array(m.jnt_pos[j], float)
         if m.jnt_type[j] == HINGE and anchor.any():
             # rotation about an axis through the anchor: origin at the anchor, then back to the body frame
