@@ -1,10 +1,10 @@
 """The closed loop: plant (original coordinates, RKMK4) with the controller and the dynamic extension.
 
 Loop state ``X = (x, u, u_dot, [w], halted, ref)``: plant state, lift and its rate (controller
-states of the dynamic extension), rotor speeds when motors have a time constant, a flag set when
-a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the Python
-layer reports the condition with its time and value), and the reference's waypoint values,
-carried along unchanged.
+states of the dynamic extension), rotor speeds (thrusts for rotors known only by thrust) when
+motors have a time constant, a flag set when a monitored condition fails (from then on the state
+is frozen, so no NaN spreads, and the Python layer reports the condition with its time and
+value), and the reference's waypoint values, carried along unchanged.
 
 By default the law is evaluated at every integrator stage (the continuous-time closed loop);
 with ``control_dt`` its outputs are held over each control period (zero-order hold). With
@@ -55,7 +55,8 @@ def record_names(controller: Controller, tip_frame: str | None, actuators: Actua
     if controller.reference.tip is not None:
         names += ["tip_ref_x", "tip_ref_y", "tip_ref_z"]
     if actuators is not None:
-        names += [f"w_{i + 1}" for i in range(actuators.k)] + ["saturated"]
+        var = "w" if actuators.layout.speed_based else "thrust"  # rad/s, or N for thrust rotors
+        names += [f"{var}_{i + 1}" for i in range(actuators.k)] + ["saturated"]
     names += [f"margin_{c.name}" for c in controller.checks] + [f"value_{c.name}" for c in controller.checks]
     return names
 
@@ -110,7 +111,7 @@ def loop_step(
         def rates(tt, z):
             if lag:
                 w = z[nx + 2 :]
-                achieved = ca.DM(actuators.layout.allocation_matrix()) @ (w * w)
+                achieved = ca.DM(actuators.layout.allocation_matrix()) @ (w * w if actuators.layout.speed_based else w)
                 dw = (w_cmd - w) / actuators.time_constant
             else:
                 achieved, dw = (ca.vertcat(z[nx], tau[:3]) if wrench is None else wrench), ca.DM.zeros(0, 1)

@@ -46,13 +46,14 @@ class Result:
             summary["saturated_fraction"] = float(np.mean(d["saturated"] > 0))
             first = np.flatnonzero(d["saturated"] > 0)
             summary["first_saturation_s"] = float(d["t"][first[0]]) if first.size else None
+            var, key = ("w", "rotor_speed_rad_s") if "w_1" in d else ("thrust", "rotor_thrust_n")
             k = 1
-            speeds = []
-            while f"w_{k}" in d:
-                speeds.append(d[f"w_{k}"])
+            values = []
+            while f"{var}_{k}" in d:
+                values.append(d[f"{var}_{k}"])
                 k += 1
-            summary["min_rotor_speed_rad_s"] = float(np.min(speeds))
-            summary["max_rotor_speed_rad_s"] = float(np.max(speeds))
+            summary[f"min_{key}"] = float(np.min(values))
+            summary[f"max_{key}"] = float(np.max(values))
         summary["samples"] = int(len(d["t"]))
         summary["wall_time_s"] = float(wall_time)
         return cls(columns, {c: d[c] for c in columns}, summary, dict(meta or {}))

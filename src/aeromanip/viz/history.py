@@ -32,7 +32,7 @@ def _rpy(d):
 def history_figure(result: Result, joint_names, title: str = ""):
     """Return a matplotlib figure: CoM (and tip), attitude, joints, lift, torques, V."""
     d, t = result.data, result.data["t"]
-    extra = [c for c in ("w_1",) if c in d]
+    extra = [c for c in ("w_1", "thrust_1") if c in d]
     rows = 4 if not extra else 5
     fig, ax = plt.subplots(rows, 2, figsize=(12, 2.6 * rows), sharex=True, constrained_layout=True)
     a = ax[0, 0]
@@ -83,11 +83,12 @@ def history_figure(result: Result, joint_names, title: str = ""):
     a.legend(fontsize=7)
     if extra:
         a = ax[4, 0]
+        var = extra[0][:-2]
         k = 1
-        while f"w_{k}" in d:
-            a.plot(t, d[f"w_{k}"], label=f"rotor {k}")
+        while f"{var}_{k}" in d:
+            a.plot(t, d[f"{var}_{k}"], label=f"rotor {k}")
             k += 1
-        a.set_ylabel("rotor speed [rad/s]")
+        a.set_ylabel("rotor speed [rad/s]" if var == "w" else "rotor thrust [N]")
         a.legend(ncol=3, fontsize=7)
         ax[4, 1].axis("off")
     for a in ax[-1]:
