@@ -18,7 +18,7 @@ from aeromanip.control import KINDS, RETRACTION_NAMES, GainError, Gains, Referen
 from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.dynamics.euler import rot_xyz
-from aeromanip.model import Model, ModelError, load_urdf
+from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
 from aeromanip.model.presets import PRESETS
 from aeromanip.reference import MinSnap
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
@@ -33,7 +33,7 @@ class ScenarioError(ValueError):
 
 _TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators"}
 _SECTIONS = {
-    "model": {"preset", "urdf", "base_link", "tip_frame"},
+    "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame"},
     "controller": {"kind", "retraction", "gains"},
     "reference": {
         "com_times", "com_points", "yaw_times", "yaw_values", "joint_times", "joint_values",
@@ -167,22 +167,24 @@ def load_scenario(path) -> Scenario:
         rd.fail("dt", f"is longer than duration = {duration}")
 
     msec = rd.section("model", True)
-    if ("preset" in msec) == ("urdf" in msec):
-        rd.fail("model", "give exactly one of model.preset and model.urdf")
+    given = [k for k in ("preset", "urdf", "mjcf") if k in msec]
+    if len(given) != 1:
+        rd.fail("model", "give exactly one of model.preset, model.urdf and model.mjcf")
     if "preset" in msec:
         name = msec["preset"]
         if name not in PRESETS:
             rd.fail("model.preset", f"unknown preset {name!r} (known: {', '.join(PRESETS)})")
         if "base_link" in msec:
-            rd.fail("model.base_link", "applies to model.urdf only")
+            rd.fail("model.base_link", "applies to model.urdf and model.mjcf only")
         model, model_name = PRESETS[name](), name
     else:
-        urdf = path.parent / str(msec["urdf"])
+        key = given[0]
+        file = path.parent / str(msec[key])
         try:
-            model = load_urdf(urdf, base_link=msec.get("base_link"))
+            model = (load_urdf if key == "urdf" else load_mjcf)(file, base_link=msec.get("base_link"))
         except ModelError as e:
-            rd.fail("model.urdf", str(e))
-        model_name = str(urdf)
+            rd.fail(f"model.{key}", str(e))
+        model_name = str(file)
     tip_frame = msec.get("tip_frame", "tip" if "tip" in model.frame_names else None)
     if tip_frame is not None and tip_frame not in model.frame_names:
         rd.fail("model.tip_frame", f"no frame {tip_frame!r} in the model (frames: {', '.join(model.frame_names)})")
@@ -296,6 +298,8 @@ def _actuators(rd: _Reader, model: Model) -> Actuators:
             for k in ("arm_length", "kt", "km", "radius"):
                 if k in sec:
                     rd.fail(f"actuators.{k}", "applies with actuators.layout only")
+            if ("min_speed" in sec or "max_speed" in sec) and not layout.speed_based:
+                rd.fail("actuators", "min_speed and max_speed apply to rotors known by speed; the model's are known only by thrust")
             if "min_speed" in sec or "max_speed" in sec:
                 lo = rd.number(sec, "min_speed", "actuators.min_speed", default=-1.0, positive=False)
                 hi = rd.number(sec, "max_speed", "actuators.max_speed", default=-1.0, positive=False)
