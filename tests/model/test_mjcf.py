@@ -194,6 +194,10 @@ def mjcf(*bodies, actuators=""):
     return f'<mujoco model="bad"><worldbody>{"".join(bodies)}</worldbody><actuator>{actuators}</actuator></mujoco>'
 
 
+X2_SITES = "".join(f'<site name="s{i}" pos="{x} {y} 0"/>' for i, (x, y) in enumerate([(-.14, -.18), (-.14, .18), (.14, .18), (.14, -.18)], 1))
+# Skydio X2's gear signs before mujoco_menagerie PR #220: same-spin rotors on one side, so yaw moves with roll
+X2_OLD_MOTORS = "".join(f'<motor site="s{i}" gear="0 0 1 0 0 {g}" ctrlrange="0 13"/>' for i, g in enumerate([-.0201, .0201, .0201, -.0201], 1))
+
 ERRORS = {
     "no_freejoint": (mjcf(BODY.format("a", "")), r"needs exactly one free joint, .*; found 0"),
     "two_freejoints": (mjcf(BODY.format("a", "<freejoint/>"), BODY.format("b", "<freejoint/>")),
@@ -217,6 +221,8 @@ ERRORS = {
                  r"joint 'j' on body 'b': armature is not supported"),
     "spring": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" stiffness="2"/>'))),
                r"joint 'j' on body 'b': joint stiffness \(a spring\) is not supported"),
+    "rotors_coupled": (mjcf(BODY.format("a", "<freejoint/>" + X2_SITES), actuators=X2_OLD_MOTORS),
+                       r"the site thrusters .* make no usable layout: the layout cannot produce lift, roll, pitch and yaw"),
     "not_xml": ("<mujoco><worldbody>", r"not well-formed XML"),
 }
 
@@ -244,3 +250,14 @@ def test_wrong_kind_of_file_is_named(tmp_path):
         load_mjcf(tmp_path / "missing.xml")
     with pytest.raises(ModelError, match=r"missing.xml: file not found"):
         load_model(tmp_path / "missing.xml")
+
+
+def test_text_and_file_describe_the_same_model():
+    from aeromanip.model.mjcf import describe_mjcf
+
+    path = MJCF / "tilted_hex.xml"
+    (a, ra), (b, rb) = describe_mjcf(path), describe_mjcf(path.read_text(), source="hex")
+    assert a.source == str(path) and b.source == "hex" and list(a.bodies) == list(b.bodies)
+    for name in a.bodies:
+        np.testing.assert_array_equal(a.bodies[name].inertia, b.bodies[name].inertia)
+    assert [r.position.tolist() for r in ra] == [r.position.tolist() for r in rb]

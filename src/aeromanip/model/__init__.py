@@ -24,7 +24,7 @@ def load_mjcf(path, base_link: str | None = None, gravity: float = GRAVITY) -> M
         try:
             model.rotors = RotorLayout(thrusters, path.stem)
         except LayoutError as e:
-            raise ModelError(f"{path}: thrusters (in actuator order): {e}") from None
+            raise ModelError(f"{path}: the site thrusters (rotors numbered in actuator order) make no usable layout: {e}") from None
     return model
 
 

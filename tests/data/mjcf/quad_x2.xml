@@ -1,7 +1,8 @@
 <!-- A quadrotor in the pattern of Skydio X2 (mujoco_menagerie, skydio_x2/x2.xml): a free body,
      thrusters as site motors with gear = (force axis, yaw-torque coefficient) and ctrlrange on
-     thrust, set by a default class; inertia from the geoms; a floor and a static post that are
-     not part of the vehicle; the actuators come from an included file. Written for the tests. -->
+     thrust, set by a default class (yaw signs as corrected by mujoco_menagerie PR #220); inertia
+     from the geoms; a floor and a static post that are not part of the vehicle; the actuators come
+     from an included file. Written for the tests. -->
 <mujoco model="quad_x2">
   <compiler angle="degree" inertiafromgeom="true"/>
   <default>
