@@ -17,6 +17,8 @@ _PUBLIC = {
     "GRAVITY": "aeromanip.model",
     "Model": "aeromanip.model",
     "ModelError": "aeromanip.model",
+    "load_mjcf": "aeromanip.model",
+    "load_model": "aeromanip.model",
     "load_urdf": "aeromanip.model",
     "presets": "aeromanip.model.presets",
     "Result": "aeromanip.sim.result",
