@@ -7,7 +7,8 @@ layer reports the condition with its time and value), and the reference's waypoi
 carried along unchanged.
 
 By default the law is evaluated at every integrator stage (the continuous-time closed loop);
-with ``control_dt`` its outputs are held over each control period (zero-order hold). With
+with ``control_dt`` its outputs and the lift ``u`` the plant receives are held over each control
+period (zero-order hold; the dynamic extension still integrates ``u`` within the period). With
 actuators the commanded lift and base torque are allocated to rotor speeds once per period and
 the plant receives the wrench the rotors produce (after a first-order motor lag if any).
 The whole run is one CasADi ``mapaccum`` loop.
@@ -23,13 +24,29 @@ import numpy as np
 
 from aeromanip.compiled import compile_function
 from aeromanip.control import Controller
+from aeromanip.control.core import Check
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import RotorLayout
 from aeromanip.sim.plant import StateLayout, joint_friction, plant_rates, rkmk4
 
 
 class SimulationError(RuntimeError):
-    """A monitored condition failed during a run; the message names the time and the condition."""
+    """A monitored condition failed during a run; the message names the time and the condition.
+
+    ``time`` (s), ``check`` (the :class:`~aeromanip.control.core.Check` name) and ``value`` (the
+    quantity it monitors) say which condition failed and when.
+    """
+
+    def __init__(self, message: str, time: float | None = None, check: str | None = None, value: float | None = None):
+        super().__init__(message)
+        self.time, self.check, self.value = time, check, value
+
+    @classmethod
+    def from_check(cls, check: Check, time: float, value: float, context: str = "") -> "SimulationError":
+        """The error for ``check`` failing at ``time`` with its monitored ``value``."""
+        why = (check.message.format(value=value) if np.isfinite(value)
+               else "the closed-loop state became non-finite during the step before")
+        return cls(f"t = {time:.4f} s: {why}; the run was stopped there{context}", float(time), check.name, float(value))
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,7 +153,9 @@ def loop_step(
     else:
         out0 = law(t, x, u, X[nx + 1], P)
         uddot, tau = out0[0], out0[1]
-        wrench = w_cmd = None
+        # the lift held at its value at the start of the period, like the torques (and like a flight
+        # controller's command to an external plant); u itself is integrated on
+        wrench, w_cmd = ca.vertcat(u, tau[:3]), None
         if actuators is not None:
             w_cmd, achieved, stage = actuators.layout.f_allocate(u, tau[:3])
             wrench = achieved
@@ -212,11 +231,9 @@ def _raise_on_failed_check(controller: Controller, data) -> None:
     if first is not None:
         k, c = first
         t, value = data["t"][k], data[f"value_{c.name}"][k]
-        why = (c.message.format(value=value) if np.isfinite(value)
-               else "the closed-loop state became non-finite during the step before")
         context = ""
         if "saturated" in data and np.any(data["saturated"][:k] > 0):
             sat = data["saturated"][:k] > 0
             context = (f" (the rotors could not produce the commanded lift and torque in {100 * sat.mean():.0f} % of the"
                        f" samples before, first at t = {data['t'][np.argmax(sat)]:.4f} s)")
-        raise SimulationError(f"t = {t:.4f} s: {why}; the run was stopped there{context}")
+        raise SimulationError.from_check(c, t, value, context)
