@@ -15,9 +15,11 @@ import shutil
 import subprocess
 import tempfile
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from aeromanip import __version__
 
@@ -86,3 +88,22 @@ def compile_function(fn: ca.Function) -> ca.Function:
                 raise RuntimeError(f"compiling {src.name} with {cc} failed:\n{proc.stderr[-2000:]}")
             os.replace(out, lib)  # atomic: a concurrent run sees the whole library or none
     return ca.external(name, str(lib))
+
+
+@dataclass(frozen=True, eq=False)
+class BufferedCall:
+    """A one-input, one-output function called through CasADi's buffer interface, without
+    allocating: write ``inp``, call ``call()``, read ``out`` (overwritten by the next call)."""
+
+    inp: np.ndarray
+    out: np.ndarray
+    call: object
+    _buffer: object = field(repr=False)  # keeps CasADi's buffer, which points into inp and out, alive
+
+    @classmethod
+    def of(cls, fn: ca.Function) -> "BufferedCall":
+        buf, trigger = fn.buffer()
+        inp, out = np.zeros(fn.nnz_in()), np.zeros(fn.nnz_out())
+        buf.set_arg(0, memoryview(inp))
+        buf.set_res(0, memoryview(out))
+        return cls(inp, out, trigger, buf)

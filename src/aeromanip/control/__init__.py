@@ -50,17 +50,14 @@ class Controller:
         It runs the compiled law (see :mod:`aeromanip.compiled`) through CasADi's buffer interface,
         without allocating: the returned arrays are overwritten by the next call.
         """
-        from aeromanip.compiled import compile_function
+        from aeromanip.compiled import BufferedCall, compile_function
 
         law = self.law
         v = ca.SX.sym("v", law.nnz_in())
         args = ca.vertsplit(v, np.cumsum([0] + [law.nnz_in(i) for i in range(law.n_in())]).tolist())
         packed = ca.Function(f"{self.kind}_packed", [v], [ca.vertcat(*[ca.vec(o) for o in law.call(args)])], {"cse": True})
-        f = compile_function(packed)
-        buf, trigger = f.buffer()
-        inp, out = np.zeros(f.nnz_in()), np.zeros(f.nnz_out())
-        buf.set_arg(0, memoryview(inp))
-        buf.set_res(0, memoryview(out))
+        b = BufferedCall.of(compile_function(packed))
+        inp, out, trigger = b.inp, b.out, b.call
         ends = np.cumsum([law.nnz_out(i) for i in range(law.n_out())])
         views = {k: out[a:b] for k, a, b in zip(LAW_OUTPUTS, np.r_[0, ends[:-1]], ends)}
         nx = law.nnz_in(1)
@@ -74,7 +71,7 @@ class Controller:
             trigger()
             return views
 
-        evaluate.buffer = buf  # keeps the buffer (and the arrays it points to) alive with the callable
+        evaluate.buffer = b  # keeps the buffer (and the arrays it points to) alive with the callable
         return evaluate
 
 
