@@ -66,8 +66,9 @@ def test_geometric_recovers_from_150_degrees(write_scenario, retraction, axis):
 
 
 def test_euler_stops_at_the_singularity_with_time_and_condition(write_scenario):
-    with pytest.raises(SimulationError, match=r"t = 0\.2\d+ s: pitch beta = 1\.5\d+ rad is near pi/2"):
+    with pytest.raises(SimulationError, match=r"t = 0\.2\d+ s: pitch beta = 1\.5\d+ rad is near pi/2") as e:
         run_text(write_scenario, THROUGH_HORIZONTAL.format(kind="euler"))
+    assert e.value.check == "beta" and 0.2 <= e.value.time < 0.3 and 1.5 < e.value.value < np.pi / 2
 
 
 def test_geometric_flies_the_same_path(write_scenario):

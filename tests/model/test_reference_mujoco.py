@@ -5,32 +5,12 @@ import numpy as np
 
 from aeromanip.lie import quat_from_rot
 from aeromanip.sim.plant import StateLayout, simulate_plant
+from mujoco_ref import mj_setup
 
 import casadi as ca
 
 _Rs = ca.SX.sym("R", 3, 3)
 _quat = ca.Function("quat", [_Rs], [quat_from_rot(_Rs)])
-
-
-def mj_setup(path, model, dt=1e-3):
-    """MuJoCo's own model of the URDF, with a free base.
-
-    Compiled from the spec, not through MJCF text: MuJoCo writes MJCF with 6 significant digits,
-    which alone moves the accelerations by 1e-8 relative.
-    """
-    spec = mujoco.MjSpec.from_file(str(path))
-    spec.worldbody.first_body().add_freejoint()
-    spec.option.timestep = dt
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
-    spec.option.gravity = [0, 0, -model.gravity]
-    # the URDF's joint limits become MuJoCo constraints; our dynamics have none
-    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONSTRAINT
-    m = spec.compile()
-    m.dof_damping[:] = 0  # the URDF's joint damping: our free dynamics have none (the plant's option)
-    d = mujoco.MjData(m)
-    jq = np.array([m.jnt_qposadr[m.joint(n).id] for n in model.joint_names])
-    jv = np.array([m.jnt_dofadr[m.joint(n).id] for n in model.joint_names])
-    return m, d, jq, jv
 
 
 def set_state(m, d, jq, jv, p0, R, r, xi):

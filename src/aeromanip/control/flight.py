@@ -1,0 +1,303 @@
+"""The controller for external plants: measured state in, lift, torques and rotor speeds out.
+
+:class:`FlightController` runs one of the backstepping laws (Prop. 1 or 3) against any plant
+(MuJoCo, another simulator, a robot): each control period the caller passes the measured
+:class:`State` and applies the returned :class:`Command`. The law's dynamic extension, the lift
+``u`` and its rate ``u_dot``, is the controller's own state, advanced over each period with
+``u_ddot`` held, exactly as the compiled closed loop's zero-order hold does
+(:func:`aeromanip.sim.closed_loop.loop_step` with ``control_dt``).
+
+One compiled CasADi function per controller maps the state fields to every output (attitude
+from the quaternion, the law, the allocation, the dynamic-extension update), called through
+CasADi's buffer interface.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from aeromanip.compiled import BufferedCall, compile_function
+from aeromanip.control import Controller, Gains, Reference, make_controller
+from aeromanip.lie import quat_from_rot, rot_from_quat
+from aeromanip.model import Model
+from aeromanip.rotors import RotorLayout
+from aeromanip.sim.closed_loop import Actuators, SimulationError
+from aeromanip.sim.plant import StateLayout
+
+QUATERNION_TOL = 1e-6  # |norm - 1| accepted (single-precision messages); the controller normalizes
+
+
+class SignalError(ValueError):
+    """A :class:`State` or :class:`Command` field has the wrong shape or a non-finite value; the
+    message names the field."""
+
+
+def _vector(name: str, value, size: int | None = None) -> np.ndarray:
+    """``value`` as a 1-D float array of ``size`` entries (any size if None), not copied if it is one."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise SignalError(f"{name}: expected {size or 'a list of'} numbers, got {value!r}") from None
+    if a.ndim != 1 or (size is not None and a.size != size):
+        raise SignalError(f"{name}: expected {size or 'a list of'} numbers, got shape {a.shape}")
+    return a
+
+
+def _check_finite(fields: dict) -> None:
+    for name, a in fields.items():
+        if not np.isfinite(a).all():
+            raise SignalError(f"{name}: must be finite, got {a}")
+
+
+class _Shared:
+    """A small CasADi function of one vector, evaluated through one shared buffer (under a lock:
+    the buffer is shared between threads)."""
+
+    def __init__(self, fn: ca.Function):
+        self._fn, self._call, self._lock = fn, None, threading.Lock()
+
+    def __call__(self, x) -> np.ndarray:
+        with self._lock:
+            if self._call is None:
+                self._call = BufferedCall.of(self._fn)
+            self._call.inp[:] = np.ravel(x, order="F")
+            self._call.call()
+            return self._call.out.copy()
+
+
+def _fn_of(name, n_in, expr_of):
+    x = ca.SX.sym("x", n_in)
+    return _Shared(ca.Function(name, [x], [ca.vec(expr_of(x))]))
+
+
+_rotation = _fn_of("rot_from_quat", 4, lambda q: rot_from_quat(q / ca.norm_2(q)))
+_quaternion = _fn_of("quat_from_rot", 9, lambda v: quat_from_rot(ca.reshape(v, 3, 3)))
+
+_STATE_FIELDS = ("position", "quaternion", "velocity", "angular_velocity", "joints", "joint_rates")
+
+
+@dataclass(frozen=True, eq=False)
+class State:
+    """The measured state of the vehicle, as most simulators and estimators give it.
+
+    ``position``: base-frame origin in the world (m); ``quaternion``: attitude ``(w, x, y, z)``,
+    base to world (unit norm); ``velocity``: velocity of the base origin in the WORLD frame (m/s);
+    ``angular_velocity``: in the BASE frame (rad/s); ``joints``, ``joint_rates``: angles (rad, or
+    m for prismatic joints) and rates in ``model.joint_names`` order. This is MuJoCo's free-joint
+    convention: ``State(qpos[:3], qpos[3:7], qvel[:3], qvel[3:6], qpos[jq], qvel[jv])``.
+
+    Fields are copied into float arrays and checked (shape, finite, unit quaternion); a bad one
+    raises :class:`SignalError` naming it.
+    """
+
+    position: np.ndarray
+    quaternion: np.ndarray
+    velocity: np.ndarray
+    angular_velocity: np.ndarray
+    joints: np.ndarray = ()
+    joint_rates: np.ndarray = ()
+
+    def __post_init__(self):
+        sizes = (3, 4, 3, 3, None, np.size(self.joints))
+        parts = [_vector(name, getattr(self, name), size) for name, size in zip(_STATE_FIELDS, sizes)]
+        packed = np.concatenate(parts)  # the copy the fields view, and FlightController.step reads
+        if not math.isfinite(packed @ packed):  # one dot product: NaN and inf propagate into it
+            _check_finite(dict(zip(_STATE_FIELDS, parts)))
+        a = 0
+        for name, v in zip(_STATE_FIELDS, parts):
+            object.__setattr__(self, name, packed[a : a + v.size])
+            a += v.size
+        object.__setattr__(self, "_packed", packed)
+        q = self.quaternion
+        norm = math.sqrt(q @ q)
+        if abs(norm - 1.0) > QUATERNION_TOL:
+            raise SignalError(f"quaternion: must be a unit quaternion (w, x, y, z), got norm {norm:.6g}")
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """Rotation matrix R (base to world) of the quaternion."""
+        return _rotation(self.quaternion).reshape(3, 3, order="F")
+
+    @property
+    def base_velocity(self) -> np.ndarray:
+        """Velocity of the base origin in the base frame, ``v0 = R^T v`` (m/s), as in the plant state."""
+        return self.rotation.T @ self.velocity
+
+    @classmethod
+    def from_vector(cls, x) -> "State":
+        """The state of a plant state vector ``x = (p0, vec(R), r, xi)`` (see :class:`StateLayout`)."""
+        x = np.asarray(x, float)
+        if x.ndim != 1 or x.size < 18 or x.size % 2:
+            raise SignalError(f"x: expected a plant state vector of 18 + 2n numbers, got shape {x.shape}")
+        p0, R, r, xi = StateLayout((x.size - 18) // 2).split(x)
+        q = _quaternion(R)
+        return cls(p0, q, R @ xi[3:6], xi[0:3], r, xi[6:])
+
+    def to_vector(self) -> np.ndarray:
+        """The plant state vector ``x = (p0, vec(R), r, xi)``, ``xi = (omega0, v0, r_dot)`` with v0 in the base frame."""
+        R = self.rotation
+        xi = np.concatenate([self.angular_velocity, R.T @ self.velocity, self.joint_rates])
+        return StateLayout(self.joints.size).join(self.position, R, self.joints, xi)
+
+
+@dataclass(frozen=True, eq=False)
+class Command:
+    """What the plant must apply until the next control step.
+
+    ``lift`` (N) along the base z axis at the base frame origin; ``torque`` (N m) on the base, in
+    the base frame; ``joint_torques`` (N m, or N for prismatic joints) in ``model.joint_names``
+    order; ``rotor_speeds`` (rad/s) when the controller has actuators: the allocation of
+    (lift, torque) to the rotors (which may fall short of it at the speed limits), else None.
+    """
+
+    lift: float
+    torque: np.ndarray
+    joint_torques: np.ndarray = ()
+    rotor_speeds: np.ndarray | None = None
+
+    def __post_init__(self):
+        if np.ndim(self.lift) != 0 or isinstance(self.lift, (str, bytes)):
+            raise SignalError(f"lift: expected a number, got {self.lift!r}")
+        fields = {"lift": np.array([self.lift], float), "torque": _vector("torque", self.torque, 3),
+                  "joint_torques": _vector("joint_torques", self.joint_torques)}
+        if self.rotor_speeds is not None:
+            fields["rotor_speeds"] = _vector("rotor_speeds", self.rotor_speeds)
+        _check_finite(fields)
+        object.__setattr__(self, "lift", float(self.lift))
+        for name in ("torque", "joint_torques", "rotor_speeds"):
+            if name in fields:
+                object.__setattr__(self, name, fields[name].copy())
+
+    @classmethod
+    def _of_law(cls, lift, torque, joint_torques, rotor_speeds) -> "Command":
+        """A command from the compiled law's outputs, already of the right shapes and, its checks
+        passed, finite: copied without the checks (a few microseconds per step)."""
+        cmd = object.__new__(cls)
+        for name, v in (("lift", float(lift)), ("torque", torque.copy()), ("joint_torques", joint_torques.copy()),
+                        ("rotor_speeds", None if rotor_speeds is None else rotor_speeds.copy())):
+            object.__setattr__(cmd, name, v)
+        return cmd
+
+    def to_vector(self) -> np.ndarray:
+        """The plant input ``w = (u, tau_R, tau_r)`` (see :mod:`aeromanip.sim.plant`)."""
+        return np.concatenate([[self.lift], self.torque, self.joint_torques])
+
+
+def step_function(controller: Controller, period: float, rotors: RotorLayout | None = None):
+    """CasADi function of one packed vector ``(t, State fields in their order, u, u_dot,
+    reference values)`` to one packed vector ``(tau, rotor_speeds, next, ok, margins, values)``,
+    and the slices of that output by name.
+
+    ``tau = (tau_R, tau_r)`` and ``u_ddot`` come from the law at the state; rotor speeds are
+    ``rotors.f_allocate(u, tau_R)`` (none without rotors); ``next`` is the dynamic extension
+    advanced over ``period`` s with u_ddot held, ``(u + h u_dot + h^2/2 u_ddot, u_dot + h u_ddot)``
+    (what RK4 gives for a held input); ``ok`` is 1 when every check's margin is > 0.
+    """
+    n, h = controller.model.n, float(period)
+    t, p, q, v, w = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("q", 4), ca.SX.sym("v", 3), ca.SX.sym("w", 3)
+    r, rdot, u, udot = ca.SX.sym("r", n), ca.SX.sym("rdot", n), ca.SX.sym("u"), ca.SX.sym("udot")
+    P = controller.reference.symbol
+    R = rot_from_quat(q / ca.norm_2(q))
+    x = StateLayout(n).join(p, R, r, ca.vertcat(w, R.T @ v, rdot))
+    law = dict(zip(controller.law.name_out(), controller.law(t, x, u, udot, P)))
+    uddot, tau, margins = law["uddot"], law["tau"], law["margins"]
+    outs = {
+        "tau": tau,
+        "rotor_speeds": rotors.f_allocate(u, tau[:3])[0] if rotors is not None else ca.SX.zeros(0, 1),
+        "next": ca.vertcat(u + h * udot + h * h / 2 * uddot, udot + h * uddot),
+        "ok": ca.logic_all(margins > 0),
+        "margins": margins,
+        "values": law["values"],
+    }
+    ends = np.cumsum([0] + [e.numel() for e in outs.values()])
+    fn = ca.Function("flight_step", [ca.vertcat(t, p, q, v, w, r, rdot, u, udot, P)], [ca.vertcat(*outs.values())],
+                     {"cse": True})
+    return fn, {k: slice(a, b) for k, a, b in zip(outs, ends[:-1], ends[1:])}
+
+
+class FlightController:
+    """A backstepping law (Prop. 1 ``euler`` or Prop. 3 ``geometric``) with its dynamic extension,
+    stepped from Python against an external plant once per control period.
+
+    ``step(t, state)`` evaluates the law once at the measured state and the current lift ``u``,
+    ``u_dot``, returns the :class:`Command` (lift = the current u) to hold until the next step and
+    advances ``(u, u_dot)`` by one period. Built from a scenario (:meth:`from_scenario`) or from a
+    model, a reference and the law's options as :func:`aeromanip.control.make_controller` takes
+    them; ``control_dt`` (s) is the period; with ``actuators`` the command carries rotor speeds.
+    """
+
+    def __init__(
+        self,
+        model: Model,
+        reference: Reference,
+        control_dt: float,
+        kind: str = "geometric",
+        retraction: str = "cay",
+        gains: Gains | None = None,
+        targets=None,
+        actuators: Actuators | None = None,
+    ):
+        if not (np.isfinite(control_dt) and control_dt > 0):
+            raise ValueError(f"control_dt: must be a positive number of seconds, got {control_dt}")
+        self.controller = make_controller(model, reference, kind, retraction, gains, targets)
+        self.model, self.control_dt, self.actuators = model, float(control_dt), actuators
+        layout = actuators.layout if actuators is not None else None
+        fn, at = step_function(self.controller, self.control_dt, layout)
+        self._fn = BufferedCall.of(compile_function(fn))
+        n, out = model.n, self._fn.out
+        self._state, self._ext = slice(1, 14 + 2 * n), slice(14 + 2 * n, 16 + 2 * n)  # State._packed; (u, u_dot)
+        self._fn.inp[16 + 2 * n :] = reference.values
+        tau = out[at["tau"]]
+        self._views = (tau[:3], tau[3:], out[at["rotor_speeds"]] if layout is not None else None)
+        self._next, self._ok = at["next"], at["ok"].start
+        self._margins, self._values = out[at["margins"]], out[at["values"]]
+        self.reset()
+
+    @classmethod
+    def from_scenario(cls, scenario) -> "FlightController":
+        """The scenario's controller, period (``control_dt``, else ``dt``) and actuators."""
+        return cls(scenario.model, scenario.reference, scenario.control_dt or scenario.dt, scenario.kind,
+                   scenario.retraction or "cay", scenario.gains, scenario.targets, scenario.actuators)
+
+    def reset(self, t0: float = 0.0) -> None:
+        """Start over at hover lift ``u = m g``, ``u_dot = 0``; the reference's time 0 is the caller's ``t0`` (s)."""
+        self._t0 = float(t0)
+        self._fn.inp[self._ext] = (self.model.total_mass * self.model.gravity, 0.0)
+
+    @property
+    def u(self) -> float:
+        """The lift the next step commands, N."""
+        return float(self._fn.inp[self._ext][0])
+
+    @property
+    def u_dot(self) -> float:
+        """Its rate, N/s."""
+        return float(self._fn.inp[self._ext][1])
+
+    def step(self, t: float, state: State) -> Command:
+        """The command for the control period starting at time ``t`` (s, the caller's clock) from
+        the measured ``state``; advances the dynamic extension (u, u_dot) by ``control_dt``.
+
+        Raises :class:`aeromanip.SimulationError` (with ``check``, ``time``, ``value``) when a
+        run-time check of the law fails at this state; (u, u_dot) then stay as they were.
+        """
+        if state.joints.size != self.model.n:
+            raise SignalError(f"joints: expected {self.model.n} values in model.joint_names order "
+                              f"({', '.join(self.model.joint_names)}), got {state.joints.size}")
+        fn = self._fn
+        inp = fn.inp
+        inp[0] = t - self._t0
+        inp[self._state] = state._packed
+        fn.call()
+        if fn.out[self._ok] != 1.0:
+            k = int(np.argmax(~(self._margins > 0)))
+            raise SimulationError.from_check(self.controller.checks[k], t, self._values[k])
+        torque, joint_torques, speeds = self._views
+        cmd = Command._of_law(inp[self._ext][0], torque, joint_torques, speeds)
+        inp[self._ext] = fn.out[self._next]
+        return cmd
