@@ -68,7 +68,26 @@ def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
     X0 = np.r_[x0, u0, 0.0, 0.0, c.reference.values]  # plant, u, u_dot, halted, reference values
     ts = (np.arange(steps) * DT).reshape(1, -1)
     t_step = median_time(lambda: loop(X0, ts), 7, steps)
-    return model, {"controller call from Python": t_ctrl, "closed-loop step (compiled loop)": t_step, "build + compile": t_compile}
+    return model, {"controller call from Python": t_ctrl, **bench_flight(model, c.reference, x0),
+                   "closed-loop step (compiled loop)": t_step, "build + compile": t_compile}
+
+
+def bench_flight(model, reference, x0):
+    """FlightController.step on a fixed state, and the State built from arrays each step as well."""
+    import aeromanip
+
+    fc = aeromanip.FlightController(model, reference, DT)
+    s = aeromanip.State.from_vector(x0)
+    fields = [np.array(getattr(s, k)) for k in ("position", "quaternion", "velocity", "angular_velocity", "joints", "joint_rates")]
+    calls = 2000  # 2 s of control from near hover: the checks stay satisfied
+
+    def steps(make_state):
+        fc.reset()
+        for k in range(calls):
+            fc.step(k * DT, make_state())
+
+    return {"FlightController.step from Python": median_time(lambda: steps(lambda: s), 7, calls),
+            "  with State(...) built each step": median_time(lambda: steps(lambda: aeromanip.State(*fields)), 7, calls)}
 
 
 def bench_mujoco(urdf_path: Path, model, steps: int = STEPS):
