@@ -13,6 +13,11 @@ except PackageNotFoundError:  # a source tree that is not installed
     __version__ = "0+unknown"
 
 _PUBLIC = {
+    "Command": "aeromanip.control.flight",
+    "FlightController": "aeromanip.control.flight",
+    "SignalError": "aeromanip.control.flight",
+    "State": "aeromanip.control.flight",
+    "initial_state": "aeromanip.scenario",
     "Error": "aeromanip.errors",
     "GRAVITY": "aeromanip.model",
     "Model": "aeromanip.model",

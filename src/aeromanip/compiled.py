@@ -30,9 +30,11 @@ import tempfile
 import time
 import uuid
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from importlib.metadata import version
 
@@ -270,3 +272,22 @@ def compile_function(fn: ca.Function) -> ca.Function:
     except _Unusable as e:
         _warn_once("vm", f"{e}: using CasADi's virtual machine, which is slower", 2)
         return fn
+
+
+@dataclass(frozen=True, eq=False)
+class BufferedCall:
+    """A one-input, one-output function called through CasADi's buffer interface, without
+    allocating: write ``inp``, call ``call()``, read ``out`` (overwritten by the next call)."""
+
+    inp: np.ndarray
+    out: np.ndarray
+    call: object
+    _buffer: object = field(repr=False)  # keeps CasADi's buffer, which points into inp and out, alive
+
+    @classmethod
+    def of(cls, fn: ca.Function) -> "BufferedCall":
+        buf, trigger = fn.buffer()
+        inp, out = np.zeros(fn.nnz_in()), np.zeros(fn.nnz_out())
+        buf.set_arg(0, memoryview(inp))
+        buf.set_res(0, memoryview(out))
+        return cls(inp, out, trigger, buf)

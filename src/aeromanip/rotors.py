@@ -394,3 +394,28 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
 # (0.127 m radius) propellers, kt and km typical of 10-inch propellers on 4S motors
 # (hover at about 510 rad/s for the 1.9 kg vehicle).
 HEXROTOR_Y6 = dict(name="y6", arm_length=0.275, kt=1.2e-5, km=1.5e-7, min_speed=100.0, max_speed=1000.0, radius=0.127)
+
+
+@dataclass(frozen=True, eq=False)
+class Actuators:
+    """Rotors between controller and plant: layout and first-order motor time constant (s, 0 = ideal).
+
+    The rotor variables (lagged, recorded) are the speeds (rad/s) of speed rotors, the thrusts (N)
+    of thrust rotors.
+    """
+
+    layout: RotorLayout
+    time_constant: float = 0.0
+
+    @property
+    def k(self) -> int:
+        return len(self.layout.rotors)
+
+    @property
+    def names(self) -> list[str]:
+        """Record columns of the rotor variables: ``w_i`` (speeds) or ``f_i`` (thrusts)."""
+        return [f"{'w' if self.layout.speed_based else 'f'}_{i + 1}" for i in range(self.k)]
+
+    def hover(self, lift: float) -> np.ndarray:
+        """Rotor variables of the allocation of lift (N) with zero torque: the motors' start state."""
+        return np.array(self.layout.f_allocate(lift, np.zeros(3))[0]).ravel()

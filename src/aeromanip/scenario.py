@@ -23,7 +23,8 @@ from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
 from aeromanip.model.presets import PRESETS
 from aeromanip.reference import MinSnap
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
-from aeromanip.sim.closed_loop import Actuators, run
+from aeromanip.rotors import Actuators
+from aeromanip.sim.closed_loop import run
 from aeromanip.model.state import StateLayout
 from aeromanip.sim.result import Result
 

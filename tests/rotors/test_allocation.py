@@ -209,7 +209,7 @@ def test_thrust_only_rotors_record_thrusts_equal_to_the_speed_rotors_run(tmp_pat
     kt w^2 of the same run with speed rotors, and the flight is the same."""
     from dataclasses import replace
 
-    from aeromanip.sim.closed_loop import Actuators
+    from aeromanip.rotors import Actuators
 
     sc = replace(load_scenario(with_actuators(tmp_path, "")), duration=1.5)
     lay = sc.actuators.layout

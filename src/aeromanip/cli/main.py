@@ -213,7 +213,7 @@ def reach(
     sc = load_scenario(shipped_scenario("reach"))
     sc.kind, sc.retraction = controller, (retraction if controller == "geometric" else None)
     if motor_lag is not None:
-        from aeromanip.sim.closed_loop import Actuators
+        from aeromanip.rotors import Actuators
 
         if motor_lag < 0:
             _fail(f"--actuators: the motor time constant must not be negative, got {motor_lag}")

@@ -7,10 +7,12 @@ layer reports the condition with its time and value), and the reference's waypoi
 carried along unchanged.
 
 By default the law is evaluated at every integrator stage (the continuous-time closed loop);
-with ``control_dt`` its outputs are held over each control period (zero-order hold). With
-actuators the commanded lift and base torque are allocated to rotor thrusts once per period and
-the plant receives the full wrench the rotors produce (torque and force, base frame, at the base
-origin; after a first-order motor lag if any), lateral force included for tilted rotors.
+with ``control_dt`` its outputs and the lift the plant receives are held over each control period
+(zero-order hold, as a flight controller's command to an external plant; the dynamic extension
+still integrates ``u`` within the period). With actuators the commanded lift and base torque are
+allocated to rotor thrusts once per period and the plant receives the full wrench the rotors
+produce (torque and force, base frame, at the base origin; after a first-order motor lag if any),
+lateral force included for tilted rotors.
 The whole run is one CasADi ``mapaccum`` loop.
 """
 
@@ -26,33 +28,8 @@ from aeromanip.compiled import compile_function
 from aeromanip.errors import SimulationError
 from aeromanip.control import Controller
 from aeromanip.lie import quat_from_rot
-from aeromanip.rotors import RotorLayout
+from aeromanip.rotors import Actuators
 from aeromanip.sim.plant import StateLayout, joint_friction, lift_wrench, plant_rates, rkmk4
-
-
-@dataclass(frozen=True, eq=False)
-class Actuators:
-    """Rotors between controller and plant: layout and first-order motor time constant (s, 0 = ideal).
-
-    The rotor variables (lagged, recorded) are the speeds (rad/s) of speed rotors, the thrusts (N)
-    of thrust rotors.
-    """
-
-    layout: RotorLayout
-    time_constant: float = 0.0
-
-    @property
-    def k(self) -> int:
-        return len(self.layout.rotors)
-
-    @property
-    def names(self) -> list[str]:
-        """Record columns of the rotor variables: ``w_i`` (speeds) or ``f_i`` (thrusts)."""
-        return [f"{'w' if self.layout.speed_based else 'f'}_{i + 1}" for i in range(self.k)]
-
-    def hover(self, lift: float) -> np.ndarray:
-        """Rotor variables of the allocation of lift (N) with zero torque: the motors' start state."""
-        return np.array(self.layout.f_allocate(lift, np.zeros(3))[0]).ravel()
 
 
 def record_names(controller: Controller, tip_frame: str | None, actuators: Actuators | None = None) -> list[str]:
@@ -124,7 +101,7 @@ def loop_step(
     def rates_with(uddot, tau, wrench=None, v_cmd=None):
         def rates(tt, z):
             dv = ca.DM.zeros(0, 1)
-            if actuators is None:
+            if wrench is None:  # the law at every stage: the plant gets the integrated lift
                 wrench_now = lift_wrench(z[nx], tau[:3])
             elif lag:
                 v = z[nx + 2 :]
@@ -150,7 +127,9 @@ def loop_step(
     else:
         out0 = law(t, x, u, X[nx + 1], P)
         uddot, tau = out0[0], out0[1]
-        wrench = v_cmd = None
+        # the lift held at its value at the start of the period, like the torques (and like a flight
+        # controller's command to an external plant); u itself is integrated on
+        wrench, v_cmd = lift_wrench(u, tau[:3]), None
         if actuators is not None:
             v_cmd, _, wrench, stage = actuators.layout.f_allocate(u, tau[:3])
             rotor = [X[nx + 2 : nx + 2 + nw] if lag else v_cmd, stage > 1]
@@ -225,11 +204,9 @@ def _raise_on_failed_check(controller: Controller, data) -> None:
     if first is not None:
         k, c = first
         t, value = data["t"][k], data[f"value_{c.name}"][k]
-        why = (c.message.format(value=value) if np.isfinite(value)
-               else "the closed-loop state became non-finite during the step before")
         context = ""
         if "saturated" in data and np.any(data["saturated"][:k] > 0):
             sat = data["saturated"][:k] > 0
             context = (f" (the rotors could not produce the commanded lift and torque in {100 * sat.mean():.0f} % of the"
                        f" samples before, first at t = {data['t'][np.argmax(sat)]:.4f} s)")
-        raise SimulationError(f"t = {t:.4f} s: {why}; the run was stopped there{context}", float(t), c.name, float(value))
+        raise SimulationError.from_check(c, t, value, context)
