@@ -75,11 +75,12 @@ class Scenario:
     @property
     def notes(self) -> list[str]:
         """One-line remarks on what the run leaves out."""
+        notes = list(self.model.notes)
         lossy = [j.name for j in self.model.joints if j.damping > 0 or j.friction > 0]
         if lossy and not self.joint_losses:
-            return [f"{self.model_name} gives joint damping or friction ({', '.join(lossy)}); the plant leaves them "
-                    "out (set [plant] joint_friction = true to apply them)"]
-        return []
+            notes.append(f"{self.model_name} gives joint damping or friction ({', '.join(lossy)}); the plant leaves "
+                         "them out (set [plant] joint_friction = true to apply them)")
+        return notes
 
     @property
     def targets(self):
@@ -334,7 +335,8 @@ def _actuators(rd: _Reader, model: Model) -> Actuators:
             layout = RotorLayout.preset(str(sec["layout"]), **args)
         else:
             if model.rotors is None:
-                rd.fail("actuators", "the model has no rotor layout: give actuators.layout or actuators.rotors")
+                why = "".join(f" ({note})" for note in model.notes)
+                rd.fail("actuators", f"the model has no rotor layout{why}: give actuators.layout or actuators.rotors")
             layout = model.rotors
             for k in ("arm_length", "kt", "km", "radius"):
                 if k in sec:

@@ -7,6 +7,8 @@ from functools import cache
 from pathlib import Path
 
 import mujoco
+import re
+
 import numpy as np
 import pytest
 
@@ -199,13 +201,25 @@ X2_SITES = "".join(f'<site name="s{i}" pos="{x} {y} 0"/>' for i, (x, y) in enume
 X2_OLD_MOTORS = "".join(f'<motor site="s{i}" gear="0 0 1 0 0 {g}" ctrlrange="0 13"/>' for i, g in enumerate([-.0201, .0201, .0201, -.0201], 1))
 
 ERRORS = {
-    "no_freejoint": (mjcf(BODY.format("a", "")), r"needs exactly one free joint, .*; found 0"),
+    "no_freejoint": (mjcf(BODY.format("a", ""), BODY.format("b", "")),
+                     r"has no free joint \(a simulator adds it at run time\?\): give base_link, .*\(top-level bodies: 'a', 'b'\)"),
     "two_freejoints": (mjcf(BODY.format("a", "<freejoint/>"), BODY.format("b", "<freejoint/>")),
-                       r"needs exactly one free joint, .*; found 2 \(on bodies 'a', 'b'\)"),
+                       r"needs at most one free joint, .*; found 2 \(on bodies 'a', 'b'\)"),
     "ball_joint": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" type="ball"/>'))),
                    r"joint 'j' on body 'b': ball joints are not supported"),
     "two_joints": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j1" axis="1 0 0"/><joint name="j2" axis="0 1 0"/>'))),
                    r"body 'b' has 2 joints \('j1', 'j2'\); one joint per body"),
+    "massless_moving_body": (mjcf(BODY.format("a", '<freejoint/><body name="b"><joint name="j"/></body>')),
+                             r"MuJoCo cannot compile it: Error: mass and inertia of moving bodies"),
+    "armature": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" armature="0.01"/>'))),
+                 r"joint 'j' on body 'b': armature is not supported"),
+    "spring": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" stiffness="2"/>'))),
+               r"joint 'j' on body 'b': joint stiffness \(a spring\) is not supported"),
+    "not_xml": ("<mujoco><worldbody>", r"not well-formed XML"),
+}
+
+
+THRUSTER_PROBLEMS = {
     "thruster_on_the_arm": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j"/><site name="s"/>')),
                                  actuators='<motor site="s" gear="0 0 1 0 0 0.01" ctrlrange="0 5" name="t"/>'),
                             r"actuator 't' on site 's': the site moves with joint 'j'; thrusters must be fixed to the base"),
@@ -215,16 +229,22 @@ ERRORS = {
     "reversible_thruster": (mjcf(BODY.format("a", '<freejoint/><site name="s"/>'),
                                  actuators='<motor site="s" gear="0 0 1 0 0 0.01" ctrlrange="-1 5" name="t"/>'),
                             r"actuator 't' on site 's': the thrust range -1..5 N goes below zero"),
-    "massless_moving_body": (mjcf(BODY.format("a", '<freejoint/><body name="b"><joint name="j"/></body>')),
-                             r"MuJoCo cannot compile it: Error: mass and inertia of moving bodies"),
-    "armature": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" armature="0.01"/>'))),
-                 r"joint 'j' on body 'b': armature is not supported"),
-    "spring": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" stiffness="2"/>'))),
-               r"joint 'j' on body 'b': joint stiffness \(a spring\) is not supported"),
     "rotors_coupled": (mjcf(BODY.format("a", "<freejoint/>" + X2_SITES), actuators=X2_OLD_MOTORS),
                        r"the site thrusters .* make no usable layout: the layout cannot produce lift, roll, pitch and yaw"),
-    "not_xml": ("<mujoco><worldbody>", r"not well-formed XML"),
 }
+
+
+@pytest.mark.parametrize("case", sorted(THRUSTER_PROBLEMS))
+def test_actuators_that_are_not_thrusters_leave_the_rigid_bodies_loadable(tmp_path, case):
+    """The model loads without rotors; the reason is a note, and the error of a scenario that asks
+    for the model's own rotors."""
+    text, pattern = THRUSTER_PROBLEMS[case]
+    path = tmp_path / f"{case}.xml"
+    path.write_text(text)
+    model = load_mjcf(path)
+    assert model.rotors is None and len(model.notes) == 1
+    assert re.match(f"^{path}: {pattern}", model.notes[0]), model.notes[0]
+    assert model.notes[0].endswith("the file's actuators are left out (no model.rotors)")
 
 
 @pytest.mark.parametrize("case", sorted(ERRORS))
@@ -256,7 +276,7 @@ def test_text_and_file_describe_the_same_model():
     from aeromanip.model.mjcf import describe_mjcf
 
     path = MJCF / "tilted_hex.xml"
-    (a, ra), (b, rb) = describe_mjcf(path), describe_mjcf(path.read_text(), source="hex")
+    (a, ra, _), (b, rb, _) = describe_mjcf(path), describe_mjcf(path.read_text(), source="hex")
     assert a.source == str(path) and b.source == "hex" and list(a.bodies) == list(b.bodies)
     for name in a.bodies:
         np.testing.assert_array_equal(a.bodies[name].inertia, b.bodies[name].inertia)

@@ -14,6 +14,7 @@ import aeromanip
 ZOO = Path(__file__).parents[1] / "data" / "zoo"
 ROBOTS = {r["file"]: r for r in tomllib.loads((ZOO / "zoo.toml").read_text())["robot"]}
 URDFS = sorted(f for f, r in ROBOTS.items() if r["format"] == "urdf")
+MJCFS = sorted(f for f, r in ROBOTS.items() if r["format"] == "mjcf")
 
 
 def test_the_zoo_is_a_zoo():
@@ -50,11 +51,38 @@ def test_published_urdf_loads_and_matches_pinocchio(file):
         assert np.abs(model.forward_dynamics(R, r, xi, u, tau) - a).max() <= 1e-9 * max(1.0, np.abs(a).max())
 
 
+@pytest.mark.parametrize("file", MJCFS)
+def test_published_mjcf_loads_and_matches_mujoco(file):
+    """Shipped without meshes and without a free joint (their simulators add it): the vehicle body
+    named in the manifest flies; its mass matrix equals MuJoCo's with a free joint added."""
+    import mujoco
+
+    spec_ = ROBOTS[file]
+    model = aeromanip.load_mjcf(ZOO / file, base_link=spec_["base_link"])
+    assert model.n == spec_["moving_joints"]
+    assert model.total_mass == pytest.approx(spec_["mass"], rel=1e-12)
+    spec = mujoco.MjSpec.from_file(str(ZOO / file))
+    for g in spec.worldbody.find_all(mujoco.mjtObj.mjOBJ_GEOM):
+        if g.type == mujoco.mjtGeom.mjGEOM_MESH:
+            spec.delete(g)
+    for mesh in list(spec.meshes):
+        spec.delete(mesh)
+    spec.body(spec_["base_link"]).add_freejoint()
+    m = spec.compile()
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    M = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, M)
+    free = m.body(spec_["base_link"]).dofadr[0]
+    dofs = np.r_[free + 3 : free + 6, free : free + 3]  # ours (omega0, v0) at rest: MuJoCo (v_world, omega_local)
+    np.testing.assert_allclose(model.mass_matrix(np.zeros(0)), M[np.ix_(dofs, dofs)], rtol=0, atol=1e-12)
+
+
 SCENARIO = """
 duration = 2.0
 dt = 0.001
 [model]
-urdf = "{path}"
+{kind} = "{path}"
 {base}
 [reference]
 com_times = [0.2, 1.2]
@@ -67,12 +95,12 @@ rpy_offset = [0.05, -0.04, 0.03]
 """
 
 
-@pytest.mark.parametrize("file", URDFS)
-def test_published_urdf_tracks_with_default_gains(tmp_path, file):
+@pytest.mark.parametrize("file", URDFS + MJCFS)
+def test_published_description_tracks_with_default_gains(tmp_path, file):
     spec = ROBOTS[file]
     base = f'base_link = "{spec["base_link"]}"' if "base_link" in spec else ""
     path = tmp_path / "zoo.toml"
-    path.write_text(SCENARIO.format(path=ZOO / file, base=base))
+    path.write_text(SCENARIO.format(kind=spec["format"], path=ZOO / file, base=base))
     result = aeromanip.simulate(aeromanip.load_scenario(path))
     s = result.summary
     assert s["final_com_error_m"] < 1e-3, s

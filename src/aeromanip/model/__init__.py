@@ -13,18 +13,23 @@ def load_urdf(path, base_link: str | None = None, gravity: float = GRAVITY) -> M
 
 def load_mjcf(path, base_link: str | None = None, gravity: float = GRAVITY) -> Model:
     """Load an MJCF (MuJoCo) file as a free-flying :class:`Model`, compiled by MuJoCo; its site
-    thrusters, if any, become ``model.rotors`` (rotors known by thrust). Raise :class:`ModelError`."""
+    thrusters, if any, become ``model.rotors`` (rotors known by thrust; actuators that are not
+    thrusters leave ``model.rotors`` None with the reason in ``model.notes``). Raise
+    :class:`ModelError`."""
     from aeromanip.model.mjcf import describe_mjcf
     from aeromanip.rotors import LayoutError, RotorLayout
 
     path = Path(path)
-    description, thrusters = describe_mjcf(path, base_link=base_link)
+    description, thrusters, problem = describe_mjcf(path, base_link=base_link)
     model = Model(description, gravity=gravity)
     if thrusters:
         try:
             model.rotors = RotorLayout(thrusters, path.stem)
         except LayoutError as e:
-            raise ModelError(f"{path}: the site thrusters (rotors numbered in actuator order) make no usable layout: {e}") from None
+            problem = (f"{path}: the site thrusters (rotors numbered in actuator order) make no usable layout: {e}; "
+                       "the file's actuators are left out (no model.rotors)")
+    if problem:
+        model.notes.append(problem)
     return model
 
 

@@ -48,6 +48,23 @@ def _names(m: mujoco.MjModel, obj, count: int, prefix: str) -> list[str]:
     return [mujoco.mj_id2name(m, obj, i) or f"{prefix}{i}" for i in range(count)]
 
 
+def _without_meshes(spec: mujoco.MjSpec, source: str, error: str) -> mujoco.MjSpec:
+    """``spec`` with its mesh geoms and mesh assets removed, when no inertia depends on them (the
+    dynamics ignore geometry; shipped descriptions often come without their mesh files)."""
+    geoms = [g for g in spec.worldbody.find_all(mujoco.mjtObj.mjOBJ_GEOM) if g.type == mujoco.mjtGeom.mjGEOM_MESH]
+    mode = spec.compiler.inertiafromgeom
+    needed = mode == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE or (
+        mode == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_AUTO and any(not g.parent.explicitinertial for g in geoms))
+    if not geoms or needed:
+        raise ModelError(f"{source}: MuJoCo cannot compile it: {error}" + (
+            "; the inertia of some body comes from its mesh geoms, so the meshes are needed" if needed and geoms else ""))
+    for g in geoms:
+        spec.delete(g)
+    for mesh in list(spec.meshes):
+        spec.delete(mesh)
+    return spec
+
+
 def _compile(path_or_text, source: str | None) -> tuple[mujoco.MjModel, str, str]:
     """(compiled model, model name, source) from a file path or MJCF text."""
     if isinstance(path_or_text, Path) or not str(path_or_text).lstrip().startswith("<"):
@@ -64,6 +81,16 @@ def _compile(path_or_text, source: str | None) -> tuple[mujoco.MjModel, str, str
         raise ModelError(f"{source}: root element <{tag}> is not <mujoco>: not an MJCF file{hint}")
     try:
         spec = load()
+    except ValueError as e:
+        raise ModelError(f"{source}: MuJoCo cannot read it: {str(e).strip().replace(chr(10), '; ')}") from None
+    try:
+        return spec.compile(), spec.modelname, source
+    except ValueError as e:
+        error = str(e).strip().replace(chr(10), "; ")
+        if "Error opening file" not in error:
+            raise ModelError(f"{source}: MuJoCo cannot compile it: {error}") from None
+    spec = _without_meshes(load(), source, error)
+    try:
         return spec.compile(), spec.modelname, source
     except ValueError as e:
         raise ModelError(f"{source}: MuJoCo cannot compile it: {str(e).strip().replace(chr(10), '; ')}") from None
@@ -92,14 +119,29 @@ def _effort(m: mujoco.MjModel, j: int) -> float:
     return min(limits, default=math.inf)
 
 
-def _free_joint(m: mujoco.MjModel, bodies: list[str], source: str) -> int:
+def _free_body(m: mujoco.MjModel, bodies: list[str], sites: list[str], base_link: str | None, source: str) -> int:
+    """The body that flies: the one carrying the free joint, or, in a file without one (a simulator
+    adds it at run time), the top-level body holding ``base_link``."""
     free = np.flatnonzero(m.jnt_type == FREE)
-    if len(free) != 1:
-        where = "" if not len(free) else f" (on bodies {', '.join(repr(bodies[m.jnt_bodyid[j]]) for j in free)})"
-        raise ModelError(
-            f"{source}: needs exactly one free joint, on the body that is the free-flying base; found {len(free)}{where}"
-        )
-    return int(free[0])
+    if len(free) > 1:
+        where = ", ".join(repr(bodies[m.jnt_bodyid[j]]) for j in free)
+        raise ModelError(f"{source}: needs at most one free joint, on the body that is the free-flying base; found "
+                         f"{len(free)} (on bodies {where})")
+    if len(free) == 1:
+        return int(m.jnt_bodyid[free[0]])
+    top = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0]
+    if base_link is None:
+        raise ModelError(f"{source}: has no free joint (a simulator adds it at run time?): give base_link, the "
+                         f"vehicle's body (top-level bodies: {', '.join(repr(bodies[b]) for b in top)})")
+    if base_link in bodies:
+        b = bodies.index(base_link)
+    elif base_link in sites:
+        b = int(m.site_bodyid[sites.index(base_link)])
+    else:
+        raise ModelError(f"{source}: base_link '{base_link}' is not a body or site of the model")
+    while m.body_parentid[b] != 0:
+        b = int(m.body_parentid[b])
+    return b
 
 
 def _check_dynamics(m: mujoco.MjModel, b: int, js, bodies, joints, source: str) -> None:
@@ -147,9 +189,10 @@ def _reroot(joints: list[Joint], base: str, base_link: str, source: str) -> list
     return [reversed_.get(j.name, j) for j in joints]
 
 
-def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None = None) -> tuple[ModelDescription, tuple[Rotor, ...]]:
+def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None = None):
     """Compile MJCF (a file path, or text starting with ``<``) with MuJoCo; return the description
-    of the free-flying tree and its thrusters (rotors known by thrust, in MuJoCo's actuator order).
+    of the free-flying tree, its thrusters (rotors known by thrust, in MuJoCo's actuator order) and
+    None, or no thrusters and why the file's actuators could not be read as thrusters.
 
     ``base_link`` names the base frame (lift along its z at its origin): by default the body
     carrying the free joint; another body or site fixed to it also works. Raise
@@ -159,7 +202,7 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
     bodies = _names(m, _OBJ.mjOBJ_BODY, m.nbody, "body")
     joints = _names(m, _OBJ.mjOBJ_JOINT, m.njnt, "joint")
     sites = _names(m, _OBJ.mjOBJ_SITE, m.nsite, "site")
-    base = int(m.jnt_bodyid[_free_joint(m, bodies, source)])
+    base = _free_body(m, bodies, sites, base_link, source)
 
     inside = np.zeros(m.nbody, bool)  # the free body's subtree; MuJoCo numbers parents first
     for b in range(base, m.nbody):
@@ -215,7 +258,10 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
     if base_link is not None and base_link != bodies[base]:
         tree_joints = _reroot(tree_joints, bodies[base], base_link, source)
     description = ModelDescription(model_name, base_link or bodies[base], links, tree_joints, source)
-    return description, _thrusters(m, description, sites, inside, source)
+    try:
+        return description, _thrusters(m, description, sites, inside, source), None
+    except ModelError as e:  # the rigid bodies are fine: fly them with a layout given elsewhere
+        return description, (), f"{e}; the file's actuators are left out (no model.rotors)"
 
 
 def _thrusters(m: mujoco.MjModel, description: ModelDescription, sites: list[str], inside, source: str) -> tuple[Rotor, ...]:

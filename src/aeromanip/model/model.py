@@ -49,6 +49,8 @@ class Model:
         self.total_mass = description.total_mass
         #: RotorLayout of the base, or None (presets carry one; see aeromanip.rotors)
         self.rotors = None
+        #: One-line remarks on what the loader left out of the file
+        self.notes: list[str] = []
         self._build()
         self._check_mass_matrix()
 
