@@ -14,6 +14,11 @@ from aeromanip.model import Model
 POSITION_RATE = 4.0  # natural frequency of the CoM error, critically damped
 INNER_RATE = 8.0  # K1 and K2: decay rates of the attitude/lift/joint errors
 EPS_FRACTION = 0.7  # eps as a fraction of its bound; it also sets how hard attitude corrects position
+# Disturbance observers (docs/ESTIMATION.md): the estimation errors decay at these rates. Faster
+# rejects sooner but passes more velocity noise (d_hat high-passes it by K_o m); RK4 at 1 ms is
+# stable up to about 2.7/dt.
+OBSERVER_RATE = 10.0
+KNOWN = ("kp", "kd", "eps", "k1", "k2", "ko", "ki")
 
 
 class GainError(Error, ValueError):
@@ -36,7 +41,9 @@ class Gains:
     """Gains of the backstepping laws.
 
     ``kp`` (N/m) and ``kd`` (N s/m): K = [Kp, Kd] of (13); ``eps`` (1/s): the cross weight of P (14);
-    ``k1``, ``k2`` (1/s): diagonals of K1 and K2, over the 4 + n entries of z1 and z2.
+    ``k1``, ``k2`` (1/s): diagonals of K1 and K2, over the 4 + n entries of z1 and z2;
+    ``ko`` (1/s): diagonal of K_o, the force observer's rate (3, world axes); ``ki`` (1/s): diagonal
+    of K_I, the torque observer's rate (3 + n, on (omega, r_dot)); see docs/ESTIMATION.md.
     """
 
     kp: np.ndarray
@@ -45,17 +52,19 @@ class Gains:
     k1: np.ndarray
     k2: np.ndarray
     mass: float
+    ko: np.ndarray
+    ki: np.ndarray
 
     @classmethod
     def build(cls, model: Model, **given) -> "Gains":
         """Gains from ``given`` (names as in the scenario's ``[controller.gains]``), defaults elsewhere.
 
         Defaults: ``kp = m w^2``, ``kd = 2 m w`` (w = POSITION_RATE), ``eps`` = EPS_FRACTION of its
-        largest value for which P, Q > 0, and ``k1 = k2 = INNER_RATE``.
+        largest value for which P, Q > 0, ``k1 = k2 = INNER_RATE`` and ``ko = ki = OBSERVER_RATE``.
         """
-        unknown = sorted(set(given) - {"kp", "kd", "eps", "k1", "k2"})
+        unknown = sorted(set(given) - set(KNOWN))
         if unknown:
-            raise GainError(f"controller.gains.{unknown[0]}: unknown gain (known: kp, kd, eps, k1, k2)")
+            raise GainError(f"controller.gains.{unknown[0]}: unknown gain (known: {', '.join(KNOWN)})")
         m, nz = model.total_mass, 4 + model.n
         kp = _vector("kp", given.get("kp", m * POSITION_RATE**2), 3)
         kd = _vector("kd", given.get("kd", 2 * m * POSITION_RATE), 3)
@@ -64,7 +73,9 @@ class Gains:
         else:
             # P > 0 iff eps^2 m < kp; Q > 0 iff eps (kd^2 + 4 kp m) < 4 kp kd (per axis)
             eps = EPS_FRACTION * float(min(np.min(np.sqrt(kp / m)), np.min(4 * kp * kd / (kd**2 + 4 * kp * m))))
-        g = cls(kp, kd, eps, _vector("k1", given.get("k1", INNER_RATE), nz), _vector("k2", given.get("k2", INNER_RATE), nz), m)
+        k1, k2 = (_vector(k, given.get(k, INNER_RATE), nz) for k in ("k1", "k2"))
+        ko, ki = _vector("ko", given.get("ko", OBSERVER_RATE), 3), _vector("ki", given.get("ki", OBSERVER_RATE), nz - 1)
+        g = cls(kp, kd, eps, k1, k2, m, ko, ki)
         g.check()
         return g
 
@@ -104,4 +115,5 @@ class Gains:
                 )
 
     def as_dict(self) -> dict:
-        return {"kp": self.kp.tolist(), "kd": self.kd.tolist(), "eps": self.eps, "k1": self.k1.tolist(), "k2": self.k2.tolist()}
+        return {"kp": self.kp.tolist(), "kd": self.kd.tolist(), "eps": self.eps, "k1": self.k1.tolist(), "k2": self.k2.tolist(),
+                "ko": self.ko.tolist(), "ki": self.ki.tolist()}
