@@ -31,7 +31,7 @@ def test_generated_controller_matches_python(tmp_path, kind):
     sc = load_scenario(path)
     c = make_controller(sc.model, sc.reference, sc.kind, sc.retraction or "cay", sc.gains, sc.targets)
     x0 = initial_state(sc)
-    expected = np.concatenate([np.atleast_1d(np.array(v).ravel()) for v in c.law(0.0, x0, sc.model.total_mass * sc.model.gravity, 0.0, sc.reference.values)])
+    expected = np.concatenate([np.atleast_1d(np.array(v).ravel()) for v in c.law(0.0, x0, sc.model.total_mass * sc.model.gravity, 0.0, sc.reference.values, c.observer_start(x0))])
     assert printed.shape == expected.shape
     np.testing.assert_allclose(printed, expected, rtol=1e-13, atol=1e-12)
     assert "arg[1] x" in (out / "README.txt").read_text()

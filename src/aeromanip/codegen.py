@@ -26,8 +26,10 @@ int main(void) {{
   casadi_real u = {u!r}, u_dot = 0.0;
   /* the reference's waypoint values (see README.txt); other waypoints at the same times work too */
   casadi_real ref[{nref}] = {{{ref}}};
+  /* observer states (see README.txt), none without estimation */
+  casadi_real obs[{nobs}] = {{{obs}}};
   casadi_real out[{nout}];
-  const casadi_real* arg[{n_in}] = {{&t, x, &u, &u_dot, ref}};
+  const casadi_real* arg[{n_in}] = {{&t, x, &u, &u_dot, ref, obs}};
   casadi_real* res[{n_res}];
   casadi_int sz_arg, sz_res, sz_iw, sz_w;
   {name}_work(&sz_arg, &sz_res, &sz_iw, &sz_w);
@@ -68,6 +70,7 @@ def export_controller(scenario: Scenario, out: Path) -> list[Path]:
         _EXAMPLE.format(
             name=NAME, t=0.0, nx=len(x0), x=", ".join(repr(float(v)) for v in x0), u=m.total_mass * m.gravity,
             nref=max(1, c.reference.values.size), ref=", ".join(repr(float(v)) for v in c.reference.values),
+            nobs=max(1, f.nnz_in(5)), obs=", ".join(repr(float(v)) for v in np.array(c.observer_start(x0)).ravel()) or "0.0",
             nout=int(offsets[-1]), n_in=f.n_in(), n_res=f.n_out(), res_setup=res_setup,
         )
     )
@@ -87,12 +90,14 @@ def export_controller(scenario: Scenario, out: Path) -> list[Path]:
         + ", ".join(f"{k} points (column-major {getattr(c.reference, k).points.shape[0]} x {getattr(c.reference, k).points.shape[1]})"
                     for k in ("com", "yaw", "joints", "tip") if getattr(c.reference, k) is not None)
         + " at the scenario's times; example.c holds the scenario's own",
+        f"  arg[5] obs    observer states ({f.nnz_in(5)}; docs/ESTIMATION.md): integrate obs_rate, start from"
+        " the momenta of x(0) (example.c's)",
         "Outputs:",
     ]
     units = {"uddot": "N/s^2", "tau": "N m: (tau_R in base frame, joint torques)", "V": "-", "Vdot_design": "1/s",
              "com": "m, world", "com_ref": "m, world", "joints_ref": "rad",
              "margins": "run-time checks, stop when <= 0: " + ", ".join(ch.name for ch in c.checks),
-             "values": "the checks' values"}
+             "values": "the checks' values", "obs_rate": "d obs/dt", "estimates": ", ".join(c.estimate_names) or "none"}
     for i, name in enumerate(LAW_OUTPUTS):
         lines.append(f"  res[{i}] {name:12s} ({sizes[i]}) {units[name]}")
     (out / "README.txt").write_text("\n".join(lines) + "\n")

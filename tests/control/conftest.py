@@ -82,7 +82,7 @@ def lyapunov_rate_at_states(controller, states):
     model, law = controller.model, controller.law
     L = StateLayout(model.n)
     t, x, u, ud = ca.SX.sym("t"), ca.SX.sym("x", L.size), ca.SX.sym("u"), ca.SX.sym("ud")
-    out = dict(zip(law.name_out(), law(t, x, u, ud, controller.reference.values)))
+    out = dict(zip(law.name_out(), law(t, x, u, ud, controller.reference.values, ca.DM.zeros(0))))
     _, R, r, xi = L.split(x)
     xdot = ca.vertcat(R @ xi[3:6], ca.vec(R @ hat(xi[0:3])), xi[6:],
                       model.f_forward_dynamics(R, r, xi, u, out["tau"]))

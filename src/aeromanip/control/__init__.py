@@ -7,24 +7,31 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from aeromanip.control.core import Check, Reference, com_coordinates
+from aeromanip.control.core import ESTIMATES, Check, Reference, check_estimate, com_coordinates
 from aeromanip.control.gains import GainError, Gains
+from aeromanip.control.observer import momentum_observer
 from aeromanip.dynamics import euler as ed
 from aeromanip.model import Model
 from aeromanip.model.state import StateLayout
 
 KINDS = ("euler", "geometric")
 RETRACTION_NAMES = ("exp", "cay", "rod2")
-LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values"]
+LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values", "obs_rate", "estimates"]
 
 
 @dataclass(eq=False)
 class Controller:
-    """A control law as a CasADi function of (t, x, u, u_dot, ref) with x the plant state and ref
-    the reference's waypoint values (``reference.values``; see :class:`Reference`).
+    """A control law as a CasADi function of (t, x, u, u_dot, ref, obs) with x the plant state, ref
+    the reference's waypoint values (``reference.values``; see :class:`Reference`) and obs the
+    observer states (size 0 unless ``estimate``; docs/ESTIMATION.md).
 
-    ``law`` outputs: ``uddot`` (N/s^2), ``tau = (tau_R, tau_r)`` (N m), ``V``, ``Vdot_design``, the CoM
-    and its reference (world, m), the joint reference (rad), and the margins and values of ``checks``.
+    ``law`` outputs (``LAW_OUTPUTS``): ``uddot`` (N/s^2), ``tau = (tau_R, tau_r)`` (N m), ``V``,
+    ``Vdot_design``, the CoM and its reference (world, m), the joint reference (rad), the margins and
+    values of ``checks``, ``obs_rate`` (d obs/dt with the law's own u and tau) and ``estimates``
+    (named by ``estimate_names``: the force on the CoM, N, world; the generalized torques on
+    (omega, r_dot), N m). The controller's states are (u, u_dot, obs): whoever runs the law
+    integrates them, obs from ``observer_start(x0)``; where the lift or torques applied differ from
+    the law's (zero-order hold, rotors), ``observer_rate(x, u, tau, obs)`` takes the applied ones.
     """
 
     kind: str
@@ -34,18 +41,23 @@ class Controller:
     gains: Gains
     law: ca.Function
     checks: list[Check]
+    estimate: tuple[str, ...] = ()
+    estimate_names: list[str] = field(default_factory=list)
+    observer_start: ca.Function | None = None
+    observer_rate: ca.Function | None = None
     _evaluate: object = field(default=None, repr=False)
 
-    def __call__(self, t, x, u, udot) -> dict:
+    def __call__(self, t, x, u, udot, obs=None) -> dict:
         """Evaluate the law once; returns a dict of fresh arrays (floats for scalar outputs)."""
         if self._evaluate is None:
             self._evaluate = self.evaluator()
-        out = self._evaluate(t, x, u, udot)
-        return {k: v.copy() if v.size > 1 else float(v[0]) for k, v in out.items()}
+        out = self._evaluate(t, x, u, udot, obs)
+        return {k: v.copy() if v.size != 1 else float(v[0]) for k, v in out.items()}
 
     def evaluator(self):
-        """A fast callable ``(t, x, u, udot) -> dict of output views`` for loops driven from Python,
-        with the reference's own waypoint values.
+        """A fast callable ``(t, x, u, udot, obs=None) -> dict of output views`` for loops driven
+        from Python, with the reference's own waypoint values; ``obs`` is required when the
+        controller estimates.
 
         It runs the compiled law (see :mod:`aeromanip.compiled`) through CasADi's buffer interface,
         without allocating: the returned arrays are overwritten by the next call.
@@ -63,14 +75,18 @@ class Controller:
         buf.set_res(0, memoryview(out))
         ends = np.cumsum([law.nnz_out(i) for i in range(law.n_out())])
         views = {k: out[a:b] for k, a, b in zip(LAW_OUTPUTS, np.r_[0, ends[:-1]], ends)}
-        nx = law.nnz_in(1)
-        inp[3 + nx :] = self.reference.values
+        nx, nobs = law.nnz_in(1), law.nnz_in(5)
+        inp[3 + nx : inp.size - nobs] = self.reference.values
 
-        def evaluate(t, x, u, udot):
+        def evaluate(t, x, u, udot, obs=None):
             inp[0] = t
             inp[1 : 1 + nx] = x
             inp[1 + nx] = u
             inp[2 + nx] = udot
+            if nobs:
+                if obs is None:
+                    raise TypeError(f"this controller estimates {' and '.join(self.estimate)}: pass its observer states obs")
+                inp[inp.size - nobs :] = obs
             trigger()
             return views
 
@@ -86,14 +102,21 @@ def make_controller(
     gains: Gains | None = None,
     targets=None,
     cross_sign: float = 1.0,
+    estimate=(),
 ) -> Controller:
-    """Build the ``kind`` controller for ``model`` tracking ``reference``."""
+    """Build the ``kind`` controller for ``model`` tracking ``reference``.
+
+    ``estimate``, a subset of ``("force", "torque")``, adds momentum-based observers of a constant
+    external force on the CoM and constant generalized torques on (omega, r_dot), compensated by
+    certainty equivalence (docs/ESTIMATION.md), with the rates ``gains.ko``, ``gains.ki``.
+    """
     from aeromanip.control.euler import euler_law
     from aeromanip.control.geometric import geometric_law
 
     if kind not in KINDS:
         raise ValueError(f"controller.kind: unknown kind '{kind}' (known: {', '.join(KINDS)})")
     gains = gains or Gains.build(model)
+    estimate = check_estimate(estimate)
     L = StateLayout(model.n)
     x = ca.SX.sym("x", L.size)
     t, u, udot = ca.SX.sym("t"), ca.SX.sym("u"), ca.SX.sym("udot")
@@ -103,19 +126,26 @@ def make_controller(
     if kind == "geometric":
         if retraction not in RETRACTION_NAMES:
             raise ValueError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
-        _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign)
+        _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign, estimate)
         args = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
     else:
         retraction = None
-        _, sym, law = euler_law(model, reference, gains, targets)
+        _, sym, law = euler_law(model, reference, gains, targets, estimate)
         eta = ed.euler_angles(R)
         args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
+    obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot)
+    args.update(dhat=obs.d_hat, dtauhat=obs.d_tau_hat)
     names = list(sym)
-    outs = [getattr(law, k) for k in ("uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values")]
+    outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]]
     P = reference.symbol
     inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], P], outs)
-    f = ca.Function(f"{kind}_law", [t, x, u, udot, P], inner(*[args[k] for k in names], P), ["t", "x", "u", "udot", "ref"], LAW_OUTPUTS)
-    return Controller(kind, retraction, model, reference, gains, f, law.checks)
+    outs = inner(*[args[k] for k in names], P)
+    tau_applied = ca.SX.sym("tau", 3 + model.n)
+    rate = ca.Function("observer_rate", [x, u, tau_applied, obs.q], [obs.rate(u, tau_applied)], ["x", "u", "tau", "obs"], ["obs_rate"])
+    f = ca.Function(f"{kind}_law", [t, x, u, udot, P, obs.q], [*outs, rate(x, u, outs[1], obs.q), obs.estimates],
+                    ["t", "x", "u", "udot", "ref", "obs"], LAW_OUTPUTS)
+    start = ca.Function("observer_start", [x], [obs.start], ["x"], ["obs0"])
+    return Controller(kind, retraction, model, reference, gains, f, law.checks, estimate, obs.names, start, rate)
 
 
-__all__ = ["Controller", "GainError", "Gains", "KINDS", "RETRACTION_NAMES", "Reference", "make_controller"]
+__all__ = ["Controller", "ESTIMATES", "GainError", "Gains", "KINDS", "RETRACTION_NAMES", "Reference", "make_controller"]

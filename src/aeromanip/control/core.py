@@ -133,14 +133,46 @@ def gather_checks(*groups):
     return [c for c, _, _ in items], ca.vertcat(*[m for _, m, _ in items]), ca.vertcat(*[v for _, _, v in items])
 
 
-def position_stage(model: Model, gains: Gains, flow: Flow, p, pdot, p_d):
-    """z0 = x - x_d, b_d (13) and the pieces of V0 (14), V0_dot (15) for the CoM subsystem (11)."""
+ESTIMATES = ("force", "torque")
+
+
+def check_estimate(estimate) -> tuple[str, ...]:
+    """``estimate`` (a name or names from ESTIMATES) as a tuple in the order of ESTIMATES."""
+    names = (estimate,) if isinstance(estimate, str) else tuple(estimate)
+    unknown = sorted(set(names) - set(ESTIMATES))
+    if unknown:
+        raise ValueError(f"controller.estimate: unknown estimate '{unknown[0]}' (known: {', '.join(ESTIMATES)})")
+    return tuple(e for e in ESTIMATES if e in names)
+
+
+def estimate_symbols(n: int, estimate) -> tuple[dict, ca.SX | ca.DM, ca.SX | ca.DM]:
+    """The estimates a law compensates by certainty equivalence (docs/ESTIMATION.md).
+
+    Returns ``(symbols, d_hat, d_tau_hat)``: ``d_hat`` (3, N, world) the external force on the CoM,
+    ``d_tau_hat`` (3 + n, N m) the generalized torques on (omega, r_dot); each a symbol (named
+    ``dhat``, ``dtauhat`` in ``symbols``) when in ``estimate``, else zeros, which CasADi folds away.
+    """
+    estimate = check_estimate(estimate)
+    symbols = {}
+    if "force" in estimate:
+        symbols["dhat"] = ca.SX.sym("dhat", 3)
+    if "torque" in estimate:
+        symbols["dtauhat"] = ca.SX.sym("dtauhat", 3 + n)
+    return symbols, symbols.get("dhat", ca.DM.zeros(3)), symbols.get("dtauhat", ca.DM.zeros(3 + n))
+
+
+def position_stage(model: Model, gains: Gains, flow: Flow, p, pdot, p_d, d_hat=0):
+    """z0 = x - x_d, b_d (13) and the pieces of V0 (14), V0_dot (15) for the CoM subsystem (11).
+
+    ``d_hat`` (N, world) is an estimated external force on the CoM: ``b_d`` leaves it out of the
+    lift it asks for (docs/ESTIMATION.md); the flow must carry it in the CoM acceleration too.
+    """
     m = model.total_mass
     pd_dot = flow.d(p_d)
     pd_ddot = flow.d(pd_dot)
     z0 = ca.vertcat(p - p_d, pdot - pd_dot)
     f = ca.DM([0.0, 0.0, -m * model.gravity])
-    b_d = m * pd_ddot - ca.DM(gains.K) @ z0 - f
+    b_d = m * pd_ddot - ca.DM(gains.K) @ z0 - f - d_hat
     BtPz0 = (ca.DM(gains.P) @ z0)[3:] / m  # B^T P z0 with B = [0; I/m]
     return z0, b_d, BtPz0
 

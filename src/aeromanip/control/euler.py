@@ -7,13 +7,17 @@ Errors: ``z0 = (p - p_d, p_dot - p_d_dot)``, ``z1 = (b - b_d, gamma - gamma_d, r
 D, singular at beta = pi/2 or u = 0), and the torques follow from (7):
 ``tau = B^{-1}(M q_ddot + C q_dot + N + S^T b)`` (24). Then
 ``V2_dot = -1/2 z0^T Q z0 - z1^T K1 z1 - z2^T K2 z2``.
+
+With estimates (docs/ESTIMATION.md) (6) reads ``p_ddot = a_g + (b + d_hat)/m`` in the model flow,
+``b_d`` gets ``- d_hat``, and (24) gets ``- d_tau_hat``: a generalized torque ``d_tau`` on
+(omega, r_dot) acts on (eta, r) as ``B d_tau``, so ``B^{-1}`` of (24) takes it back off.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 
-from aeromanip.control.core import E3, Check, Flow, Law, gather_checks, position_stage
+from aeromanip.control.core import E3, Check, Flow, Law, estimate_symbols, gather_checks, position_stage
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import euler as ed
 from aeromanip.model import Model
@@ -22,8 +26,10 @@ MIN_LIFT_FRACTION = 1e-3  # of m g
 MIN_COS_BETA = 0.05  # stop when beta is within about 0.05 rad of +-pi/2
 
 
-def euler_law(model: Model, reference, gains: Gains, targets=None):
+def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=()):
     """Build Prop. 1 in the controller's coordinates; return ``(flow, symbols, Law)``.
+
+    ``estimate`` adds the symbols ``dhat``, ``dtauhat`` as in :func:`geometric_law`.
 
     With ``targets(t, b_d, flow) -> (R_d, r_d, checks)`` (tip tracking) the heading gamma_d is the
     third XYZ angle of R_d: with b = b_d and gamma = gamma_d the attitude is R_d.
@@ -36,14 +42,15 @@ def euler_law(model: Model, reference, gains: Gains, targets=None):
     u, udot = ca.SX.sym("u"), ca.SX.sym("udot")
     W = ca.SX.sym("W", 4 + n)  # (u_ddot, eta_ddot, r_ddot)
     b = ed.rot_xyz(eta) @ E3 * u
-    pddot = ca.DM([0, 0, -model.gravity]) + b / m  # (6)
+    est, d_hat, d_tau_hat = estimate_symbols(n, estimate)
+    pddot = ca.DM([0, 0, -model.gravity]) + (b + d_hat) / m  # (6); d_hat is constant along the flow
     flow = Flow(
         t,
         [(p, pdot), (pdot, pddot), (eta, etadot), (r, rdot), (etadot, W[1:4]), (rdot, W[4:]), (u, udot), (udot, W[0])],
         W,
     )
 
-    z0, b_d, BtPz0 = position_stage(model, gains, flow, p, pdot, reference.com_expr(t))
+    z0, b_d, BtPz0 = position_stage(model, gains, flow, p, pdot, reference.com_expr(t), d_hat)
     target_checks = []
     if targets is None:
         gamma_d, r_d = reference.yaw_expr(t), reference.joints_expr(t)
@@ -70,7 +77,7 @@ def euler_law(model: Model, reference, gains: Gains, targets=None):
     q, qd = ca.vertcat(eta, r), ca.vertcat(etadot, rdot)
     S, M, h, B = ed.reduced_form(model)(q, qd)
     rhs = M @ Wsol[1:] + h + S.T @ b
-    tau = ca.vertcat(ca.solve(B[:3, :3], rhs[:3]), rhs[3:])  # (24); B = blockdiag(T^T, I)
+    tau = ca.vertcat(ca.solve(B[:3, :3], rhs[:3]), rhs[3:]) - d_tau_hat  # (24); B = blockdiag(T^T, I)
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (17)
@@ -83,6 +90,6 @@ def euler_law(model: Model, reference, gains: Gains, targets=None):
         (Check("u", "lift u = {value:.4g} N is not positive (Prop. 1, assumption 1)"), u - MIN_LIFT_FRACTION * mg, u),
     ]
     checks, margins, values = gather_checks(own, target_checks)
-    symbols = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=etadot, r=r, rdot=rdot, u=u, udot=udot)
+    symbols = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=etadot, r=r, rdot=rdot, u=u, udot=udot, **est)
     law = Law(Wsol[0], tau, V, Vdot, p, reference.com_expr(t), r_d, margins, values, checks)
     return flow, symbols, law

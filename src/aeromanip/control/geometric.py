@@ -11,13 +11,17 @@ With ``a = R^T B^T P z0`` and ``c = C_theta(-rho) e3 u_d``:
   ``tau = M Z_d[1:] + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u``,
 
 so that ``V2_dot = -1/2 z0^T Q z0 - z1^T K1 z1 - z2^T K2 z2`` exactly.
+
+With estimates (docs/ESTIMATION.md) the model flow has ``p_ddot = a_g + (R e3 u + d_hat)/m``, ``b_d``
+gets ``- d_hat`` and (53) gets ``- d_tau_hat``; the identity holds along the model's flow with the
+estimated disturbances.
 """
 
 from __future__ import annotations
 
 import casadi as ca
 
-from aeromanip.control.core import E3, Check, Flow, Law, desired_attitude, gather_checks, position_stage
+from aeromanip.control.core import E3, Check, Flow, Law, desired_attitude, estimate_symbols, gather_checks, position_stage
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import com
 from aeromanip.lie import RETRACTIONS, hat, vee
@@ -29,8 +33,13 @@ MIN_ONE_PLUS_COS = 1e-4  # 1 + cos(angle of R_d^T R); 1e-4 is about 0.9 degrees 
 MIN_HEADING_SINE = 0.02  # |c3 x h|: about 1.1 degrees; large enough to stop before the step that hits it
 
 
-def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay", targets=None, cross_sign: float = 1.0):
+def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay", targets=None, cross_sign: float = 1.0,
+                  estimate=()):
     """Build Prop. 3 in the controller's coordinates; return ``(flow, symbols, Law)``.
+
+    ``estimate`` (a subset of ``("force", "torque")``) adds the symbols ``dhat`` (N, world) and
+    ``dtauhat`` (N m, on (omega, r_dot)) for the estimated disturbances, compensated by certainty
+    equivalence (docs/ESTIMATION.md).
 
     ``targets(t, b_d, flow)`` returns ``(R_d, r_d, checks)`` with checks as (Check, margin, value);
     by default R_d comes from b_d and the reference
@@ -44,7 +53,8 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     r, omega, rdot = ca.SX.sym("r", n), ca.SX.sym("omega", 3), ca.SX.sym("rdot", n)
     u, udot = ca.SX.sym("u"), ca.SX.sym("udot")
     W = ca.SX.sym("W", 4 + n)  # (u_ddot, omega_dot, r_ddot) = Y_dot
-    pddot = ca.DM([0, 0, -model.gravity]) + R @ E3 * u / m  # (29)
+    est, d_hat, d_tau_hat = estimate_symbols(n, estimate)
+    pddot = ca.DM([0, 0, -model.gravity]) + (R @ E3 * u + d_hat) / m  # (29); d_hat is constant along the flow
     flow = Flow(
         t,
         [(p, pdot), (pdot, pddot), (R, R @ hat(omega)), (r, rdot), (omega, W[1:4]), (rdot, W[4:]), (u, udot), (udot, W[0])],
@@ -52,7 +62,7 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     )
 
     p_d = reference.com_expr(t)
-    z0, b_d, BtPz0 = position_stage(model, gains, flow, p, pdot, p_d)
+    z0, b_d, BtPz0 = position_stage(model, gains, flow, p, pdot, p_d, d_hat)
     yaw = reference.yaw_expr(t)
     R_heading, u_d, heading_sine = desired_attitude(b_d, yaw)
     if targets is None:
@@ -80,7 +90,7 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     xi = ca.vertcat(omega, rdot)
     M = com.reduced_mass_matrix(model)(r)
     free = com.momentum_rates(model)(r, xi, u, ca.DM.zeros(3 + n))  # [mu x omega; 1/2 xi^T dM xi] - S^T e3 u
-    tau = M @ Z_d[1:] + com.mass_matrix_rate(model)(r, xi) - free  # (53)
+    tau = M @ Z_d[1:] + com.mass_matrix_rate(model)(r, xi) - free - d_tau_hat  # (53)
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (47)
@@ -99,6 +109,6 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
         own.append((Check("heading", "desired thrust axis is parallel to the heading direction (|c3 x h| = {value:.2e})"),
                     heading_sine - MIN_HEADING_SINE, heading_sine))
     checks, margins, values = gather_checks(own, target_checks)
-    symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
+    symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot, **est)
     law = Law(Z_d[0], tau, V, Vdot, p, p_d, r_d, margins, values, checks)
     return flow, symbols, law
