@@ -141,7 +141,8 @@ def make_controller(
     inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], P], outs)
     outs = inner(*[args[k] for k in names], P)
     tau_applied = ca.SX.sym("tau", 3 + model.n)
-    rate = ca.Function("observer_rate", [x, u, tau_applied, obs.q], [obs.rate(u, tau_applied)], ["x", "u", "tau", "obs"], ["obs_rate"])
+    rate = ca.Function("observer_rate", [x, u, tau_applied, obs.q], [obs.rate(u, tau_applied)],
+                       ["x", "u", "tau", "obs"], ["obs_rate"])
     f = ca.Function(f"{kind}_law", [t, x, u, udot, P, obs.q], [*outs, rate(x, u, outs[1], obs.q), obs.estimates],
                     ["t", "x", "u", "udot", "ref", "obs"], LAW_OUTPUTS)
     start = ca.Function("observer_start", [x], [obs.start], ["x"], ["obs0"])
