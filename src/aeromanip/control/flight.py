@@ -205,7 +205,7 @@ def step_function(controller: Controller, period: float, rotors: RotorLayout | N
     P = controller.reference.symbol
     R = rot_from_quat(q / ca.norm_2(q))
     x = StateLayout(n).join(p, R, r, ca.vertcat(w, R.T @ v, rdot))
-    law = dict(zip(controller.law.name_out(), controller.law(t, x, u, udot, P)))
+    law = dict(zip(controller.law.name_out(), controller.law(t, x, u, udot, P, ca.DM.zeros(0, 1))))
     uddot, tau, margins = law["uddot"], law["tau"], law["margins"]
     outs = {
         "tau": tau,

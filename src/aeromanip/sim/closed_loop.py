@@ -52,7 +52,7 @@ def _record(controller: Controller, tip_frame, t, x, u, out, rotor, P):
     model = controller.model
     n = model.n
     p0, R, r, _ = StateLayout(n).split(x)
-    uddot, tau, V, Vdot, com, com_ref, r_ref, margins, values = out
+    uddot, tau, V, Vdot, com, com_ref, r_ref, margins, values = out[:9]
     joints = [ca.vertcat(r[i], r_ref[i], tau[3 + i]) for i in range(n)]
     parts = [t, com, com_ref, quat_from_rot(R), u, tau[:3], V, Vdot, *joints]
     if tip_frame:
@@ -117,7 +117,7 @@ def loop_step(
     rotor = []
     if live:
         tt, zz, PP = ca.SX.sym("t"), ca.SX.sym("z", nz), ca.SX.sym("ref", nref)
-        o = law(tt, zz[:nx], zz[nx], zz[nx + 1], PP)
+        o = law(tt, zz[:nx], zz[nx], zz[nx + 1], PP, ca.DM.zeros(0, 1))
         rates_fn = ca.Function("stage", [tt, zz, PP], [rates_with(o[0], o[1])(tt, zz), *o], {"cse": True})
         first = rates_fn(t, z0, P)
         out0 = first[1:]
@@ -125,7 +125,7 @@ def loop_step(
         if joint_losses:
             z = ca.vertcat(joint_friction(model, dt)(z[:nx]), z[nx:])
     else:
-        out0 = law(t, x, u, X[nx + 1], P)
+        out0 = law(t, x, u, X[nx + 1], P, ca.DM.zeros(0, 1))
         uddot, tau = out0[0], out0[1]
         # the lift held at its value at the start of the period, like the torques (and like a flight
         # controller's command to an external plant); u itself is integrated on
