@@ -156,7 +156,7 @@ def bench_reach():
     """Cold (empty cache) and warm reach simulations in fresh processes, and `aeromanip reach`."""
     code = (
         "import time; t0 = time.perf_counter(); import aeromanip; "
-        "from aeromanip.scenario import shipped_scenario; "
+        "from aeromanip.experiment import shipped_scenario; "
         "aeromanip.simulate(aeromanip.load_scenario(shipped_scenario('reach'))); print(time.perf_counter() - t0)"
     )
     res = {}

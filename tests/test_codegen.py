@@ -8,8 +8,7 @@ from typer.testing import CliRunner
 
 from aeromanip.cli.main import app
 from aeromanip.compiled import c_compiler
-from aeromanip.control import make_controller
-from aeromanip.scenario import initial_state, load_scenario, shipped_scenario
+from aeromanip.experiment import build, load_scenario, shipped_scenario
 
 
 @pytest.mark.parametrize("kind", ["geometric", "euler"])
@@ -29,9 +28,11 @@ def test_generated_controller_matches_python(tmp_path, kind):
     printed = np.array([float(v) for v in subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()])
 
     sc = load_scenario(path)
-    c = make_controller(sc.model, sc.reference, sc.kind, sc.retraction or "cay", sc.gains, sc.targets)
-    x0 = initial_state(sc)
-    expected = np.concatenate([np.atleast_1d(np.array(v).ravel()) for v in c.law(0.0, x0, sc.model.total_mass * sc.model.gravity, 0.0, sc.reference.values, c.observer_start(x0))])
+    exp = build(sc)
+    c, m = exp.controller, exp.model
+    x0 = exp.initial_state(sc.initial)
+    expected = np.concatenate([np.atleast_1d(np.array(v).ravel())
+                               for v in c.law(0.0, x0, m.total_mass * m.gravity, 0.0, exp.reference.values, c.observer_start(x0))])
     assert printed.shape == expected.shape
     np.testing.assert_allclose(printed, expected, rtol=1e-13, atol=1e-12)
     assert "arg[1] x" in (out / "README.txt").read_text()

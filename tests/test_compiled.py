@@ -1,10 +1,11 @@
 """Generated C: same numbers as CasADi's VM, cached on disk by content, VM fallback without cc."""
 
+from dataclasses import replace
 import numpy as np
 import pytest
 
 from aeromanip import compiled
-from aeromanip.scenario import load_scenario, shipped_scenario, simulate
+from aeromanip.experiment import load_scenario, shipped_scenario, simulate
 
 
 @pytest.fixture
@@ -28,8 +29,7 @@ def test_compiled_loop_matches_the_vm_and_is_cached(cache, monkeypatch):
         np.testing.assert_allclose(cold.data[col], vm.data[col], rtol=0, atol=1e-12 * (1 + np.abs(vm.data[col]).max()))
         np.testing.assert_array_equal(warm.data[col], cold.data[col])
     # anything baked into the loop changes the key: a different step compiles anew
-    sc.dt = 0.002
-    simulate(sc)
+    simulate(replace(sc, dt=0.002))
     assert len(list(cache.glob("*/*.so"))) == 2
 
 

@@ -99,6 +99,12 @@ def enabled() -> bool:
     return os.environ.get(COMPILE_ENV, "1") != "0"
 
 
+def settings() -> tuple:
+    """What decides how :func:`compile_function` compiles: on or off, the cache folder, ``$CC``.
+    Keep a compiled function in process only as long as these stay the same."""
+    return enabled(), os.environ.get(CACHE_ENV, ""), os.environ.get("CC", "")
+
+
 def function_key(fn: ca.Function, compiler: list[str]) -> str:
     """Hex key of ``fn`` compiled by ``compiler`` on this platform with these versions and flags."""
     h = hashlib.sha256()

@@ -7,17 +7,13 @@ cores by CasADi; each run reports its errors, not its samples, so memory stays b
 from __future__ import annotations
 
 import csv
-import os
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from aeromanip.compiled import compile_function
-from aeromanip.control import make_controller
+from aeromanip.experiment import Scenario, build
 from aeromanip.io import atomic_path
-from aeromanip.scenario import Scenario, initial_state_fn
-from aeromanip.sim.closed_loop import _loop, loop_step, record_names
 
 
 @dataclass
@@ -70,60 +66,37 @@ def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
 def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,
           chunk: int = 64) -> SweepResult:
     """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row
-    broadcasts; None keeps the scenario's [initial] offsets) and, optionally, with each row of ``reference_values`` (P x len(reference.values),
-    e.g. rows of ``scenario.reference.values_with(tip=...)``: other waypoints at the same times);
-    all else as in the scenario. One compiled loop serves every run."""
+    broadcasts; None keeps the scenario's [initial] offsets) and, optionally, with each row of
+    ``reference_values`` (P x len(reference.values), e.g. rows of
+    ``build(scenario).reference.values_with(tip=...)``: other waypoints at the same times); all
+    else as in the scenario. One compiled loop serves every run, mapped over all cores in batches
+    of ``chunk`` runs."""
     t0 = time.perf_counter()
-    model = scenario.model
-    ref = scenario.reference
+    exp = build(scenario)
+    model, ref, loop = exp.model, exp.reference, exp.loop
     given = [np.asarray(v) for v in (com_offsets, rpy_offsets, joint_offsets, reference_values) if v is not None and np.ndim(v) == 2]
     runs = given[0].shape[0] if given else 1
-    pick = lambda given, own: own if given is None else given  # noqa: E731
-    dc = _offsets(pick(com_offsets, scenario.com_offset), runs, 3, "com_offsets")
-    drpy = _offsets(pick(rpy_offsets, scenario.rpy_offset), runs, 3, "rpy_offsets")
-    dr = _offsets(pick(joint_offsets, scenario.joint_offset), runs, model.n, "joint_offsets")
+    own = exp.offsets(scenario.initial)
+    dc = _offsets(own[0] if com_offsets is None else com_offsets, runs, 3, "com_offsets")
+    drpy = _offsets(own[1] if rpy_offsets is None else rpy_offsets, runs, 3, "rpy_offsets")
+    dr = _offsets(own[2] if joint_offsets is None else joint_offsets, runs, model.n, "joint_offsets")
     refs = _offsets(ref.values if reference_values is None else reference_values, runs, ref.values.size, "reference_values")
-    x0 = np.array(initial_state_fn(scenario).map(runs)(dc.T, drpy.T, dr.T, refs.T))
-
-    c = make_controller(model, scenario.reference, scenario.kind, scenario.retraction or "cay", scenario.gains, scenario.targets)
-    period = scenario.control_dt or scenario.dt
-    steps = int(round(scenario.duration / period))
-    step = loop_step(c, float(scenario.dt), scenario.control_dt, scenario.tip_frame, scenario.actuators,
-                     scenario.joint_losses)
-    loop = compile_function(_loop(step, steps))
-    names = record_names(c, scenario.tip_frame, scenario.actuators)
-    col = {k: i for i, k in enumerate(names)}
-    hover = model.total_mass * model.gravity
-    extra = [] if scenario.actuators is None or scenario.actuators.time_constant == 0 else [
-        scenario.actuators.hover(hover)]
-    ts = (np.arange(steps) * period).reshape(1, -1)
+    x0 = np.array(exp.initial_state_fn.map(runs)(dc.T, drpy.T, dr.T, refs.T)).T
+    col = {k: i for i, k in enumerate(loop.names)}
     out = {k: np.empty(runs) for k in ("fce", "mce", "fje", "fte", "stop")}
     stop_check = [""] * runs
     for a in range(0, runs, chunk):
         b = min(runs, a + chunk)
-        X0 = np.vstack([x0[:, a:b], np.full((1, b - a), hover), np.zeros((1, b - a)),
-                        *[np.tile(e[:, None], (1, b - a)) for e in extra], np.zeros((1, b - a)), refs[a:b].T])
-        mapped = loop.map("runs", "thread", b - a, [1], [], {"max_num_threads": os.cpu_count() or 1})
-        X_all, recs = mapped(X0, ts)
-        recs = np.array(recs).reshape(len(names), b - a, steps)
-        X_end = np.array(X_all).reshape(X0.shape[0], b - a, steps)[:, :, -1]
-        last = np.array(step.map(b - a)(X_end, steps * period)[1])
-        rec = np.concatenate([recs, last[:, :, None]], axis=2)  # (names, runs, samples)
-        com_err = np.sqrt(sum((rec[col[f"com_{k}"]] - rec[col[f"com_ref_{k}"]]) ** 2 for k in "xyz"))
+        rec = loop.run_batch([loop.loop_state(x0[i], refs[i]) for i in range(a, b)], scenario.duration)
+        com_err = np.sqrt(sum((rec[:, col[f"com_{k}"]] - rec[:, col[f"com_ref_{k}"]]) ** 2 for k in "xyz"))
         out["fce"][a:b], out["mce"][a:b] = com_err[:, -1], com_err.max(axis=1)
-        jerr = [np.abs(rec[col[f"r_{j}"]] - rec[col[f"r_ref_{j}"]])[:, -1] for j in model.joint_names]
+        jerr = [np.abs(rec[:, col[f"r_{j}"]] - rec[:, col[f"r_ref_{j}"]])[:, -1] for j in model.joint_names]
         out["fje"][a:b] = np.max(jerr, axis=0) if jerr else 0.0
         if "tip_ref_x" in col:
-            out["fte"][a:b] = np.sqrt(sum((rec[col[f"tip_{k}"]] - rec[col[f"tip_ref_{k}"]])[:, -1] ** 2 for k in "xyz"))
-        margins = np.stack([rec[col[f"margin_{ch.name}"]] for ch in c.checks])  # (checks, runs, samples)
-        bad = ~(margins > 0)
+            out["fte"][a:b] = np.sqrt(sum((rec[:, col[f"tip_{k}"]] - rec[:, col[f"tip_ref_{k}"]])[:, -1] ** 2 for k in "xyz"))
         for i in range(b - a):
-            hits = np.argwhere(bad[:, i, :])
-            if hits.size:
-                k = hits[:, 1].argmin()
-                stop_check[a + i] = c.checks[hits[k, 0]].name
-                out["stop"][a + i] = rec[col["t"], i, hits[k, 1]]
-            else:
-                out["stop"][a + i] = np.nan
+            first = loop.first_failed_check({k: rec[i, j] for k, j in col.items()})
+            stop_check[a + i] = "" if first is None else first[1].name
+            out["stop"][a + i] = np.nan if first is None else rec[i, col["t"], first[0]]
     return SweepResult(dc, drpy, dr, out["fce"], out["mce"], out["fje"], out["fte"] if "tip_ref_x" in col else None,
                        out["stop"], stop_check, time.perf_counter() - t0)

@@ -37,7 +37,7 @@ def test_reach_through_the_rotors(tmp_path):
 
 
 def test_sweep_command(tmp_path):
-    from aeromanip.scenario import shipped_scenario
+    from aeromanip.experiment import shipped_scenario
 
     out = tmp_path / "sweep"
     text = shipped_scenario("reach").read_text().replace("duration = 4.0", "duration = 1.0")

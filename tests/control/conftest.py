@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from aeromanip.scenario import load_scenario, simulate
+from aeromanip.experiment import load_scenario, simulate
 
 EXAMPLE = """
 duration = {duration}

@@ -32,10 +32,10 @@ def test_stepping_our_plant_agrees_with_the_compiled_loop(periods):
     base = aeromanip.load_scenario(TRACK)
     scenario = dataclasses.replace(base, duration=1.0, control_dt=periods * base.dt)
     data = aeromanip.simulate(scenario).data
-    model = scenario.model
+    model = aeromanip.build(scenario).model
     fc = FlightController.from_scenario(scenario)
     step = compile_function(plant_step(model, scenario.dt))
-    x = aeromanip.initial_state(scenario)
+    x = aeromanip.build(scenario).initial_state()
     worst = {}
     for k in range(len(data["t"])):
         s = State.from_vector(x)
@@ -78,9 +78,9 @@ joint_offset = [0.05, -0.05]
 def test_mujoco_as_the_plant_tracks(write_scenario):
     """MuJoCo (same URDF, RK4) driven through State and Command: the CoM and joints settle on the target."""
     scenario = aeromanip.load_scenario(write_scenario(TRACKING))
-    model = scenario.model
+    model = aeromanip.build(scenario).model
     m, d, jq, jv = mj_setup(model.description.source, model, scenario.dt)
-    s0 = State.from_vector(aeromanip.initial_state(scenario))
+    s0 = State.from_vector(aeromanip.build(scenario).initial_state())
     d.qpos[:3], d.qpos[3:7], d.qpos[jq] = s0.position, s0.quaternion, s0.joints
     fc = FlightController.from_scenario(scenario)
     steps = round(scenario.duration / scenario.dt)
@@ -104,7 +104,7 @@ def hold_reference(n):
 
 
 def test_failed_check_raises_with_check_time_and_value(hexrotor):
-    fc = FlightController(hexrotor, hold_reference(hexrotor.n), 0.001, kind="euler")
+    fc = FlightController.from_model(hexrotor, hold_reference(hexrotor.n), 0.001, kind="euler")
     fc.reset(t0=10.0)
     level = State([0, 0, 0], [1, 0, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0], [0, 0])
     fc.step(10.0, level)
@@ -161,7 +161,7 @@ def test_state_helpers_and_the_plant_state_vector(hexrotor):
     v0 = L.split(x)[3][3:6]  # of xi = (omega0, v0, r_dot)
     np.testing.assert_allclose(s.base_velocity, v0, atol=1e-14)
     np.testing.assert_allclose(s.velocity, R @ v0, atol=1e-14)
-    fc = FlightController(hexrotor, hold_reference(2), 0.001)
+    fc = FlightController.from_model(hexrotor, hold_reference(2), 0.001)
     with pytest.raises(SignalError, match=r"joints: expected 2 values in model.joint_names order \(shoulder, elbow\), got 1"):
         fc.step(0.0, State([0, 0, 0], [1, 0, 0, 0], [0, 0, 0], [0, 0, 0], [0.0], [0.0]))
 
@@ -170,9 +170,9 @@ def test_rotor_speeds_are_the_allocation_of_the_command(write_scenario):
     text = (TRACK.read_text().replace("duration = 4.0", "duration = 0.05") + "\n[actuators]\ntime_constant = 0.0\n")
     scenario = aeromanip.load_scenario(write_scenario(text))
     fc = FlightController.from_scenario(scenario)
-    step = plant_step(scenario.model, scenario.dt)
-    x = aeromanip.initial_state(scenario)
-    layout = scenario.actuators.layout
+    step = plant_step(aeromanip.build(scenario).model, scenario.dt)
+    x = aeromanip.build(scenario).initial_state()
+    layout = aeromanip.build(scenario).actuators.layout
     for k in range(20):
         cmd = fc.step(k * scenario.dt, State.from_vector(x))
         np.testing.assert_allclose(cmd.rotor_speeds, layout.allocate(cmd.lift, cmd.torque).speeds, rtol=1e-12)

@@ -1,11 +1,13 @@
 """CoM + tip tracking (§5): IK solutions, branch continuity, reach checks, the shipped manoeuvre."""
 
+from dataclasses import replace
+
 import casadi as ca
 import numpy as np
 import pytest
 
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError
-from aeromanip.scenario import ScenarioError, load_scenario, shipped_scenario, simulate
+from aeromanip.experiment import ControllerSpec, ScenarioError, build, load_scenario, shipped_scenario, simulate
 from aeromanip.viz.frames import reach_clearance
 from conftest import lyapunov_rate_error
 
@@ -57,14 +59,13 @@ def test_unreachable_target_stops_before_simulation(tmp_path):
     path = tmp_path / "far.toml"
     path.write_text(text)
     with pytest.raises(ScenarioError, match=r"reference.tip_points: t = \d\.\d{4} s: the tip target is 0\.\d{4} m from the CoM target, beyond the arm's reach 0\.5363 m"):
-        load_scenario(path)
+        build(load_scenario(path))
 
 
 @pytest.fixture(scope="module", params=["geometric", "euler"])
 def reach_result(request):
-    sc = load_scenario(shipped_scenario("reach"))
-    sc.kind, sc.retraction = request.param, ("cay" if request.param == "geometric" else None)
-    return sc, simulate(sc)
+    sc = replace(load_scenario(shipped_scenario("reach")), controller=ControllerSpec(kind=request.param))
+    return build(sc), simulate(sc)
 
 
 def test_shipped_manoeuvre_tracks_com_and_tip(reach_result):
@@ -89,10 +90,10 @@ def test_branch_is_continuous(reach_result):
 
 def test_branch_signs_are_selectable(tmp_path):
     base = shipped_scenario("reach").read_text()
-    sc_auto = load_scenario(shipped_scenario("reach"))
+    sc_auto = build(load_scenario(shipped_scenario("reach")))
     path = tmp_path / "other.toml"
     path.write_text(base.replace("[reference]", "[reference]\nelbow_sign = 1\nc2_sign = -1"))
-    sc = load_scenario(path)
+    sc = build(load_scenario(path))
     assert sc.branch == (-1.0, 1.0) != sc_auto.branch
     path.write_text(base.replace("[reference]", "[reference]\nelbow_sign = 2"))
     with pytest.raises(ScenarioError, match=r"reference.elbow_sign: must be 1, -1 or \"auto\""):

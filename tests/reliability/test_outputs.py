@@ -92,7 +92,7 @@ def no_work(monkeypatch):
     def reached(*args, **kwargs):
         raise AssertionError("the run started despite a bad --out")
 
-    monkeypatch.setattr(importlib.import_module("aeromanip.scenario"), "simulate", reached)
+    monkeypatch.setattr(importlib.import_module("aeromanip.experiment"), "simulate", reached)
     monkeypatch.setattr(importlib.import_module("aeromanip.sweep"), "sweep", reached)
     monkeypatch.setattr(importlib.import_module("aeromanip.codegen"), "export_controller", reached)
 

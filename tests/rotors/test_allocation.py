@@ -107,7 +107,7 @@ def test_bad_layouts_name_the_rotor_or_axis(rotors, msg):
 
 # --- actuators in the closed loop ---------------------------------------------------------------
 
-from aeromanip.scenario import ScenarioError, load_scenario, shipped_scenario, simulate  # noqa: E402
+from aeromanip.experiment import ActuatorSpec, ScenarioError, build, load_scenario, shipped_scenario, simulate  # noqa: E402
 
 
 def with_actuators(tmp_path, table: str, base=None):
@@ -170,7 +170,7 @@ com_points = [[0,0,0], [0.2,0,0.1]]
 )
 def test_bad_actuators_are_named(tmp_path, table, msg):
     with pytest.raises(ScenarioError, match=msg):
-        load_scenario(with_actuators(tmp_path, table))
+        build(load_scenario(with_actuators(tmp_path, table)))
 
 
 def test_too_many_rotors_for_the_allocation_is_reported():
@@ -209,14 +209,12 @@ def test_thrust_only_rotors_record_thrusts_equal_to_the_speed_rotors_run(tmp_pat
     kt w^2 of the same run with speed rotors, and the flight is the same."""
     from dataclasses import replace
 
-    from aeromanip.rotors import Actuators
-
     sc = replace(load_scenario(with_actuators(tmp_path, "")), duration=1.5)
-    lay = sc.actuators.layout
+    lay = build(sc).actuators.layout
     thrust = RotorLayout(tuple(Rotor.from_thrust(r.position, r.axis, r.torque_per_thrust, r.min_thrust, r.max_thrust)
                                for r in lay.rotors))
     a = simulate(sc)
-    b = simulate(replace(sc, actuators=Actuators(thrust)))
+    b = simulate(replace(sc, actuators=ActuatorSpec(layout=thrust)))
     assert "w_1" not in b.data and "f_6" in b.data
     kt = lay.rotors[0].kt
     for i in range(1, 7):

@@ -9,7 +9,7 @@ from scipy.optimize import linprog, minimize
 
 from aeromanip.lie import rot_from_quat
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
-from aeromanip.scenario import ScenarioError, load_scenario, simulate
+from aeromanip.experiment import ScenarioError, build, load_scenario, simulate
 
 KT, KM, L, TILT = 1.2e-5, 1.5e-7, 0.25, np.radians(20.0)
 URDF = Path(__file__).parents[1] / "data" / "tilted_hex_arm.urdf"
@@ -157,7 +157,7 @@ PROPS = [f"prop{k}" for k in range(1, 7)]
 
 
 def test_rotors_from_frames_take_position_and_axis_from_the_model(tmp_path):
-    lay = load_scenario(scenario(tmp_path, rotor_table(PROPS))).actuators.layout
+    lay = build(load_scenario(scenario(tmp_path, rotor_table(PROPS)))).actuators.layout
     ref = tilted()
     for r, e in zip(lay.rotors, ref.rotors):  # the URDF's frames: same layout, 0.02 m above the base origin
         np.testing.assert_allclose(r.position, e.position + [0, 0, 0.02], atol=1e-9)
@@ -165,7 +165,7 @@ def test_rotors_from_frames_take_position_and_axis_from_the_model(tmp_path):
         assert r.spin == e.spin
     # a given axis is in the frame's coordinates: motor1 sits 0.02 m down prop1's (tilted) axis
     s, c = np.sin(TILT), np.cos(TILT)
-    lay = load_scenario(scenario(tmp_path, rotor_table(["motor1"] + PROPS[1:], f"axis = [0.0, {s:.17g}, {c:.17g}]\n"))).actuators.layout
+    lay = build(load_scenario(scenario(tmp_path, rotor_table(["motor1"] + PROPS[1:], f"axis = [0.0, {s:.17g}, {c:.17g}]\n")))).actuators.layout
     np.testing.assert_allclose(lay.rotors[0].position, [L, 0.02 * s, 0.02 - 0.02 * c], atol=1e-9)
     np.testing.assert_allclose(lay.rotors[0].axis, [0, 0, 1], atol=1e-9)
 
@@ -180,15 +180,15 @@ def test_rotors_from_frames_take_position_and_axis_from_the_model(tmp_path):
 )
 def test_bad_rotor_frames_are_named(tmp_path, frames, extra, msg):
     with pytest.raises(ScenarioError, match=msg):
-        load_scenario(scenario(tmp_path, rotor_table(frames, extra)))
+        build(load_scenario(scenario(tmp_path, rotor_table(frames, extra))))
 
 
 def test_fixed_tilt_hexarotor_flies_with_the_full_rotor_wrench(tmp_path):
     """Rotors from the URDF's propeller frames, motors with a 20 ms lag: the CoM reference is
     tracked, and the CoM's acceleration is the rotors' total force (from the recorded speeds and
     the layout, lateral components included) over the mass, minus gravity."""
-    sc = load_scenario(scenario(tmp_path, rotor_table(PROPS)))
-    res = simulate(sc)
+    sc = build(load_scenario(scenario(tmp_path, rotor_table(PROPS))))
+    res = sc.run()
     assert res.summary["final_com_error_m"] < 1e-3
     d, lay = res.data, sc.actuators.layout
     axes = np.array([r.axis for r in lay.rotors])
@@ -196,7 +196,7 @@ def test_fixed_tilt_hexarotor_flies_with_the_full_rotor_wrench(tmp_path):
     force = axes.T @ thrusts  # base frame, N
     assert np.abs(axes[:, None, :2] * thrusts[:, :, None]).max() > 1.0  # each rotor pushes sideways by > 1 N
     R = np.array([rot_from_quat(q) for q in np.stack([d["qw"], d["qx"], d["qy"], d["qz"]], axis=1)])
-    m, g, dt = sc.model.total_mass, sc.model.gravity, sc.dt
+    m, g, dt = sc.model.total_mass, sc.model.gravity, sc.scenario.dt
     com = np.stack([d["com_x"], d["com_y"], d["com_z"]], axis=1)
     acc = (com[2:] - 2 * com[1:-1] + com[:-2]) / dt**2
     predicted = np.einsum("kij,jk->ki", R, force)[1:-1] / m - [0, 0, g]

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from aeromanip.scenario import load_scenario, simulate
+from aeromanip.experiment import build, load_scenario, simulate
 
 PATTERNS = Path(__file__).parents[1] / "data" / "shipped_patterns.urdf"
 SCENARIO = f"""
@@ -26,12 +26,14 @@ def test_effort_limits_and_joint_losses(tmp_path):
     off.write_text(SCENARIO)
     on.write_text(SCENARIO + "[plant]\njoint_friction = true\n")
     sc_off, sc_on = load_scenario(off), load_scenario(on)
-    assert len(sc_off.notes) == 1 and "shoulder, elbow" in sc_off.notes[0] and "joint_friction = true" in sc_off.notes[0]
-    assert sc_on.notes == []
+    exp_off = build(sc_off)
+    notes = exp_off.notes
+    assert len(notes) == 1 and "shoulder, elbow" in notes[0] and "joint_friction = true" in notes[0]
+    assert build(sc_on).notes == []
 
     res = simulate(sc_off)
     assert res.summary["final_joint_error_rad"] < 1e-6  # nothing the law does not know
-    efforts = {j.name: j.effort for j in sc_off.model.joints}
+    efforts = {j.name: j.effort for j in exp_off.model.joints}
     assert efforts == {"shoulder": 6.0, "elbow": 3.0, "wrist": 1.0, "finger_slide": 5.0}
     frac = {n: np.abs(res.data[f"tau_{n}"]).max() / e for n, e in efforts.items()}
     worst = max(frac, key=frac.get)

@@ -6,8 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aeromanip import load_scenario, simulate
-from aeromanip.scenario import ScenarioError
+from aeromanip.experiment import ScenarioError, build, load_scenario
 
 MJCF = Path(__file__).parents[1] / "data" / "mjcf"
 
@@ -38,9 +37,9 @@ def scenario(tmp_path, file, joints="", actuators=""):
     ("quad_arm.xml", "joint_times = [0.0, 1.5]\njoint_values = [[0, 0, 0.02, 0], [0.4, -0.3, 0.05, 0.5]]", "time_constant = 0.01"),
 ])
 def test_mjcf_scenario_tracks_with_its_thrusters(tmp_path, file, joints, actuators):
-    sc = load_scenario(scenario(tmp_path, file, joints, actuators))
+    sc = build(load_scenario(scenario(tmp_path, file, joints, actuators)))
     assert sc.actuators.layout is sc.model.rotors and not sc.actuators.layout.speed_based
-    res = simulate(sc)
+    res = sc.run()
     s = res.summary
     assert s["final_com_error_m"] < 1e-3 and s["saturated_fraction"] == 0.0
     assert s.get("final_joint_error_rad", 0.0) < 1e-3
@@ -54,11 +53,11 @@ def test_mjcf_scenario_tracks_with_its_thrusters(tmp_path, file, joints, actuato
 def test_mjcf_scenario_errors(tmp_path):
     path = scenario(tmp_path, "absent.xml")
     with pytest.raises(ScenarioError, match=r"model.mjcf: .*absent.xml: file not found"):
-        load_scenario(path)
+        build(load_scenario(path))
     path.write_text(SCENARIO.format(file="quad_x2.xml", joints="", actuators="min_speed = 100.0")
                     .replace("[model]\n", '[model]\nurdf = "robot.urdf"\n'))
     with pytest.raises(ScenarioError, match=r"model: give exactly one of model.preset, model.urdf and model.mjcf"):
         load_scenario(path)
     path.write_text(SCENARIO.format(file="quad_x2.xml", joints="", actuators="min_speed = 100.0"))
     with pytest.raises(ScenarioError, match=r"actuators: min_speed and max_speed apply to rotors known by speed"):
-        load_scenario(path)
+        build(load_scenario(path))

@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from aeromanip.cli.main import app
-from aeromanip.scenario import ScenarioError, load_scenario
+from aeromanip.experiment import ScenarioError, build, load_scenario
 
 PATTERNS = Path(__file__).parents[1] / "data" / "shipped_patterns.urdf"
 GOOD = {
@@ -43,7 +43,7 @@ CASES = {
     "missing_com_points": (text(reference="[reference]\ncom_times = [0.0, 2.0]\n"), r"reference.com_points: missing key"),
     "wrong_length_point": (
         text(reference="[reference]\ncom_times = [0.0, 2.0]\ncom_points = [[0,0,0], [0.5,0.2]]\n"),
-        r"reference.com_points: expected a list of 3-vectors",
+        r"reference.com_points\[1\]: must have 3 entries, got 2",
     ),
     "count_mismatch": (
         text(reference="[reference]\ncom_times = [0.0, 1.0, 2.0]\ncom_points = [[0,0,0], [0.5,0.2,0.3]]\n"),
@@ -55,10 +55,10 @@ CASES = {
     ),
     "joint_values_wrong_width": (
         text(reference=GOOD["reference"] + "joint_times = [0.0, 2.0]\njoint_values = [[0.0], [0.5]]\n"),
-        r"reference.joint_values: expected a list of 2-vectors",
+        r"reference.joint_values: expected rows of 2 values \(joints shoulder, elbow\), got 1",
     ),
     "yaw_without_times": (text(reference=GOOD["reference"] + "yaw_values = [0.0, 1.0]\n"), r"reference.yaw_times: missing key"),
-    "bad_joint_offset": (text(reference=GOOD["reference"] + "[initial]\njoint_offset = [0.1]\n"), r"initial.joint_offset: expected a list of 2 numbers"),
+    "bad_joint_offset": (text(reference=GOOD["reference"] + "[initial]\njoint_offset = [0.1]\n"), r"initial.joint_offset: expected 2 numbers \(joints shoulder, elbow\), got 1"),
     "negative_dt": (text(top="duration = 2.0\ndt = -0.001\n"), r"dt: must be positive"),
     "control_dt_not_multiple": (text(top=GOOD["top"] + "control_dt = 0.0015\n"), r"control_dt: must be a whole multiple of dt"),
     "unknown_tip_frame": (text(model='[model]\npreset = "hexrotor-arm"\ntip_frame = "gripper"\n'), r"model.tip_frame: no frame 'gripper'"),
@@ -78,7 +78,7 @@ def test_bad_scenario_names_the_key(tmp_path, case):
     path = tmp_path / "s.toml"
     path.write_text(body)
     with pytest.raises(ScenarioError) as err:
-        load_scenario(path)
+        build(load_scenario(path))  # reading checks the file, building the model and references
     msg = str(err.value)
     assert msg.startswith(str(path) + ":"), msg
     assert re.search(pattern, msg), msg
@@ -96,9 +96,11 @@ def test_track_command_writes_outputs_and_rejects_bad_scenarios(tmp_path):
     res = CliRunner().invoke(app, ["track", str(good), "--out", str(out)])
     assert res.exit_code == 0, res.output
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
-    expected = "t,com_x,com_y,com_z,com_ref_x,com_ref_y,com_ref_z,qw,qx,qy,qz,u,tau_x,tau_y,tau_z,V,Vdot_design".split(",")
-    expected += ["r_shoulder", "r_ref_shoulder", "tau_shoulder", "r_elbow", "r_ref_elbow", "tau_elbow", "tip_x", "tip_y", "tip_z"]
-    assert header == expected
+    expected = ("t com_x com_y com_z com_ref_x com_ref_y com_ref_z p0_x p0_y p0_z qw qx qy qz q_ref_w q_ref_x q_ref_y "
+                "q_ref_z v_x v_y v_z omega_x omega_y omega_z u tau_x tau_y tau_z V Vdot_design").split()
+    for j in ("shoulder", "elbow"):
+        expected += [f"r_{j}", f"r_ref_{j}", f"rdot_{j}", f"tau_{j}"]
+    assert header == expected + ["tip_x", "tip_y", "tip_z"]
     assert (out / "history.png").stat().st_size > 10000
     import json
 
@@ -116,7 +118,7 @@ def test_readme_example_scenario_runs_and_tracks():
     """examples/track.toml is the README's example, verbatim; it must load and track."""
     from pathlib import Path
 
-    from aeromanip.scenario import simulate
+    from aeromanip.experiment import simulate
 
     root = Path(__file__).parents[2]
     example = (root / "examples" / "track.toml").read_text().split("\n", 1)[1]

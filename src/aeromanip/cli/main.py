@@ -91,14 +91,31 @@ def _check_out(out: Path, names) -> None:
         _fail(f"--out {e}")
 
 
-def _load(scenario: Path):
-    from aeromanip.model import ModelError
-    from aeromanip.scenario import ScenarioError, load_scenario
+def _load(scenario: Path, controller: str | None = None, retraction: str | None = None, **changes):
+    """(Scenario, Experiment) of a scenario file, with the law and other fields overridden."""
+    from dataclasses import replace
+
+    from aeromanip.experiment import ControllerSpec, ScenarioError, build, load_scenario
 
     try:
-        return load_scenario(scenario)
-    except (ScenarioError, ModelError) as e:
+        sc = load_scenario(scenario)
+        if controller is not None or retraction is not None:
+            kind = controller or sc.controller.kind
+            try:
+                law = replace(sc.controller, kind=kind, retraction=retraction if kind == "geometric" else None)
+            except ScenarioError as e:
+                _fail(str(e).replace("controller.kind", "--controller").replace("controller.retraction", "--retraction"))
+            changes["controller"] = law
+        sc = replace(sc, **changes)
+        typer.echo(f"building the {sc.controller.kind} controller"
+                   f"{f' ({sc.controller.retraction})' if sc.controller.retraction else ''} and compiling its loop ...", err=True)
+        return sc, build(sc)
+    except ScenarioError as e:
         _fail(str(e))
+
+
+_LAW = typer.Option(None, "--controller", help="geometric | euler (default: the scenario's)")
+_RETRACTION = typer.Option(None, "--retraction", help="exp | cay | rod2, geometric only (default: the scenario's, else cay)")
 
 
 def _print_summary(summary: dict) -> None:
@@ -110,27 +127,27 @@ def _print_summary(summary: dict) -> None:
 def track(
     scenario: Path = typer.Argument(..., help="scenario TOML file"),
     out: Path = typer.Option(Path("aeromanip-out/track"), "--out", help="output folder"),
+    controller: str = _LAW,
+    retraction: str = _RETRACTION,
 ):
     """Track a scenario's reference: writes trajectory.csv, summary.json and history.png to OUT."""
-    from aeromanip.scenario import simulate
-    from aeromanip.sim.closed_loop import SimulationError
+    from aeromanip.errors import SimulationError
     from aeromanip.viz.history import write_history
 
-    sc = _load(scenario)
     names = ("trajectory.csv", "summary.json", "history.png")
     _check_out(out, names)
-    typer.echo(f"{sc.kind} controller{f' ({sc.retraction})' if sc.retraction else ''} on {sc.model!r}: "
-               f"{sc.duration:g} s at dt = {sc.dt:g} s", err=True)
-    for note in sc.notes:
+    sc, exp = _load(scenario, controller, retraction)
+    typer.echo(f"{sc.controller.kind} controller on {exp.model!r}: {sc.duration:g} s at dt = {sc.dt:g} s", err=True)
+    for note in exp.notes:
         typer.echo(f"note: {note}", err=True)
     try:
-        result = simulate(sc)
+        result = exp.run(sc.initial)
     except SimulationError as e:
         _fail(str(e), 1)
     with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path):
         result.to_csv(csv_path)
         result.write_summary(summary_path)
-        write_history(result, sc.model.joint_names, history_path, title=f"{scenario.name}: {sc.kind}")
+        write_history(result, exp.model.joint_names, history_path, title=f"{scenario.name}: {sc.controller.kind}")
     _print_summary(result.summary)
     typer.echo(f"wrote {out}/trajectory.csv, summary.json, history.png")
 
@@ -143,8 +160,8 @@ def codegen(
     """Standalone C source of the scenario's controller (time and state in; u_ddot and tau out)."""
     from aeromanip.codegen import FILES, export_controller
 
-    sc = _load(scenario)
     _check_out(out, FILES)
+    sc, _ = _load(scenario)
     files = export_controller(sc, out)
     typer.echo(f"wrote {', '.join(p.name for p in files)} to {out}; build the example with: "
                f"cc example.c aeromanip_controller.c -lm -o example")
@@ -166,14 +183,15 @@ def sweep(
     """
     from aeromanip.sweep import sweep as run_sweep
 
-    sc = _load(scenario)
     _check_out(out, ["sweep.csv"])
+    sc, exp = _load(scenario)
+    com, rpy, joint = exp.offsets(sc.initial)
     rng = np.random.default_rng(seed)
     res = run_sweep(
         sc,
-        com_offsets=sc.com_offset + com_sigma * rng.standard_normal((runs, 3)),
-        rpy_offsets=sc.rpy_offset + rpy_sigma * rng.standard_normal((runs, 3)),
-        joint_offsets=sc.joint_offset + joint_sigma * rng.standard_normal((runs, sc.model.n)),
+        com_offsets=com + com_sigma * rng.standard_normal((runs, 3)),
+        rpy_offsets=rpy + rpy_sigma * rng.standard_normal((runs, 3)),
+        joint_offsets=joint + joint_sigma * rng.standard_normal((runs, exp.model.n)),
     )
     res.to_csv(out / "sweep.csv")
     ok = ~res.stopped
@@ -190,8 +208,8 @@ def sweep(
 @_command
 def reach(
     out: Path = typer.Option(Path("aeromanip-out/reach"), "--out", help="output folder"),
-    controller: str = typer.Option("geometric", "--controller", help="geometric | euler"),
-    retraction: str = typer.Option("cay", "--retraction", help="exp | cay | rod2 (geometric only)"),
+    controller: str = _LAW,
+    retraction: str = _RETRACTION,
     gif: bool = typer.Option(True, "--gif/--no-gif", help="write reach.gif"),
     motor_lag: float = typer.Option(None, "--actuators", metavar="TIME_CONSTANT",
                                     help="fly through the Y6 rotors with this motor time constant, s (0: ideal motors)"),
@@ -200,44 +218,35 @@ def reach(
 
     Writes trajectory.csv, summary.json, history.png (Fig. 3), frames.png (Fig. 2) and reach.gif.
     """
-    from aeromanip.control import KINDS, RETRACTION_NAMES
-    from aeromanip.scenario import load_scenario, shipped_scenario, simulate
-    from aeromanip.sim.closed_loop import SimulationError
+    from aeromanip.errors import SimulationError
+    from aeromanip.experiment import ActuatorSpec, shipped_scenario
     from aeromanip.viz.frames import reach_clearance, write_animation, write_frames
     from aeromanip.viz.history import write_history
 
-    if controller not in KINDS:
-        _fail(f"--controller: unknown controller {controller!r} (known: {', '.join(KINDS)})")
-    if retraction not in RETRACTION_NAMES:
-        _fail(f"--retraction: unknown retraction {retraction!r} (known: {', '.join(RETRACTION_NAMES)})")
-    sc = load_scenario(shipped_scenario("reach"))
-    sc.kind, sc.retraction = controller, (retraction if controller == "geometric" else None)
-    if motor_lag is not None:
-        from aeromanip.rotors import Actuators
-
-        if motor_lag < 0:
-            _fail(f"--actuators: the motor time constant must not be negative, got {motor_lag}")
-        sc.actuators = Actuators(sc.model.rotors, motor_lag)
+    if motor_lag is not None and not (np.isfinite(motor_lag) and motor_lag >= 0):
+        _fail(f"--actuators: the motor time constant must be a number >= 0 s, got {motor_lag}")
     names = ["trajectory.csv", "summary.json", "history.png", "frames.png"] + (["reach.gif"] if gif else [])
     _check_out(out, names)
-    label = f"{controller}" + (f" ({retraction})" if controller == "geometric" else "")
+    sc, exp = _load(shipped_scenario("reach"), controller, retraction,
+                    **({} if motor_lag is None else {"actuators": ActuatorSpec(time_constant=motor_lag)}))
+    label = sc.controller.kind + (f" ({sc.controller.retraction})" if sc.controller.retraction else "")
     typer.echo(f"reach: {label} controller, {sc.duration:g} s at dt = {sc.dt:g} s ...", err=True)
     try:
-        result = simulate(sc)
+        result = exp.run(sc.initial)
     except SimulationError as e:
         _fail(str(e), 1)
-    result.summary["tip_beyond_propellers_m"] = reach_clearance(sc.model, result)
+    result.summary["tip_beyond_propellers_m"] = reach_clearance(exp.model, result)
     with atomic_paths(*(out / n for n in names)) as paths:
         result.to_csv(paths[0])
         result.write_summary(paths[1])
-        write_history(result, sc.model.joint_names, paths[2], title=f"Aggressive reach, {label}: states, inputs and V")
-        write_frames(sc.model, result, paths[3], title=f"Aggressive reach, {label}")
+        write_history(result, exp.model.joint_names, paths[2], title=f"Aggressive reach, {label}: states, inputs and V")
+        write_frames(exp.model, result, paths[3], title=f"Aggressive reach, {label}")
         if gif:
             with typer.progressbar(length=1, label="reach.gif", file=__import__("sys").stderr) as bar:
                 def progress(i, n):
                     bar.length = n
                     bar.update(1)
-                write_animation(sc.model, result, paths[4], progress=progress)
+                write_animation(exp.model, result, paths[4], progress=progress)
     s = result.summary
     typer.echo(f"final error: CoM {s['final_com_error_m']:.2e} m, tip {s['final_tip_error_m']:.2e} m; "
                f"max error: CoM {s['max_com_error_m']:.2e} m, tip {s['max_tip_error_m']:.2e} m")

@@ -16,7 +16,8 @@ from aeromanip.model.state import StateLayout
 
 KINDS = ("euler", "geometric")
 RETRACTION_NAMES = ("exp", "cay", "rod2")
-LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values", "obs_rate", "estimates"]
+LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values", "obs_rate", "estimates",
+               "attitude_ref"]
 
 
 @dataclass(eq=False)
@@ -29,7 +30,8 @@ class Controller:
     ``Vdot_design``, the CoM and its reference (world, m), the joint reference (rad), the margins and
     values of ``checks``, ``obs_rate`` (d obs/dt with the law's own u and tau) and ``estimates``
     (named by ``estimate_names``: the force on the CoM, N, world; the generalized torques on
-    (omega, r_dot), N m). The controller's states are (u, u_dot, obs): whoever runs the law
+    (omega, r_dot), N m), and ``attitude_ref``, the desired attitude R_d (column-major). The
+    controller's states are (u, u_dot, obs): whoever runs the law
     integrates them, obs from ``observer_start(x0)``; where the lift or torques applied differ from
     the law's (zero-order hold, rotors), ``observer_rate(x, u, tau, obs)`` takes the applied ones.
     """
@@ -133,14 +135,14 @@ def make_controller(
     obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot)
     args.update(dhat=obs.d_hat, dtauhat=obs.d_tau_hat)
     names = list(sym)
-    outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]]
+    outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]] + [ca.vec(law.attitude_ref)]
     P = reference.symbol
     inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], P], outs)
-    outs = inner(*[args[k] for k in names], P)
+    *outs, attitude_ref = inner(*[args[k] for k in names], P)
     tau_applied = ca.SX.sym("tau", 3 + model.n)
     rate = ca.Function("observer_rate", [x, u, tau_applied, obs.q], [obs.rate(u, tau_applied)],
                        ["x", "u", "tau", "obs"], ["obs_rate"])
-    f = ca.Function(f"{kind}_law", [t, x, u, udot, P, obs.q], [*outs, rate(x, u, outs[1], obs.q), obs.estimates],
+    f = ca.Function(f"{kind}_law", [t, x, u, udot, P, obs.q], [*outs, rate(x, u, outs[1], obs.q), obs.estimates, attitude_ref],
                     ["t", "x", "u", "udot", "ref", "obs"], LAW_OUTPUTS)
     start = ca.Function("observer_start", [x], [obs.start], ["x"], ["obs0"])
     return Controller(kind, retraction, model, reference, gains, f, law.checks, estimate, obs.names, start, rate)

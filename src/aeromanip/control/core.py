@@ -125,6 +125,7 @@ class Law:
     margins: ca.SX
     values: ca.SX
     checks: list[Check] = field(default_factory=list)
+    attitude_ref: ca.SX | None = None  # the desired attitude R_d (3x3, base to world) the law steers to
 
 
 def gather_checks(*groups):

@@ -4,8 +4,9 @@
 (MuJoCo, another simulator, a robot): each control period the caller passes the measured
 :class:`State` and applies the returned :class:`Command`. The law's dynamic extension, the lift
 ``u`` and its rate ``u_dot``, is the controller's own state, advanced over each period with
-``u_ddot`` held, exactly as the compiled closed loop's zero-order hold does
-(:func:`aeromanip.sim.closed_loop.loop_step` with ``control_dt``).
+``u_ddot`` held, and the disturbance observers when the law estimates, exactly as the compiled
+closed loop's zero-order hold does (:class:`aeromanip.sim.closed_loop.ClosedLoop` with
+``control_dt``).
 
 One compiled CasADi function per controller maps the state fields to every output (attitude
 from the quaternion, the law, the allocation, the dynamic-extension update), called through
@@ -190,33 +191,45 @@ class Command:
 
 
 def step_function(controller: Controller, period: float, rotors: RotorLayout | None = None):
-    """CasADi function of one packed vector ``(t, State fields in their order, u, u_dot,
-    reference values)`` to one packed vector ``(tau, rotor_speeds, next, ok, margins, values)``,
-    and the slices of that output by name.
+    """CasADi function of one packed vector ``(t, State fields in their order, u, u_dot, obs,
+    reference values)`` to one packed vector ``(tau, rotor_speeds, next, ok, margins, values,
+    obs_start, estimates)``, and the slices of that output by name.
 
     ``tau = (tau_R, tau_r)`` and ``u_ddot`` come from the law at the state; rotor speeds are
-    ``rotors.f_allocate(u, tau_R)`` (none without rotors); ``next`` is the dynamic extension
-    advanced over ``period`` s with u_ddot held, ``(u + h u_dot + h^2/2 u_ddot, u_dot + h u_ddot)``
-    (what RK4 gives for a held input); ``ok`` is 1 when every check's margin is > 0.
+    ``rotors.f_allocate(u, tau_R)`` (none without rotors); ``next`` is the controller's state
+    advanced over ``period`` s: the dynamic extension with u_ddot held,
+    ``(u + h u_dot + h^2/2 u_ddot, u_dot + h u_ddot)`` (what RK4 gives for a held input), and the
+    observers by one step of their rate with the lift and torques the plant gets (the rotors'
+    when there are rotors); ``ok`` is 1 when every check's margin is > 0; ``obs_start`` the
+    observer states that give zero estimates at this state (docs/ESTIMATION.md).
     """
     n, h = controller.model.n, float(period)
     t, p, q, v, w = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("q", 4), ca.SX.sym("v", 3), ca.SX.sym("w", 3)
     r, rdot, u, udot = ca.SX.sym("r", n), ca.SX.sym("rdot", n), ca.SX.sym("u"), ca.SX.sym("udot")
+    obs = ca.SX.sym("obs", controller.law.nnz_in(5))
     P = controller.reference.symbol
     R = rot_from_quat(q / ca.norm_2(q))
     x = StateLayout(n).join(p, R, r, ca.vertcat(w, R.T @ v, rdot))
-    law = dict(zip(controller.law.name_out(), controller.law(t, x, u, udot, P, ca.DM.zeros(0, 1))))
+    law = dict(zip(controller.law.name_out(), controller.law(t, x, u, udot, P, obs)))
     uddot, tau, margins = law["uddot"], law["tau"], law["margins"]
+    if rotors is not None:
+        speeds, _, wrench, _ = rotors.f_allocate(u, tau[:3])
+        lift, torque = wrench[5], wrench[:3]
+    else:
+        speeds, lift, torque = ca.SX.zeros(0, 1), u, tau[:3]
+    obs_next = obs + h * controller.observer_rate(x, lift, ca.vertcat(torque, tau[3:]), obs)
     outs = {
         "tau": tau,
-        "rotor_speeds": rotors.f_allocate(u, tau[:3])[0] if rotors is not None else ca.SX.zeros(0, 1),
-        "next": ca.vertcat(u + h * udot + h * h / 2 * uddot, udot + h * uddot),
+        "rotor_speeds": speeds,
+        "next": ca.vertcat(u + h * udot + h * h / 2 * uddot, udot + h * uddot, obs_next),
         "ok": ca.logic_all(margins > 0),
         "margins": margins,
         "values": law["values"],
+        "obs_start": controller.observer_start(x),
+        "estimates": law["estimates"],
     }
     ends = np.cumsum([0] + [e.numel() for e in outs.values()])
-    fn = ca.Function("flight_step", [ca.vertcat(t, p, q, v, w, r, rdot, u, udot, P)], [ca.vertcat(*outs.values())],
+    fn = ca.Function("flight_step", [ca.vertcat(t, p, q, v, w, r, rdot, u, udot, obs, P)], [ca.vertcat(*outs.values())],
                      {"cse": True})
     return fn, {k: slice(a, b) for k, a, b in zip(outs, ends[:-1], ends[1:])}
 
@@ -232,43 +245,55 @@ class FlightController:
     them; ``control_dt`` (s) is the period; with ``actuators`` the command carries rotor speeds.
     """
 
-    def __init__(
-        self,
-        model: Model,
-        reference: Reference,
-        control_dt: float,
-        kind: str = "geometric",
-        retraction: str = "cay",
-        gains: Gains | None = None,
-        targets=None,
-        actuators: Actuators | None = None,
-    ):
-        if not (np.isfinite(control_dt) and control_dt > 0):
+    def __init__(self, controller: Controller, control_dt: float, actuators: Actuators | None = None):
+        if not isinstance(controller, Controller):
+            raise TypeError(f"FlightController: expected a Controller, got {type(controller).__name__} "
+                            "(from a model and a reference: FlightController.from_model)")
+        if isinstance(control_dt, bool) or not isinstance(control_dt, (int, float)) or not (np.isfinite(control_dt) and control_dt > 0):
             raise ValueError(f"control_dt: must be a positive number of seconds, got {control_dt}")
-        self.controller = make_controller(model, reference, kind, retraction, gains, targets)
-        self.model, self.control_dt, self.actuators = model, float(control_dt), actuators
+        self.controller, self.model = controller, controller.model
+        self.control_dt, self.actuators = float(control_dt), actuators
         layout = actuators.layout if actuators is not None else None
-        fn, at = step_function(self.controller, self.control_dt, layout)
+        fn, at = step_function(controller, self.control_dt, layout)
         self._fn = BufferedCall.of(compile_function(fn))
-        n, out = model.n, self._fn.out
-        self._state, self._ext = slice(1, 14 + 2 * n), slice(14 + 2 * n, 16 + 2 * n)  # State._packed; (u, u_dot)
-        self._fn.inp[16 + 2 * n :] = reference.values
+        n, out, nobs = self.model.n, self._fn.out, controller.law.nnz_in(5)
+        # State._packed; the controller's own states (u, u_dot, obs)
+        self._state, self._ext = slice(1, 14 + 2 * n), slice(14 + 2 * n, 16 + 2 * n + nobs)
+        self._fn.inp[16 + 2 * n + nobs :] = controller.reference.values
         tau = out[at["tau"]]
         self._views = (tau[:3], tau[3:], out[at["rotor_speeds"]] if layout is not None else None)
         self._next, self._ok = at["next"], at["ok"].start
         self._margins, self._values = out[at["margins"]], out[at["values"]]
+        self._obs, self._obs_start = slice(16 + 2 * n, 16 + 2 * n + nobs), at["obs_start"]
+        self._estimates = out[at["estimates"]]
         self.reset()
 
     @classmethod
+    def from_model(cls, model: Model, reference: Reference, control_dt: float, kind: str = "geometric",
+                   retraction: str = "cay", gains: Gains | None = None, targets=None, actuators: Actuators | None = None,
+                   estimate=()) -> "FlightController":
+        """The ``kind`` law of :func:`aeromanip.control.make_controller` for ``model`` and ``reference``."""
+        return cls(make_controller(model, reference, kind, retraction, gains, targets, estimate=estimate), control_dt, actuators)
+
+    @classmethod
     def from_scenario(cls, scenario) -> "FlightController":
-        """The scenario's controller, period (``control_dt``, else ``dt``) and actuators."""
-        return cls(scenario.model, scenario.reference, scenario.control_dt or scenario.dt, scenario.kind,
-                   scenario.retraction or "cay", scenario.gains, scenario.targets, scenario.actuators)
+        """The scenario's controller, period (``control_dt``, else ``dt``) and actuators, as built
+        by :func:`aeromanip.build`."""
+        exp = scenario.build()
+        return cls(exp.controller, scenario.period, exp.actuators)
 
     def reset(self, t0: float = 0.0) -> None:
-        """Start over at hover lift ``u = m g``, ``u_dot = 0``; the reference's time 0 is the caller's ``t0`` (s)."""
+        """Start over at hover lift ``u = m g``, ``u_dot = 0``, the observers (if any) at zero
+        estimates from the next measured state; the reference's time 0 is the caller's ``t0`` (s)."""
         self._t0 = float(t0)
-        self._fn.inp[self._ext] = (self.model.total_mass * self.model.gravity, 0.0)
+        self._fn.inp[self._ext] = 0.0
+        self._fn.inp[self._ext.start : self._ext.start + 2] = (self.model.total_mass * self.model.gravity, 0.0)
+        self._started = self._obs.stop == self._obs.start
+
+    @property
+    def estimates(self) -> dict[str, float]:
+        """The disturbance estimates of the last step (see ``controller.estimate_names``)."""
+        return dict(zip(self.controller.estimate_names, self._estimates.tolist()))
 
     @property
     def u(self) -> float:
@@ -295,6 +320,10 @@ class FlightController:
         inp[0] = t - self._t0
         inp[self._state] = state._packed
         fn.call()
+        if not self._started:  # observers start at the first measured state, at zero estimates
+            inp[self._obs] = fn.out[self._obs_start]
+            self._started = True
+            fn.call()
         if fn.out[self._ok] != 1.0:
             k = int(np.argmax(~(self._margins > 0)))
             raise SimulationError.from_check(self.controller.checks[k], t, self._values[k])

@@ -110,5 +110,5 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
                     heading_sine - MIN_HEADING_SINE, heading_sine))
     checks, margins, values = gather_checks(own, target_checks)
     symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot, **est)
-    law = Law(Z_d[0], tau, V, Vdot, p, p_d, r_d, margins, values, checks)
+    law = Law(Z_d[0], tau, V, Vdot, p, p_d, r_d, margins, values, checks, R_d)
     return flow, symbols, law

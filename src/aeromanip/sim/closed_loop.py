@@ -1,149 +1,52 @@
-"""The closed loop: plant (original coordinates, RKMK4) with the controller and the dynamic extension.
+"""The closed loop: plant (original coordinates, RKMK4) with the controller and its own states.
 
-Loop state ``X = (x, u, u_dot, [w], halted, ref)``: plant state, lift and its rate (controller
-states of the dynamic extension), rotor speeds (thrusts for thrust-only rotors) when motors have a time constant, a flag set when
-a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the Python
-layer reports the condition with its time and value), and the reference's waypoint values,
+Loop state ``X = (x, u, u_dot, [v], [obs], halted, ref)``: plant state, lift and its rate (the
+dynamic extension), the rotor variables when motors have a time constant (speeds, or thrusts for
+rotors known only by thrust), the observer states when the law estimates disturbances, a flag set
+when a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the
+Python layer reports the condition with its time and value), and the reference's waypoint values,
 carried along unchanged.
 
-By default the law is evaluated at every integrator stage (the continuous-time closed loop);
-with ``control_dt`` its outputs and the lift the plant receives are held over each control period
-(zero-order hold, as a flight controller's command to an external plant; the dynamic extension
-still integrates ``u`` within the period). With actuators the commanded lift and base torque are
+By default the law is evaluated at every integrator stage (the continuous-time closed loop, the
+observers integrated with the plant). With ``control_dt`` its outputs and the lift the plant
+receives are held over each control period (zero-order hold, as a flight controller's command to
+an external plant: the dynamic extension still integrates ``u`` within the period, the observers
+take one step per period with the inputs actually applied, exactly as
+:class:`aeromanip.FlightController` does). With actuators the commanded lift and base torque are
 allocated to rotor thrusts once per period and the plant receives the full wrench the rotors
 produce (torque and force, base frame, at the base origin; after a first-order motor lag if any),
 lateral force included for tilted rotors.
-The whole run is one CasADi ``mapaccum`` loop.
+
+A :class:`ClosedLoop` is built once: its step is one CasADi function, compiled as a ``mapaccum``
+over a fixed number of steps (:data:`CHUNK`) and called as often as a run needs, so building and
+compiling cost the same for any duration, and later runs with other initial states or waypoint
+values reuse everything.
 """
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
-from functools import cache
 
 import casadi as ca
 import numpy as np
 
-from aeromanip.compiled import compile_function
-from aeromanip.errors import SimulationError
+import aeromanip.compiled as compiled
 from aeromanip.control import Controller
+from aeromanip.errors import SimulationError
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import Actuators
 from aeromanip.sim.plant import StateLayout, joint_friction, lift_wrench, plant_rates, rkmk4
 
-
-def record_names(controller: Controller, tip_frame: str | None, actuators: Actuators | None = None) -> list[str]:
-    model = controller.model
-    names = ["t", "com_x", "com_y", "com_z", "com_ref_x", "com_ref_y", "com_ref_z", "qw", "qx", "qy", "qz", "u"]
-    names += ["tau_x", "tau_y", "tau_z", "V", "Vdot_design"]
-    for j in model.joint_names:
-        names += [f"r_{j}", f"r_ref_{j}", f"tau_{j}"]
-    if tip_frame:
-        names += ["tip_x", "tip_y", "tip_z"]
-    if controller.reference.tip is not None:
-        names += ["tip_ref_x", "tip_ref_y", "tip_ref_z"]
-    if actuators is not None:
-        names += actuators.names + ["saturated"]
-    names += [f"margin_{c.name}" for c in controller.checks] + [f"value_{c.name}" for c in controller.checks]
-    return names
+CHUNK = 500  # steps per call of the compiled loop
 
 
-def _record(controller: Controller, tip_frame, t, x, u, out, rotor, P):
-    model = controller.model
-    n = model.n
-    p0, R, r, _ = StateLayout(n).split(x)
-    uddot, tau, V, Vdot, com, com_ref, r_ref, margins, values = out[:9]
-    joints = [ca.vertcat(r[i], r_ref[i], tau[3 + i]) for i in range(n)]
-    parts = [t, com, com_ref, quat_from_rot(R), u, tau[:3], V, Vdot, *joints]
-    if tip_frame:
-        T = model.f_frame_pose(tip_frame)(r)
-        parts.append(p0 + R @ T[:3, 3])
-    ref = controller.reference
-    if ref.tip is not None:
-        tt = ca.SX.sym("t")
-        parts.append(ca.Function("tip_ref", [tt, ref.symbol], [ref.tip_expr(tt)])(t, P))
-    return ca.vertcat(*parts, *rotor, margins, values)
+@dataclass(frozen=True)
+class Channel:
+    """A recorded quantity: column name and unit."""
 
-
-@cache
-def loop_step(
-    controller: Controller,
-    dt: float,
-    control_dt: float | None = None,
-    tip_frame: str | None = None,
-    actuators: Actuators | None = None,
-    joint_losses: bool = False,
-) -> ca.Function:
-    """CasADi function (X, t) -> (X_next, record at t) for one control period.
-
-    With ``joint_losses`` the plant applies the description's joint damping and Coulomb friction,
-    which the law does not know.
-
-    ``X = (x, u, u_dot, [w], halted, ref)``: the reference's waypoint values ride along unchanged,
-    so one compiled loop serves any waypoints at the same times.
-
-    With the law at every stage, the law and plant rates form one SX function (common
-    subexpressions shared) called at the four stages of an MX step, so generated C holds the law
-    once rather than four times.
-    """
-    model, law = controller.model, controller.law
-    nx = StateLayout(model.n).size
-    lag = actuators is not None and actuators.time_constant > 0
-    nw = actuators.k if lag else 0
-    nz = nx + 2 + nw  # integrated part of the loop state
-    nref = controller.reference.symbol.numel()
-    live = actuators is None and control_dt is None
-    Sym = ca.MX if live else ca.SX
-    X, t = Sym.sym("X", nz + 1 + nref), Sym.sym("t")
-    z0, halted, P = X[:nz], X[nz], X[nz + 1 :]
-    x, u = X[:nx], X[nx]
-
-    def rates_with(uddot, tau, wrench=None, v_cmd=None):
-        def rates(tt, z):
-            dv = ca.DM.zeros(0, 1)
-            if wrench is None:  # the law at every stage: the plant gets the integrated lift
-                wrench_now = lift_wrench(z[nx], tau[:3])
-            elif lag:
-                v = z[nx + 2 :]
-                wrench_now = actuators.layout.f_wrench(v)
-                dv = (v_cmd - v) / actuators.time_constant
-            else:
-                wrench_now = wrench
-            plant = plant_rates(model, z[:nx], wrench_now, tau[3:], joint_losses)
-            return ca.vertcat(plant, z[nx + 1], uddot, dv)
-
-        return rates
-
-    rotor = []
-    if live:
-        tt, zz, PP = ca.SX.sym("t"), ca.SX.sym("z", nz), ca.SX.sym("ref", nref)
-        o = law(tt, zz[:nx], zz[nx], zz[nx + 1], PP, ca.DM.zeros(0, 1))
-        rates_fn = ca.Function("stage", [tt, zz, PP], [rates_with(o[0], o[1])(tt, zz), *o], {"cse": True})
-        first = rates_fn(t, z0, P)
-        out0 = first[1:]
-        z = rkmk4(z0, t, dt, lambda t_, z_: rates_fn(t_, z_, P)[0], k1=first[0])
-        if joint_losses:
-            z = ca.vertcat(joint_friction(model, dt)(z[:nx]), z[nx:])
-    else:
-        out0 = law(t, x, u, X[nx + 1], P, ca.DM.zeros(0, 1))
-        uddot, tau = out0[0], out0[1]
-        # the lift held at its value at the start of the period, like the torques (and like a flight
-        # controller's command to an external plant); u itself is integrated on
-        wrench, v_cmd = lift_wrench(u, tau[:3]), None
-        if actuators is not None:
-            v_cmd, _, wrench, stage = actuators.layout.f_allocate(u, tau[:3])
-            rotor = [X[nx + 2 : nx + 2 + nw] if lag else v_cmd, stage > 1]
-        held = rates_with(uddot, tau, wrench, v_cmd)
-        z = z0
-        for k in range(int(round((control_dt or dt) / dt))):
-            z = rkmk4(z, t + k * dt, dt, held)
-            if joint_losses:
-                z = ca.vertcat(joint_friction(model, dt)(z[:nx]), z[nx:])
-    stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
-    X_next = ca.vertcat(ca.if_else(stop, z0, z), stop, P)
-    rec = _record(controller, tip_frame, t, x, u, out0, rotor, P)
-    opts = {} if live else {"cse": True}
-    return ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], opts)
+    name: str
+    unit: str
 
 
 @dataclass
@@ -154,54 +57,231 @@ class Trajectory:
     data: dict[str, np.ndarray]
 
 
-def run(
-    controller: Controller,
-    x0,
-    duration: float,
-    dt: float,
-    control_dt: float | None = None,
-    tip_frame: str | None = None,
-    actuators: Actuators | None = None,
-    joint_losses: bool = False,
-) -> Trajectory:
-    """Simulate the closed loop from plant state x0 with hover lift ``u = m g``, ``u_dot = 0``.
-
-    Rotors with a time constant start at the speeds (thrusts) of the hover allocation. Raises
-    :class:`SimulationError` naming the time and condition if a monitored check fails.
-    """
+def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P):
+    """(Channel, expression) pairs of everything a run records, in column order."""
     model = controller.model
-    period = control_dt or dt
-    steps = int(round(duration / period))
-    step = loop_step(controller, float(dt), None if control_dt is None else float(control_dt), tip_frame, actuators,
-                     joint_losses)
-    hover = model.total_mass * model.gravity
-    X0 = [np.asarray(x0, float), [hover, 0.0]]
-    if actuators is not None and actuators.time_constant > 0:
-        X0.append(actuators.hover(hover))
-    X0 = np.concatenate(X0 + [[0.0], controller.reference.values])
-    ts = np.arange(steps) * period
-    X_all, recs = compile_function(_loop(step, steps))(X0, ts.reshape(1, -1))
-    X_end = np.array(X_all)[:, -1]
-    last = np.array(step(X_end, steps * period)[1]).ravel()
-    recs = np.hstack([np.array(recs), last[:, None]]).T
-    names = record_names(controller, tip_frame, actuators)
-    data = {k: recs[:, i] for i, k in enumerate(names)}
-    _raise_on_failed_check(controller, data)
-    return Trajectory(names, data)
+    p0, R, r, xi = StateLayout(model.n).split(x)
+    o = dict(zip(controller.law.name_out(), out))
+    R_ref = ca.reshape(o["attitude_ref"], 3, 3)
+    rows = [(Channel("t", "s"), t)]
+
+    def vector(prefix, unit, value, axes="xyz"):
+        rows.extend((Channel(f"{prefix}{a}", unit), value[i]) for i, a in enumerate(axes))
+
+    vector("com_", "m", o["com"])
+    vector("com_ref_", "m", o["com_ref"])
+    vector("p0_", "m", p0)
+    vector("q", "-", quat_from_rot(R), "wxyz")
+    vector("q_ref_", "-", quat_from_rot(R_ref), "wxyz")
+    vector("v_", "m/s", R @ xi[3:6])
+    vector("omega_", "rad/s", xi[0:3])
+    rows.append((Channel("u", "N"), u))
+    vector("tau_", "N m", o["tau"])
+    rows += [(Channel("V", "-"), o["V"]), (Channel("Vdot_design", "1/s"), o["Vdot_design"])]
+    for i, j in enumerate(model.joints):
+        unit, force = ("m", "N") if j.type == "prismatic" else ("rad", "N m")
+        rows += [(Channel(f"r_{j.name}", unit), r[i]), (Channel(f"r_ref_{j.name}", unit), o["joints_ref"][i]),
+                 (Channel(f"rdot_{j.name}", f"{unit}/s"), xi[6 + i]), (Channel(f"tau_{j.name}", force), o["tau"][3 + i])]
+    if tip_frame:
+        vector("tip_", "m", p0 + R @ model.f_frame_pose(tip_frame)(r)[:3, 3])
+    ref = controller.reference
+    if ref.tip is not None:
+        tt = ca.SX.sym("t")
+        vector("tip_ref_", "m", ca.Function("tip_ref", [tt, ref.symbol], [ref.tip_expr(tt)])(t, P))
+    for name, value in zip(controller.estimate_names, ca.vertsplit(o["estimates"])):
+        rows.append((Channel(name, "N" if name.startswith("d_") else "N m"), value))
+    if rotor:
+        names = rotor[0]
+        unit = "rad/s" if names[0].startswith("w") else "N"
+        rows += [(Channel(n, unit), v) for n, v in zip(names, ca.vertsplit(rotor[1]))]
+        rows.append((Channel("saturated", "-"), rotor[2]))
+    for c, m, v in zip(controller.checks, ca.vertsplit(o["margins"]), ca.vertsplit(o["values"])):
+        rows += [(Channel(f"margin_{c.name}", "-"), m), (Channel(f"value_{c.name}", "-"), v)]
+    return rows
 
 
-@cache
-def _loop(step: ca.Function, steps: int) -> ca.Function:
-    return step.mapaccum("closed_loop", steps)
+class ClosedLoop:
+    """The closed loop of ``controller`` and the plant, built once and run many times.
 
+    ``dt`` (s) is the integration step; ``control_dt`` (a whole multiple of dt) holds the law's
+    outputs; ``tip_frame`` adds the tool tip to the record; ``actuators`` put rotors between law
+    and plant; ``joint_losses`` makes the plant apply the description's joint damping and Coulomb
+    friction, which the law does not know. ``channels`` lists what a run records.
+    """
 
-def _raise_on_failed_check(controller: Controller, data) -> None:
-    first = None
-    for c in controller.checks:
-        bad = np.flatnonzero(~(data[f"margin_{c.name}"] > 0))
-        if bad.size and (first is None or bad[0] < first[0]):
-            first = (bad[0], c)
-    if first is not None:
+    def __init__(self, controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None,
+                 actuators: Actuators | None = None, joint_losses: bool = False):
+        self.controller, self.dt, self.control_dt = controller, float(dt), None if control_dt is None else float(control_dt)
+        self.tip_frame, self.actuators, self.joint_losses = tip_frame, actuators, joint_losses
+        self.period = self.control_dt or self.dt
+        model = controller.model
+        self.nx = StateLayout(model.n).size
+        self.nv = actuators.k if actuators is not None and actuators.time_constant > 0 else 0
+        self.nobs = controller.law.nnz_in(5)
+        self.nref = controller.reference.symbol.numel()
+        self.step, self.channels = self._build()
+        self.names = [c.name for c in self.channels]
+        self._compiled: dict[tuple, ca.Function] = {}  # by compile settings
+        self._maps: dict[tuple, ca.Function] = {}
+
+    # --- the step --------------------------------------------------------------------------------
+
+    def _build(self):
+        controller, model, law = self.controller, self.controller.model, self.controller.law
+        nx, nv, nobs, nref, dt = self.nx, self.nv, self.nobs, self.nref, self.dt
+        actuators, losses = self.actuators, self.joint_losses
+        lag = nv > 0
+        nz = nx + 2 + nv
+        live = actuators is None and self.control_dt is None
+        Sym = ca.MX if live else ca.SX
+        X, t = Sym.sym("X", nz + nobs + 1 + nref), Sym.sym("t")
+        z0, obs, halted, P = X[:nz], X[nz : nz + nobs], X[nz + nobs], X[nz + nobs + 1 :]
+        x, u, udot = X[:nx], X[nx], X[nx + 1]
+        friction = joint_friction(model, dt) if losses else None
+
+        def rates_with(uddot, tau, wrench=None, v_cmd=None, obs_rate=None):
+            def rates(tt, z):
+                dv = ca.DM.zeros(0, 1)
+                if wrench is None:  # the law at every stage: the plant gets the integrated lift
+                    wrench_now = lift_wrench(z[nx], tau[:3])
+                elif lag:
+                    v = z[nx + 2 : nx + 2 + nv]
+                    wrench_now = actuators.layout.f_wrench(v)
+                    dv = (v_cmd - v) / actuators.time_constant
+                else:
+                    wrench_now = wrench
+                plant = plant_rates(model, z[:nx], wrench_now, tau[3:], losses)
+                return ca.vertcat(plant, z[nx + 1], uddot, dv, ca.DM.zeros(0, 1) if obs_rate is None else obs_rate)
+
+            return rates
+
+        def after_step(z):
+            return z if friction is None else ca.vertcat(friction(z[:nx]), z[nx:])
+
+        rotor = []
+        if live:
+            tt, zz, PP = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("ref", nref)
+            o = law(tt, zz[:nx], zz[nx], zz[nx + 1], PP, zz[nz:])
+            rates_fn = ca.Function("stage", [tt, zz, PP], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o], {"cse": True})
+            first = rates_fn(t, X[: nz + nobs], P)
+            out0 = first[1:]
+            z = after_step(rkmk4(X[: nz + nobs], t, dt, lambda t_, z_: rates_fn(t_, z_, P)[0], k1=first[0]))
+        else:
+            out0 = law(t, x, u, udot, P, obs)
+            uddot, tau = out0[0], out0[1]
+            # the lift held at its value at the start of the period, like the torques (and like a flight
+            # controller's command to an external plant); u itself is integrated on
+            wrench, v_cmd = lift_wrench(u, tau[:3]), None
+            if actuators is not None:
+                v_cmd, _, wrench, stage = actuators.layout.f_allocate(u, tau[:3])
+                rotor = [actuators.names, X[nx + 2 : nx + 2 + nv] if lag else v_cmd, stage > 1]
+                if lag:
+                    wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
+            held = rates_with(uddot, tau, wrench, v_cmd)
+            z = z0
+            steps = int(round(self.period / dt))
+            for k in range(steps):
+                z = after_step(rkmk4(z, t + k * dt, dt, held))
+            applied = ca.vertcat(wrench[:3], tau[3:])  # the torques the plant got, and below its lift
+            z = ca.vertcat(z, obs + self.period * controller.observer_rate(x, wrench[5], applied, obs))
+        stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
+        X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, P)
+        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P)
+        rec = ca.vertcat(*[e for _, e in rows])
+        opts = {} if live else {"cse": True}
+        step = ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], opts)
+        return step, [c for c, _ in rows]
+
+    # --- running ---------------------------------------------------------------------------------
+
+    def loop_state(self, x0, reference_values=None, lift=None) -> np.ndarray:
+        """Loop state at t = 0 from plant state ``x0``: hover lift ``u = m g`` (or ``lift``, N),
+        ``u_dot = 0``, motors at the hover allocation, observers at zero estimates."""
+        c = self.controller
+        model = c.model
+        x0 = np.asarray(x0, float).ravel()
+        if x0.shape != (self.nx,) or not np.all(np.isfinite(x0)):
+            raise ValueError(f"x0 must be {self.nx} finite numbers (the plant state), got shape {x0.shape}")
+        u0 = model.total_mass * model.gravity if lift is None else float(lift)
+        ref = c.reference.values if reference_values is None else np.asarray(reference_values, float).ravel()
+        if ref.shape != (self.nref,):
+            raise ValueError(f"reference_values must be {self.nref} numbers, got {ref.size}")
+        parts = [x0, [u0, 0.0]]
+        if self.nv:
+            parts.append(self.actuators.hover(u0))
+        if self.nobs:
+            parts.append(np.array(c.observer_start(x0)).ravel())
+        return np.concatenate(parts + [[0.0], ref])
+
+    def _steps(self, duration: float) -> int:
+        steps = duration / self.period
+        if not (np.isfinite(steps) and steps >= 1 and abs(steps - round(steps)) < 1e-9 * max(1.0, steps)):
+            raise ValueError(f"duration {duration} s must be a positive whole multiple of the control period {self.period} s")
+        return int(round(steps))
+
+    def _chunk(self) -> ca.Function:
+        key = compiled.settings()
+        if key not in self._compiled:
+            self._compiled[key] = compiled.compile_function(self.step.mapaccum("closed_loop", CHUNK))
+        return self._compiled[key]
+
+    def run(self, x0, duration: float, reference_values=None) -> Trajectory:
+        """Simulate from plant state ``x0`` for ``duration`` s (see :meth:`loop_state`); samples at
+        every control period, t = 0 to duration. Raises :class:`SimulationError` naming the time and
+        condition if a monitored check fails."""
+        return self.run_loop_state(self.loop_state(x0, reference_values), duration)
+
+    def run_loop_state(self, X0, duration: float) -> Trajectory:
+        """As :meth:`run`, from a loop state (see :meth:`loop_state`)."""
+        samples = self._steps(duration) + 1
+        chunk, X, parts, done = self._chunk(), np.asarray(X0, float), [], 0
+        halt = self.nx + 2 + self.nv + self.nobs
+        while done < samples:
+            ts = (done + np.arange(CHUNK)) * self.period
+            X_all, rec = chunk(X, ts.reshape(1, -1))
+            parts.append(np.array(rec)[:, : samples - done])
+            X = np.array(X_all)[:, -1]
+            done += CHUNK
+            if X[halt] > 0:  # a check failed: the rest of the run is the frozen state
+                break
+        recs = np.hstack(parts)
+        data = {k: recs[i] for i, k in enumerate(self.names)}
+        self.raise_on_failed_check(data)
+        return Trajectory(self.names, data)
+
+    def run_batch(self, X0s, duration: float, threads: int | None = None) -> np.ndarray:
+        """Records of many runs from loop states ``X0s`` (runs x size, see :meth:`loop_state`):
+        an array (runs, channels, samples), the runs mapped over ``threads`` (default: all cores).
+        Failed checks are not raised; the margins are in the records."""
+        X = np.asarray(X0s, float).T
+        runs, samples = X.shape[1], self._steps(duration) + 1
+        key = (runs, threads, compiled.settings())
+        if key not in self._maps:
+            self._maps[key] = self._chunk().map("runs", "thread", runs, [1], [], {"max_num_threads": threads or os.cpu_count() or 1})
+        mapped, parts, done = self._maps[key], [], 0
+        while done < samples:
+            ts = (done + np.arange(CHUNK)) * self.period
+            X_all, rec = mapped(X, ts.reshape(1, -1))
+            parts.append(np.array(rec).reshape(len(self.names), runs, CHUNK)[:, :, : samples - done])
+            X = np.array(X_all).reshape(X.shape[0], runs, CHUNK)[:, :, -1]
+            done += CHUNK
+        return np.concatenate(parts, axis=2).transpose(1, 0, 2)
+
+    def first_failed_check(self, data):
+        """(sample index, check) of the first failed run-time check in ``data``, or None."""
+        first = None
+        for c in self.controller.checks:
+            bad = np.flatnonzero(~(data[f"margin_{c.name}"] > 0))
+            if bad.size and (first is None or bad[0] < first[0]):
+                first = (int(bad[0]), c)
+        return first
+
+    def raise_on_failed_check(self, data) -> None:
+        """Raise :class:`SimulationError` for the first failed check in ``data`` (with the rotors'
+        shortfall before it, if they saturated)."""
+        first = self.first_failed_check(data)
+        if first is None:
+            return
         k, c = first
         t, value = data["t"][k], data[f"value_{c.name}"][k]
         context = ""
@@ -210,3 +290,10 @@ def _raise_on_failed_check(controller: Controller, data) -> None:
             context = (f" (the rotors could not produce the commanded lift and torque in {100 * sat.mean():.0f} % of the"
                        f" samples before, first at t = {data['t'][np.argmax(sat)]:.4f} s)")
         raise SimulationError.from_check(c, t, value, context)
+
+
+def run(controller: Controller, x0, duration: float, dt: float, control_dt: float | None = None,
+        tip_frame: str | None = None, actuators: Actuators | None = None, joint_losses: bool = False) -> Trajectory:
+    """One run of a closed loop built for it (see :class:`ClosedLoop`; build one and reuse it for
+    many runs)."""
+    return ClosedLoop(controller, dt, control_dt, tip_frame, actuators, joint_losses).run(x0, duration)

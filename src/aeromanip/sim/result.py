@@ -35,16 +35,19 @@ def strict_json(value):
 
 @dataclass
 class Result:
-    """A run's samples (``data[column]``), the CSV column order and a summary dict."""
+    """A run's samples (``data[column]``), the CSV column order, the columns' units and a summary."""
 
     columns: list[str]
     data: dict[str, np.ndarray]
     summary: dict
     meta: dict = field(default_factory=dict)
+    units: dict[str, str] = field(default_factory=dict)
 
     @classmethod
-    def from_trajectory(cls, traj: Trajectory, joints, wall_time: float, meta: dict | None = None) -> "Result":
-        """Summarize a run; ``joints`` are the model's moving joints (names, effort limits)."""
+    def from_trajectory(cls, traj: Trajectory, joints, wall_time: float, meta: dict | None = None,
+                        channels=()) -> "Result":
+        """Summarize a run; ``joints`` are the model's moving joints (names, effort limits),
+        ``channels`` the loop's recorded channels (names and units)."""
         d = traj.data
         joint_names = [j.name for j in joints]
         columns = [c for c in traj.names if not c.startswith(("margin_", "value_")) and c != "saturated"]
@@ -81,7 +84,8 @@ class Result:
             summary[f"max_rotor_{unit}"] = float(np.max(values))
         summary["samples"] = int(len(d["t"]))
         summary["wall_time_s"] = float(wall_time)
-        return cls(columns, {c: d[c] for c in columns}, summary, dict(meta or {}))
+        units = {c.name: c.unit for c in channels if c.name in columns}
+        return cls(columns, {c: d[c] for c in columns}, summary, dict(meta or {}), units)
 
     def to_csv(self, path) -> None:
         """Write the trajectory as CSV with a header row; SI units, radians."""

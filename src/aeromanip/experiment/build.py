@@ -1,0 +1,297 @@
+"""From a :class:`Scenario` to the runnable pieces: model, reference, controller, actuators, the
+closed loop and the initial state, built once per scenario content and kept in process.
+
+Each rule lives here once; :func:`simulate`, :func:`aeromanip.sweep`, :func:`aeromanip.codegen`,
+:meth:`aeromanip.FlightController.from_scenario` and the CLI all take their pieces from
+:func:`build`. The initial offsets are inputs of the built pieces, so scenarios that differ only
+in ``initial`` share one :class:`Experiment`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+from functools import lru_cache
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from aeromanip.control import Controller, GainError, Gains, Reference, make_controller
+from aeromanip.control.core import target_fn
+from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
+from aeromanip.dynamics.euler import rot_xyz
+from aeromanip.experiment.spec import ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
+from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
+from aeromanip.model.presets import PRESETS
+from aeromanip.model.state import StateLayout
+from aeromanip.reference import MinSnap, Sampled
+from aeromanip.rotors import Actuators, LayoutError, Rotor, RotorLayout
+from aeromanip.sim.closed_loop import ClosedLoop
+from aeromanip.sim.result import Result
+
+
+@lru_cache(maxsize=16)
+def _model(spec: ModelSpec, base_dir: str, source: str) -> tuple[Model, str]:
+    """The model of ``spec`` and how to name it; ModelError becomes a ScenarioError naming the key."""
+    if spec.preset is not None:
+        if spec.preset not in PRESETS:
+            raise ScenarioError(f"{source}: model.preset: unknown preset {spec.preset!r} (known: {', '.join(PRESETS)})")
+        return PRESETS[spec.preset](), spec.preset
+    key, load = ("model.urdf", load_urdf) if spec.urdf is not None else ("model.mjcf", load_mjcf)
+    path = Path(base_dir) / (spec.urdf or spec.mjcf)
+    try:
+        return load(path, base_link=spec.base_link), str(path)
+    except ModelError as e:
+        raise ScenarioError(f"{source}: {key}: {e}") from None
+
+
+def _spline(path, name: str):
+    if isinstance(path, Samples):
+        return Sampled(path.times, path.values, name)
+    return MinSnap(path.times, path.points, name)
+
+
+def _sample(spline, times) -> np.ndarray:
+    """Values of a spline at ``times`` (rows)."""
+    t = ca.SX.sym("t")
+    return np.array(ca.Function("sample", [t], [spline.expr(t)]).map(len(times))(np.reshape(times, (1, -1)))).T
+
+
+def _actuators(spec: ActuatorSpec, model: Model, fail) -> Actuators:
+    """[actuators]: a layout preset, explicit rotors (positions or model frames), or the model's own."""
+    try:
+        if spec.rotors is not None:
+            rotors = []
+            for i, rs in enumerate(spec.rotors, 1):
+                axis = np.array(rs.axis if rs.axis is not None else (0.0, 0.0, 1.0))
+                if rs.frame is not None:
+                    position, axis = _frame_rotor(model, rs.frame, axis, f"actuators.rotors[{i}].frame", fail)
+                else:
+                    position = np.array(rs.position)
+                if abs(np.linalg.norm(axis) - 1) > 1e-9:
+                    axis = axis / np.linalg.norm(axis)
+                rotors.append(Rotor(position, axis, rs.spin, rs.kt, rs.km, rs.min_speed, rs.max_speed, rs.radius))
+            layout = RotorLayout(tuple(rotors))
+        elif isinstance(spec.layout, RotorLayout):
+            layout = spec.layout
+        elif spec.layout is not None:
+            layout = RotorLayout.preset(spec.layout, spec.arm_length, spec.kt, spec.km, spec.min_speed, spec.max_speed,
+                                        spec.radius or 0.0)
+        else:
+            if model.rotors is None:
+                why = "".join(f" ({note})" for note in model.notes)
+                fail("actuators", f"the model has no rotor layout{why}: give actuators.layout or actuators.rotors")
+            layout = model.rotors
+            if spec.min_speed is not None or spec.max_speed is not None:
+                if not layout.speed_based:
+                    fail("actuators", "min_speed and max_speed apply to rotors known by speed; the model's are known only by thrust")
+                layout = RotorLayout(tuple(replace(r, min_speed=r.min_speed if spec.min_speed is None else spec.min_speed,
+                                                   max_speed=r.max_speed if spec.max_speed is None else spec.max_speed)
+                                           for r in layout.rotors), layout.name)
+    except LayoutError as e:
+        fail("actuators", str(e))
+    return Actuators(layout, spec.time_constant)
+
+
+def _frame_rotor(model: Model, frame: str, axis: np.ndarray, key: str, fail):
+    """Position (m) and thrust axis (base frame) of a rotor on ``frame``: its origin and ``axis``
+    (frame coordinates) at r = 0. The frame must not move with a joint: rotors are fixed to the base."""
+    if frame not in model.frame_names:
+        fail(key, f"no frame {frame!r} in the model (frames: {', '.join(model.frame_names)})")
+    pose = model.f_frame_pose(frame)
+    moving = sorted(set(pose.jac_sparsity(0, 0).get_col()))
+    if moving:
+        joints = ", ".join(repr(model.joint_names[j]) for j in moving)
+        fail(key, f"frame {frame!r} moves with joint{'s' if len(moving) > 1 else ''} {joints}: a rotor must be fixed to "
+                  "the base (on links behind fixed joints only)")
+    T = np.array(pose(np.zeros(model.n)))
+    return T[:3, 3], T[:3, :3] @ axis
+
+
+@dataclass(frozen=True, eq=False)
+class Experiment:
+    """The runnable pieces of a scenario (see :func:`build`): ``model`` (and ``model_name``),
+    ``reference``, ``gains``, ``controller``, ``actuators``, the closed ``loop``, and with tip
+    tracking the IK and its ``branch`` (c2_sign, elbow_sign)."""
+
+    scenario: Scenario
+    model: Model
+    model_name: str
+    reference: Reference
+    gains: Gains
+    controller: Controller
+    actuators: Actuators | None
+    loop: ClosedLoop
+    tip_ik: PlanarTwoLinkIK | None
+    branch: tuple[float, float] | None
+    initial_state_fn: ca.Function  # (com_offset, rpy_offset, joint_offset, reference values) -> x0
+
+    @property
+    def notes(self) -> list[str]:
+        """One-line remarks on what the run leaves out."""
+        notes = list(self.model.notes)
+        lossy = [j.name for j in self.model.joints if j.damping > 0 or j.friction > 0]
+        if lossy and not self.scenario.plant.joint_friction:
+            notes.append(f"{self.model_name} gives joint damping or friction ({', '.join(lossy)}); the plant leaves "
+                         "them out (set [plant] joint_friction = true to apply them)")
+        return notes
+
+    def offsets(self, initial: InitialSpec) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(com, rpy, joint) offsets of ``initial`` as arrays; raise ScenarioError on a wrong joint count."""
+        n = self.model.n
+        joint = np.zeros(n) if initial.joint_offset is None else np.array(initial.joint_offset)
+        if joint.shape != (n,):
+            raise ScenarioError(f"{self.scenario.source}: initial.joint_offset: expected {n} numbers (joints "
+                                f"{', '.join(self.model.joint_names)}), got {joint.size}")
+        return np.array(initial.com_offset), np.array(initial.rpy_offset), joint
+
+    def initial_state(self, initial: InitialSpec | None = None, reference_values=None) -> np.ndarray:
+        """Plant state at t = 0, at rest, offset from the reference by ``initial`` (default the
+        scenario's): the CoM, the attitude (XYZ angles (10) after R_d) and the joints (with tip
+        tracking, from the IK solution of the run's branch)."""
+        com, rpy, joint = self.offsets(initial or self.scenario.initial)
+        ref = self.reference.values if reference_values is None else reference_values
+        return np.array(self.initial_state_fn(com, rpy, joint, ref)).ravel()
+
+    def run(self, initial: InitialSpec | None = None, reference_values=None) -> Result:
+        """Simulate from ``initial`` (default the scenario's), optionally with other waypoint values
+        at the same times; raises :class:`aeromanip.SimulationError` on a failed check."""
+        t0 = time.perf_counter()
+        ref = self.reference.values if reference_values is None else np.asarray(reference_values, float)
+        traj = self.loop.run(self.initial_state(initial, ref), self.scenario.duration, ref)
+        return Result.from_trajectory(traj, self.model.joints, time.perf_counter() - t0, self.meta, self.loop.channels)
+
+    @property
+    def meta(self) -> dict:
+        """What the run was, for summary.json."""
+        sc = self.scenario
+        meta = {
+            "scenario": sc.source, "model": self.model_name, "controller": sc.controller.kind,
+            "retraction": sc.controller.retraction, "estimate": list(sc.controller.estimate),
+            "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "gains": self.gains.as_dict(),
+            "joint_friction": sc.plant.joint_friction,
+        }
+        if self.actuators is not None:
+            meta["actuators"] = {"layout": self.actuators.layout.name, "time_constant_s": self.actuators.time_constant}
+        if self.branch is not None:
+            meta["tip_branch"] = {"c2_sign": self.branch[0], "elbow_sign": self.branch[1]}
+        return meta
+
+
+def build(scenario: Scenario) -> Experiment:
+    """The runnable pieces of ``scenario``, built once per content (initial offsets aside) and kept
+    in process. Raises :class:`ScenarioError` naming the file and key before any long computation."""
+    if not isinstance(scenario, Scenario):
+        raise TypeError(f"build: expected a Scenario, got {type(scenario).__name__}")
+    exp = replace(_build(replace(scenario, initial=InitialSpec())), scenario=scenario)
+    exp.offsets(scenario.initial)  # the joint offsets fit the model
+    return exp
+
+
+@lru_cache(maxsize=16)
+def _build(sc: Scenario) -> Experiment:
+    source = sc.source
+
+    def fail(key: str, msg: str):
+        raise ScenarioError(f"{source}: {key}: {msg}")
+
+    model, model_name = _model(sc.model, sc.base_dir, source)
+    tip_frame = sc.model.tip_frame or ("tip" if "tip" in model.frame_names else None)
+    if tip_frame is not None and tip_frame not in model.frame_names:
+        fail("model.tip_frame", f"no frame {tip_frame!r} in the model (frames: {', '.join(model.frame_names)})")
+    try:
+        gains = Gains.build(model, **dict(sc.controller.gains))
+    except GainError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+
+    spec, n = sc.reference, model.n
+    if spec.joints is not None:
+        width = len((spec.joints.points if hasattr(spec.joints, "points") else spec.joints.values)[0])
+        if width != n:
+            fail("reference.joint_values", f"expected rows of {n} values (joints {', '.join(model.joint_names)}), got {width}")
+    com = _spline(spec.com, "com")
+    yaw = _spline(spec.yaw, "yaw") if spec.yaw is not None else MinSnap.hold([0.0], "yaw")
+    joints = _spline(spec.joints, "joints") if spec.joints is not None else MinSnap.hold(np.zeros(n), "joints")
+    tip = _spline(spec.tip, "tip") if spec.tip is not None else None
+    reference = Reference(com, yaw, joints, tip)
+    ts = np.linspace(0.0, sc.duration, int(round(sc.duration / sc.dt)) + 1)
+    if spec.joints is not None and n:
+        _check_joint_limits(model, _sample(joints, ts), ts, fail)
+
+    tip_ik = branch = targets = None
+    if tip is not None:
+        if tip_frame is None:
+            fail("model.tip_frame", "tip tracking needs a tip frame")
+        try:
+            tip_ik = PlanarTwoLinkIK.from_model(model, tip_frame)
+            tip_ik.check_reach(ts, np.linalg.norm(_sample(tip, ts) - _sample(com, ts), axis=1))
+        except TipError as e:
+            fail("reference.tip_points", str(e))
+        branch = _choose_branch(model, reference, gains, tip_ik, spec.c2_sign, spec.elbow_sign)
+        targets = tip_targets(tip_ik, reference, *branch)
+
+    actuators = _actuators(sc.actuators, model, fail) if sc.actuators is not None else None
+    controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
+                                 estimate=sc.controller.estimate)
+    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction)
+    return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, tip_ik, branch,
+                      _initial_state_fn(model, reference, gains, targets))
+
+
+def _check_joint_limits(model: Model, r_d: np.ndarray, ts: np.ndarray, fail) -> None:
+    """The joint reference (rows over ``ts``) must stay within the description's position limits."""
+    lower, upper = np.array([j.lower for j in model.joints]), np.array([j.upper for j in model.joints])
+    bad = (r_d < lower) | (r_d > upper)
+    if bad.any():
+        k = int(np.argmax(bad.any(axis=1)))
+        i = int(np.argmax(bad[k]))
+        j = model.joints[i]
+        fail("reference.joint_values", f"t = {ts[k]:.4f} s: the reference of joint '{j.name}' is {r_d[k, i]:.4f}, "
+             f"outside its limits [{j.lower:g}, {j.upper:g}] in {model.description.source}")
+
+
+def _start_targets(model, reference, gains, targets=None):
+    """(R_d, r_d) at t = 0 with the vehicle at rest at the reference's start."""
+    com0 = _sample(reference.com, [0.0])[0]
+    R_d, r_d = target_fn(model, reference, gains, targets)(0.0, com0, np.zeros(3), reference.values)
+    return np.array(R_d), np.array(r_d).ravel()
+
+
+def _choose_branch(model, reference, gains, ik, c2_sign, elbow_sign) -> tuple[float, float]:
+    """The IK branch for the run: the given signs, else the one nearest the level, zero-joint pose
+    at the reference's start (the same for every initial offset, so sweeps keep one branch)."""
+    R_seed, _ = _start_targets(model, reference, gains)
+    best = None
+    for c2 in ([c2_sign] if c2_sign is not None else [1.0, -1.0]):
+        for el in ([elbow_sign] if elbow_sign is not None else [1.0, -1.0]):
+            R_d, r_d = _start_targets(model, reference, gains, tip_targets(ik, reference, c2, el))
+            angle = np.arccos(np.clip((np.trace(R_seed.T @ R_d) - 1) / 2, -1, 1))
+            cost = angle + np.linalg.norm(np.angle(np.exp(1j * r_d)))
+            if best is None or cost < best[0]:
+                best = (cost, (float(c2), float(el)))
+    return best[1]
+
+
+def _initial_state_fn(model, reference, gains, targets) -> ca.Function:
+    """CasADi function (com_offset, rpy_offset, joint_offset, reference values) -> plant state at t = 0."""
+    dc, drpy, dr = ca.SX.sym("com_offset", 3), ca.SX.sym("rpy_offset", 3), ca.SX.sym("joint_offset", model.n)
+    com0 = reference.com_expr(ca.DM(0.0)) + dc
+    R_d, r_d = target_fn(model, reference, gains, targets)(0.0, com0, ca.DM.zeros(3), reference.symbol)
+    r0 = r_d + dr
+    R0 = R_d @ rot_xyz(drpy)
+    p0 = com0 - R0 @ model.f_com(r0)
+    x0 = StateLayout(model.n).join(p0, R0, r0, ca.DM.zeros(model.nv))
+    return ca.Function("initial_state", [dc, drpy, dr, reference.symbol], [x0])
+
+
+def simulate(scenario: Scenario) -> Result:
+    """Run the scenario's closed loop; return a :class:`Result` (raises SimulationError on a failed check)."""
+    return build(scenario).run()
+
+
+def shipped_scenario(name: str) -> Path:
+    """Path of a scenario shipped in the package (``reach``)."""
+    from importlib.resources import files
+
+    return Path(str(files("aeromanip") / "scenarios" / f"{name}.toml"))

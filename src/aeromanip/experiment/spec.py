@@ -1,0 +1,356 @@
+"""The scenario: a frozen, typed description of an experiment, with no CasADi in it.
+
+Build one in code (``Scenario(duration=4.0, dt=0.001, model=ModelSpec(preset="hexrotor-arm"),
+reference=ReferenceSpec(com=Waypoints(...)))``) or read one from TOML
+(:func:`aeromanip.experiment.load_scenario`); make variations with ``dataclasses.replace``. The
+fields are the schema: SI units, radians, paths relative to ``base_dir``. Lists and arrays given to
+a constructor become tuples, so scenarios compare and hash by content. Every value is checked
+where it enters; a :class:`ScenarioError` names the key (and the file, for one read from TOML).
+:func:`aeromanip.experiment.build` turns a scenario into the runnable pieces.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from aeromanip.errors import Error
+from aeromanip.rotors import RotorLayout
+
+Vec = tuple[float, ...]
+KINDS = ("euler", "geometric")
+RETRACTIONS = ("exp", "cay", "rod2")
+ESTIMATES = ("force", "torque")
+GAIN_NAMES = ("kp", "kd", "eps", "k1", "k2", "ko", "ki")
+#: the references and their TOML keys (times, values)
+REFERENCE_KEYS = {"com": ("com_times", "com_points"), "yaw": ("yaw_times", "yaw_values"),
+                  "joints": ("joint_times", "joint_values"), "tip": ("tip_times", "tip_points")}
+
+
+class ScenarioError(Error, ValueError):
+    """A scenario is invalid; the message names the file (if any) and the key."""
+
+
+def _fail(key: str, msg: str):
+    raise ScenarioError(f"{key}: {msg}")
+
+
+def number(value, key: str, positive: bool = False, minimum: float | None = None) -> float:
+    """``value`` as a float, which must be a finite real number (not a bool), positive or >= minimum."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or not math.isfinite(value):
+        _fail(key, f"must be a finite number, got {value!r}")
+    value = float(value)
+    if positive and value <= 0:
+        _fail(key, f"must be positive, got {value:g}")
+    if minimum is not None and value < minimum:
+        _fail(key, f"must not be negative, got {value:g}" if minimum == 0 else f"must be at least {minimum:g}, got {value:g}")
+    return value
+
+
+def vector(value, key: str, size: int | None = None) -> Vec:
+    """``value`` as a tuple of finite numbers (of ``size`` entries if given)."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)) or any(isinstance(v, (list, tuple)) for v in value):
+        _fail(key, f"must be a flat list of numbers, got {value!r}")
+    out = tuple(number(v, f"{key}[{i}]") for i, v in enumerate(value))
+    if size is not None and len(out) != size:
+        _fail(key, f"must have {size} entries, got {len(out)}")
+    return out
+
+
+def _matrix(value, key: str, width: int | None) -> tuple[Vec, ...]:
+    """Rows of numbers (a number alone is a row of one), all of ``width`` entries if given, else equal."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if not isinstance(value, (list, tuple)):
+        _fail(key, f"must be a list of rows, got {value!r}")
+    rows = tuple(vector(row if isinstance(row, (list, tuple, np.ndarray)) else [row], f"{key}[{i}]", width)
+                 for i, row in enumerate(value))
+    if rows and len({len(r) for r in rows}) != 1:
+        _fail(key, "rows must all have the same length")
+    return rows
+
+
+def _times(value, key: str) -> Vec:
+    t = vector(value, key)
+    bad = [i for i in range(len(t) - 1) if t[i + 1] <= t[i]]
+    if bad:
+        _fail(key, f"times must increase (entry {bad[0]} = {t[bad[0]]} is followed by {t[bad[0] + 1]})")
+    return t
+
+
+@dataclass(frozen=True)
+class Waypoints:
+    """Minimum-snap reference through ``points`` (one row per time, s), at rest at both ends."""
+
+    times: Vec
+    points: tuple[Vec, ...]
+
+    def checked(self, times_key: str, values_key: str, width: int | None) -> "Waypoints":
+        times = _times(self.times, times_key)
+        if len(times) < 2:
+            _fail(times_key, f"needs at least two times, got {len(times)}")
+        points = _matrix(self.points, values_key, width)
+        if len(points) != len(times):
+            _fail(values_key, f"has {len(points)} entries but {times_key} has {len(times)}")
+        return Waypoints(times, points)
+
+
+@dataclass(frozen=True)
+class Samples:
+    """A sampled trajectory (e.g. from a planner): a C^6 spline through ``values`` at ``times``."""
+
+    times: Vec
+    values: tuple[Vec, ...]
+
+    def checked(self, times_key: str, values_key: str, width: int | None) -> "Samples":
+        times = _times(self.times, times_key)
+        values = _matrix(self.values, values_key, width)
+        if len(values) != len(times):
+            _fail(values_key, f"has {len(values)} rows but {times_key} has {len(times)}")
+        if len(times) < 8:
+            _fail(times_key, f"a sampled trajectory needs at least 8 samples, got {len(times)}")
+        return Samples(times, values)
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """The vehicle: exactly one of a ``preset`` name, a ``urdf`` or an ``mjcf`` file; optionally the
+    base link (the body whose frame is the base) and the tool frame."""
+
+    preset: str | None = None
+    urdf: str | None = None
+    mjcf: str | None = None
+    base_link: str | None = None
+    tip_frame: str | None = None
+
+    def __post_init__(self):
+        given = [k for k in ("preset", "urdf", "mjcf") if getattr(self, k) is not None]
+        if len(given) != 1:
+            _fail("model", "give exactly one of model.preset, model.urdf and model.mjcf")
+        for k in ("preset", "urdf", "mjcf", "base_link", "tip_frame"):
+            v = getattr(self, k)
+            if v is not None and (not isinstance(v, str) or not v):
+                _fail(f"model.{k}", f"must be a non-empty string, got {v!r}")
+        if self.preset is not None and self.base_link is not None:
+            _fail("model.base_link", "applies to model.urdf and model.mjcf only")
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """The law: ``kind`` (euler | geometric), its ``retraction`` (geometric only; default cay),
+    gains by name (see :class:`aeromanip.control.Gains`) and the disturbances to ``estimate``."""
+
+    kind: str = "geometric"
+    retraction: str | None = None
+    gains: tuple[tuple[str, float | Vec], ...] = ()
+    estimate: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            _fail("controller.kind", f"unknown kind {self.kind!r} (known: {', '.join(KINDS)})")
+        if self.kind == "euler" and self.retraction is not None:
+            _fail("controller.retraction", "applies to kind = 'geometric' only")
+        retraction = self.retraction or ("cay" if self.kind == "geometric" else None)
+        if retraction is not None and retraction not in RETRACTIONS:
+            _fail("controller.retraction", f"unknown retraction {retraction!r} (known: {', '.join(RETRACTIONS)})")
+        object.__setattr__(self, "retraction", retraction)
+        gains = dict(self.gains.items() if isinstance(self.gains, dict) else self.gains)
+        for k, v in gains.items():
+            if k not in GAIN_NAMES:
+                _fail(f"controller.gains.{k}", f"unknown gain (known: {', '.join(GAIN_NAMES)})")
+            gains[k] = number(v, f"controller.gains.{k}") if not hasattr(v, "__len__") else vector(v, f"controller.gains.{k}")
+        object.__setattr__(self, "gains", tuple(sorted(gains.items())))
+        estimate = (self.estimate,) if isinstance(self.estimate, str) else tuple(self.estimate)
+        for e in estimate:
+            if e not in ESTIMATES:
+                _fail("controller.estimate", f"unknown disturbance {e!r} (known: {', '.join(ESTIMATES)})")
+        object.__setattr__(self, "estimate", tuple(e for e in ESTIMATES if e in estimate))
+
+
+@dataclass(frozen=True)
+class ReferenceSpec:
+    """What to track, in the world frame: the system CoM (m), optionally the heading (yaw of the
+    base x axis, rad; default 0) and the joints (rad; default: hold zero), or instead of those two
+    the tool tip (m) with the IK branch signs (``c2_sign``, ``elbow_sign``: 1, -1 or None = auto)."""
+
+    com: Waypoints | Samples
+    yaw: Waypoints | Samples | None = None
+    joints: Waypoints | Samples | None = None
+    tip: Waypoints | Samples | None = None
+    c2_sign: int | None = None
+    elbow_sign: int | None = None
+
+    def __post_init__(self):
+        for key, (tk, vk), width in zip(REFERENCE_KEYS, REFERENCE_KEYS.values(), (3, 1, None, 3)):
+            path = getattr(self, key)
+            if path is not None:
+                if not isinstance(path, (Waypoints, Samples)):
+                    _fail(f"reference.{key}", f"must be Waypoints or Samples, got {type(path).__name__}")
+                object.__setattr__(self, key, path.checked(f"reference.{tk}", f"reference.{vk}", width))
+        if self.tip is None:
+            for k in ("c2_sign", "elbow_sign"):
+                if getattr(self, k) is not None:
+                    _fail(f"reference.{k}", "applies with tip_times and tip_points only")
+        else:
+            if self.yaw is not None or self.joints is not None:
+                _fail("reference.joint_times" if self.joints is not None else "reference.yaw_times",
+                      "cannot be given with tip tracking: the tip IK sets the joints and heading")
+            for k in ("c2_sign", "elbow_sign"):
+                if getattr(self, k) not in (None, 1, -1):
+                    _fail(f"reference.{k}", f"must be 1, -1 or \"auto\", got {getattr(self, k)!r}")
+
+
+@dataclass(frozen=True)
+class InitialSpec:
+    """Offsets of the start from the reference at t = 0 (at rest): CoM (m, world), attitude (XYZ
+    angles after the desired attitude, rad) and joints (rad; default zeros)."""
+
+    com_offset: Vec = (0.0, 0.0, 0.0)
+    rpy_offset: Vec = (0.0, 0.0, 0.0)
+    joint_offset: Vec | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "com_offset", vector(self.com_offset, "initial.com_offset", 3))
+        object.__setattr__(self, "rpy_offset", vector(self.rpy_offset, "initial.rpy_offset", 3))
+        if self.joint_offset is not None:
+            object.__setattr__(self, "joint_offset", vector(self.joint_offset, "initial.joint_offset"))
+
+
+@dataclass(frozen=True)
+class RotorSpec:
+    """One rotor: ``position`` (m, base frame) or a model ``frame`` (its origin at r = 0), thrust
+    ``axis`` (base frame, or in the frame's coordinates; default its z), spin (+1 counter-clockwise),
+    kt (N/(rad/s)^2), km (N m/(rad/s)^2), speed limits (rad/s), propeller radius (m)."""
+
+    spin: int
+    kt: float
+    km: float
+    min_speed: float
+    max_speed: float
+    position: Vec | None = None
+    frame: str | None = None
+    axis: Vec | None = None
+    radius: float = 0.0
+
+    def checked(self, key: str) -> "RotorSpec":
+        if (self.position is None) == (self.frame is None):
+            _fail(key, "give frame or position, not both" if self.position is not None else "missing key position (or frame)")
+        if isinstance(self.spin, bool) or self.spin not in (1, -1):
+            _fail(f"{key}.spin", f"must be 1 or -1, got {self.spin!r}")
+        return RotorSpec(
+            int(self.spin), number(self.kt, f"{key}.kt", positive=True), number(self.km, f"{key}.km", minimum=0.0),
+            number(self.min_speed, f"{key}.min_speed", minimum=0.0), number(self.max_speed, f"{key}.max_speed", positive=True),
+            None if self.position is None else vector(self.position, f"{key}.position", 3), self.frame,
+            None if self.axis is None else vector(self.axis, f"{key}.axis", 3), number(self.radius, f"{key}.radius", minimum=0.0),
+        )
+
+
+@dataclass(frozen=True)
+class ActuatorSpec:
+    """Rotors between law and plant, with a first-order motor ``time_constant`` (s; 0 = ideal): a
+    ``layout`` preset with its parameters (or a :class:`aeromanip.rotors.RotorLayout` built in
+    code), explicit ``rotors``, or (neither) the model's own, optionally with other speed limits."""
+
+    time_constant: float = 0.0
+    layout: str | RotorLayout | None = None
+    arm_length: float | None = None
+    kt: float | None = None
+    km: float | None = None
+    min_speed: float | None = None
+    max_speed: float | None = None
+    radius: float | None = None
+    rotors: tuple[RotorSpec, ...] | None = None
+
+    def __post_init__(self):
+        object.__setattr__(self, "time_constant", number(self.time_constant, "actuators.time_constant", minimum=0.0))
+        if self.layout is not None and self.rotors is not None:
+            _fail("actuators", "give actuators.layout or actuators.rotors, not both")
+        if self.rotors is not None:
+            if not self.rotors:
+                _fail("actuators.rotors", "must be a non-empty array of tables")
+            object.__setattr__(self, "rotors", tuple(r.checked(f"actuators.rotors[{i}]") for i, r in enumerate(self.rotors, 1)))
+        for k in ("arm_length", "kt", "km", "min_speed", "max_speed", "radius"):
+            v = getattr(self, k)
+            if v is not None:
+                object.__setattr__(self, k, number(v, f"actuators.{k}", positive=k in ("arm_length", "kt", "max_speed"),
+                                                   minimum=0.0))
+        if isinstance(self.layout, str):
+            for k in ("arm_length", "kt", "km", "min_speed", "max_speed"):
+                if getattr(self, k) is None:
+                    _fail(f"actuators.{k}", "missing key (needed with actuators.layout)")
+        elif self.rotors is None:
+            for k in ("arm_length", "kt", "km", "radius"):
+                if getattr(self, k) is not None:
+                    _fail(f"actuators.{k}", "applies with actuators.layout only")
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """The simulated vehicle where it differs from the law's model: ``joint_friction`` applies the
+    description's joint damping and Coulomb friction."""
+
+    joint_friction: bool = False
+
+    def __post_init__(self):
+        if not isinstance(self.joint_friction, bool):
+            _fail("plant.joint_friction", f"must be true or false, got {self.joint_friction!r}")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """An experiment: ``duration`` and integration step ``dt`` (s; the duration a whole multiple of
+    the control period), optional zero-order hold ``control_dt`` (a whole multiple of dt), the
+    model, the law, what to track, where to start, the actuators and the plant; ``source`` names it
+    in messages (the TOML file) and ``base_dir`` is where its relative paths start."""
+
+    duration: float
+    dt: float
+    model: ModelSpec
+    reference: ReferenceSpec
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    initial: InitialSpec = field(default_factory=InitialSpec)
+    control_dt: float | None = None
+    actuators: ActuatorSpec | None = None
+    plant: PlantSpec = field(default_factory=PlantSpec)
+    source: str = "<scenario>"
+    base_dir: str = "."
+
+    def __post_init__(self):
+        for f in fields(self):
+            kind = {"model": ModelSpec, "reference": ReferenceSpec, "controller": ControllerSpec, "initial": InitialSpec,
+                    "plant": PlantSpec}.get(f.name)
+            if kind is not None and not isinstance(getattr(self, f.name), kind):
+                _fail(f.name, f"must be a {kind.__name__}, got {type(getattr(self, f.name)).__name__}")
+        if self.actuators is not None and not isinstance(self.actuators, ActuatorSpec):
+            _fail("actuators", f"must be an ActuatorSpec, got {type(self.actuators).__name__}")
+        duration = number(self.duration, "duration", positive=True)
+        dt = number(self.dt, "dt", positive=True)
+        if dt > duration:
+            _fail("dt", f"is longer than duration = {duration:g}")
+        period = dt
+        if self.control_dt is not None:
+            period = number(self.control_dt, "control_dt", positive=True)
+            ratio = period / dt
+            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+                _fail("control_dt", f"must be a whole multiple of dt = {dt:g}, got {period:g}")
+            object.__setattr__(self, "control_dt", period)
+        steps = duration / period
+        if abs(steps - round(steps)) > 1e-9 * steps:
+            _fail("duration", f"{duration:g} s is not a whole multiple of the control period {period:g} s")
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "dt", dt)
+
+    @property
+    def period(self) -> float:
+        """The control period, s: control_dt, else dt."""
+        return self.control_dt or self.dt
+
+    def build(self):
+        """The runnable pieces (see :func:`aeromanip.experiment.build`)."""
+        from aeromanip.experiment.build import build
+
+        return build(self)

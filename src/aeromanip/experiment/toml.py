@@ -1,0 +1,157 @@
+"""Scenario files (TOML, read with the standard library's ``tomllib``) into :class:`Scenario`.
+
+Every error is a :class:`ScenarioError` that names the file and the key, raised before any
+symbolic work. Paths inside a scenario are relative to the file.
+"""
+
+from __future__ import annotations
+
+import csv
+import tomllib
+from pathlib import Path
+
+from aeromanip.experiment.spec import (
+    REFERENCE_KEYS, ActuatorSpec, ControllerSpec, InitialSpec, ModelSpec, PlantSpec, ReferenceSpec, RotorSpec, Samples,
+    Scenario, ScenarioError, Waypoints,
+)
+
+_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators", "plant"}
+_SECTIONS = {
+    "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame"},
+    "controller": {"kind", "retraction", "gains", "estimate"},
+    "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | {"c2_sign", "elbow_sign", "samples"},
+    "initial": {"com_offset", "rpy_offset", "joint_offset"},
+    "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
+    "plant": {"joint_friction"},
+}
+_ROTOR_KEYS = {"position", "frame", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius"}
+
+
+def _table(data: dict, name: str, known: set[str]) -> dict:
+    sec = data.get(name, {})
+    if not isinstance(sec, dict):
+        raise ScenarioError(f"{name}: must be a table")
+    for k in sec:
+        if k not in known:
+            raise ScenarioError(f"{name}.{k}: unknown key (known: {', '.join(sorted(known))})")
+    return sec
+
+
+def _samples(path: Path, key: str):
+    """The sampled references in a CSV file: columns t, com_x..z, and optionally yaw, r_<joint>
+    (in model.joint_names order) and tip_x..z."""
+    try:
+        with path.open(newline="") as fh:
+            rows = list(csv.reader(fh))
+    except OSError as e:
+        raise ScenarioError(f"{key}: {path}: cannot read: {e.strerror}") from None
+    if not rows:
+        raise ScenarioError(f"{key}: {path}: empty file")
+    head, body = rows[0], rows[1:]
+    try:
+        table = [[float(v) for v in row] for row in body]
+    except ValueError as e:
+        raise ScenarioError(f"{key}: {path}: not a table of numbers below the header ({e})") from None
+    col = {name: i for i, name in enumerate(head)}
+    for need in ("t", "com_x", "com_y", "com_z"):
+        if need not in col:
+            raise ScenarioError(f"{key}: {path}: no column {need!r} (columns: {', '.join(head)})")
+    times = [row[col["t"]] for row in table]
+
+    def group(names):
+        return Samples(times, [[row[col[n]] for n in names] for row in table])
+
+    out = {"com": group(["com_x", "com_y", "com_z"])}
+    if "yaw" in col:
+        out["yaw"] = group(["yaw"])
+    joints = [h for h in head if h.startswith("r_")]
+    if joints:
+        out["joints"] = group(joints)
+    if "tip_x" in col:
+        out["tip"] = group(["tip_x", "tip_y", "tip_z"])
+    return out
+
+
+def _reference(sec: dict, base: Path) -> ReferenceSpec:
+    paths = {}
+    for name, (tk, vk) in REFERENCE_KEYS.items():
+        if (tk in sec) != (vk in sec):
+            missing, other = (vk, tk) if tk in sec else (tk, vk)
+            raise ScenarioError(f"reference.{missing}: missing key (given together with reference.{other})")
+        if tk in sec:
+            paths[name] = Waypoints(sec[tk], sec[vk])
+    if "samples" in sec:
+        if paths:
+            raise ScenarioError(f"reference.samples: give samples or waypoints, not both (waypoints: {', '.join(paths)})")
+        paths = _samples(base / str(sec["samples"]), "reference.samples")
+    if "com" not in paths:
+        raise ScenarioError("reference.com_points: missing key")
+    signs = {k: (None if sec.get(k, "auto") == "auto" else sec[k]) for k in ("c2_sign", "elbow_sign")}
+    return ReferenceSpec(**paths, **signs)
+
+
+def _actuators(sec: dict) -> ActuatorSpec:
+    rotors = sec.get("rotors")
+    if rotors is not None:
+        if not isinstance(rotors, list) or not all(isinstance(r, dict) for r in rotors):
+            raise ScenarioError("actuators.rotors: must be an array of tables ([[actuators.rotors]])")
+        specs = []
+        for i, r in enumerate(rotors, 1):
+            where = f"actuators.rotors[{i}]"
+            for k in r:
+                if k not in _ROTOR_KEYS:
+                    raise ScenarioError(f"{where}.{k}: unknown key (known: {', '.join(sorted(_ROTOR_KEYS))})")
+            for k in ("spin", "kt", "km", "min_speed", "max_speed"):
+                if k not in r:
+                    raise ScenarioError(f"{where}.{k}: missing key")
+            specs.append(RotorSpec(**r))
+        rotors = tuple(specs)
+    return ActuatorSpec(**{**sec, "rotors": rotors})
+
+
+def scenario_from_toml(data: dict, source: str = "<toml>", base_dir: str = ".") -> Scenario:
+    """A :class:`Scenario` from parsed TOML; errors name ``source`` and the key."""
+    try:
+        for k in data:
+            if k not in _TOP:
+                raise ScenarioError(f"{k}: unknown key (known: {', '.join(sorted(_TOP))})")
+        for k in ("duration", "dt"):
+            if k not in data:
+                raise ScenarioError(f"{k}: missing key")
+        if "model" not in data:
+            raise ScenarioError("[model]: missing section")
+        if "reference" not in data:
+            raise ScenarioError("[reference]: missing section")
+        sec = {name: _table(data, name, keys) for name, keys in _SECTIONS.items()}
+        gains = sec["controller"].get("gains", {})
+        if not isinstance(gains, dict):
+            raise ScenarioError("controller.gains: must be a table")
+        controller = ControllerSpec(**{**sec["controller"], "gains": tuple(gains.items())})
+        return Scenario(
+            duration=data["duration"], dt=data["dt"], control_dt=data.get("control_dt"),
+            model=ModelSpec(**sec["model"]), controller=controller, reference=_reference(sec["reference"], Path(base_dir)),
+            initial=InitialSpec(**sec["initial"]), actuators=_actuators(sec["actuators"]) if "actuators" in data else None,
+            plant=PlantSpec(**sec["plant"]), source=source, base_dir=base_dir,
+        )
+    except ScenarioError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+
+
+def load_scenario(path) -> Scenario:
+    """Read and check a scenario TOML file (see :class:`Scenario`). Raises :class:`ScenarioError`."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ScenarioError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise ScenarioError(f"{path}: is a folder, not a scenario file") from None
+    except OSError as e:
+        raise ScenarioError(f"{path}: cannot read: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    return scenario_from_toml(data, str(path), str(path.parent))
