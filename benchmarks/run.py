@@ -2,7 +2,9 @@
 
     .venv/bin/pip install -e '.[bench]' && .venv/bin/python benchmarks/run.py
 
-Prints a table of medians (the machine is noisy) with ratios. Not part of the test suite.
+Prints a table of medians (the machine is noisy) with ratios, and the instruction counts of the
+pieces of a closed-loop step (machine-independent; ``--ops`` prints only those). Not part of the
+test suite.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -70,6 +73,43 @@ def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
     t_step = median_time(lambda: loop(X0, ts), 7, steps)
     return model, {"controller call from Python": t_ctrl, **bench_flight(model, c.reference, x0),
                    "closed-loop step (compiled loop)": t_step, "build + compile": t_compile}
+
+
+def instructions(f) -> int:
+    """Instructions of CasADi function ``f`` as SX with common subexpressions shared (MX expanded)."""
+    g = f if f.is_a("SXFunction") else f.expand()
+    return ca.Function("ops", g.sx_in(), g.call(g.sx_in()), {"cse": True}).n_instructions()
+
+
+def reference_function(reference):
+    """The reference with the time derivatives the geometric law uses: CoM to the 4th, yaw and
+    joints to the 2nd, as a function of (t, waypoint values)."""
+    t, out = ca.SX.sym("t"), []
+    for expr, order in ((reference.com_expr(t), 4), (reference.yaw_expr(t), 2), (reference.joints_expr(t), 2)):
+        for _ in range(order + 1):
+            out.append(expr)
+            expr = ca.jacobian(expr, t)
+    return ca.Function("reference", [t, reference.symbol], out)
+
+
+def op_counts(urdf_path: Path) -> dict:
+    """Instruction counts of the pieces, each its own function: the reference, the geometric law,
+    its torque (53), the plant's ABA, the allocation (Y6 rotors of the hexrotor preset), and one
+    closed-loop step with the law at every RKMK4 stage (the four stages and the glue)."""
+    from aeromanip.dynamics import com
+    from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
+    from aeromanip.sim.closed_loop import loop_step
+
+    model, c = build(urdf_path)
+    pieces = {
+        "reference": reference_function(c.reference),
+        "law (geometric, cay)": c.law,
+        "torque (53)": com.reduced_torque(model),
+        "ABA": model.f_forward_dynamics_wrench,
+        "allocation (Y6)": RotorLayout.preset(**HEXROTOR_Y6).f_allocate,
+        "closed-loop step": loop_step(c, DT),
+    }
+    return {k: instructions(f) for k, f in pieces.items()}
 
 
 def bench_flight(model, reference, x0):
@@ -179,6 +219,7 @@ def fmt(t: float) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scaling", nargs="*", type=int, default=[2, 5, 10, 20], help="joint counts for the scaling run")
+    ap.add_argument("--ops", action="store_true", help="print only the instruction counts of the pieces")
     args = ap.parse_args()
     # an empty cache, so that "build + compile" is the cold cost; repeated timings then run warm
     os.environ["AEROMANIP_CACHE_DIR"] = tempfile.mkdtemp(prefix="aeromanip-bench-cache-")
@@ -190,6 +231,16 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp())
     models = {"hexrotor preset (2 joints)": Path(str(_DATA / "hexrotor_arm.urdf")), "5-joint URDF": tmp / "chain5.urdf"}
     models["5-joint URDF"].write_text(chain_urdf(5))
+    chains = {f"{n}-joint chain": tmp / f"chain{n}.urdf" for n in (10, 20)}
+    for n, path in zip((10, 20), chains.values()):
+        path.write_text(chain_urdf(n))
+    print("\ninstructions per piece (CasADi SX, common subexpressions shared)")
+    counts = {label: op_counts(path) for label, path in {**models, **chains}.items()}
+    print(f"  {'':28s}" + "".join(f"{label.split(' (')[0]:>16s}" for label in counts))
+    for piece in next(iter(counts.values())):
+        print(f"  {piece:28s}" + "".join(f"{c[piece]:16,d}" for c in counts.values()))
+    if args.ops:
+        return
     for label, path in models.items():
         model, ours = bench_aeromanip(path)
         rows = {**ours, **bench_mujoco(path, model), **bench_pinocchio(path)}

@@ -10,6 +10,8 @@ os.environ.setdefault("AEROMANIP_COMPILE", "0")
 
 import pytest
 
+from dense_ref import ZOO_ROBOTS, zoo_model
+
 from aeromanip.model import load_urdf
 from aeromanip.model.presets import hexrotor_arm, quadrotor_arm
 
@@ -51,3 +53,9 @@ def test_urdf(request):
 def any_model(request):
     """Every model: presets and test URDFs."""
     return get_model(request.param)
+
+
+@pytest.fixture(scope="session", params=["hexrotor", "quadrotor", *sorted(TEST_URDFS), *sorted(ZOO_ROBOTS)])
+def every_model(request):
+    """Every model: presets, test URDFs and the zoo's descriptions (tests/data/zoo)."""
+    return zoo_model(request.param) if request.param in ZOO_ROBOTS else get_model(request.param)

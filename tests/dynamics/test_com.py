@@ -3,6 +3,7 @@
 import casadi as ca
 import numpy as np
 import pytest
+from dense_ref import dense_torque
 
 from aeromanip.dynamics import com
 
@@ -97,3 +98,25 @@ def test_reduced_lagrangian_gives_the_position_dynamics_29(hexrotor):
     rng = np.random.default_rng(4)
     got = np.array(dL_dp(rng.normal(size=3), rng.normal(size=n), rng.normal(size=3), rng.normal(size=3 + n))).ravel()
     np.testing.assert_allclose(got, [0.0, 0.0, -hexrotor.total_mass * hexrotor.gravity], atol=1e-12)
+
+
+def test_translational_block_of_Ms_is_mass_times_identity(every_model):
+    """M_vv = m I at any r, which com_map and reduced_mass_matrix use instead of a solve."""
+    model = every_model
+    rng = np.random.default_rng(6)
+    for _ in range(5):
+        Mvv = model.mass_matrix(rng.uniform(-2, 2, model.n))[3:6, 3:6]
+        np.testing.assert_allclose(Mvv, model.total_mass * np.eye(3), rtol=0, atol=1e-14 * model.total_mass)
+
+
+def test_reduced_torque_equals_the_dense_form_of_53(every_model):
+    """The Newton-Euler torque M Z + dM/dt xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u against the
+    dense reduced mass matrix (31) and its AD derivatives, at random states."""
+    model = every_model
+    rng = np.random.default_rng(7)
+    f = com.reduced_torque(model)
+    for _ in range(20):
+        r, xi, Z = rng.uniform(-2, 2, model.n), rng.normal(size=3 + model.n), 3 * rng.normal(size=3 + model.n)
+        u = rng.uniform(1, 30)
+        dense = dense_torque(model, r, xi, Z, u)
+        assert np.abs(np.array(f(r, xi, Z, u)).ravel() - dense).max() <= 1e-10 * np.abs(dense).max()

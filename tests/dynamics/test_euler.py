@@ -4,7 +4,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from aeromanip.dynamics import euler
+from aeromanip.dynamics import com, euler
 
 _e = ca.SX.sym("eta", 3)
 R_of = ca.Function("R", [_e], [euler.rot_xyz(_e)])
@@ -73,3 +73,22 @@ def test_reduced_equations_6_7_hold_along_the_full_dynamics(model):
         assert 0.5 * qs_dot @ np.array(Ms_std(eta, r)) @ qs_dot == pytest.approx(model.kinetic_energy(r, xi_s), rel=1e-12)
         # M_pp = m I (§3)
         np.testing.assert_allclose(np.array(Ms_std(eta, r))[:3, :3], model.total_mass * np.eye(3), atol=1e-13)
+
+
+def test_torque_24_by_newton_euler_equals_the_dense_form(every_model):
+    """B^{-1}(M q'' + C q' + N + S^T b) of (24) from the dense form equals the Newton-Euler torque
+    at omega = T eta', omega' = T eta'' + T' eta' (what the Euler law computes)."""
+    model = every_model
+    n = model.n
+    rng = np.random.default_rng(3)
+    form, torque = euler.reduced_form(model), com.reduced_torque(model)
+    for _ in range(20):
+        q, qd, qdd = np.r_[rng.uniform(-1.3, 1.3, 3), rng.uniform(-2, 2, n)], rng.normal(size=3 + n), rng.normal(size=3 + n)
+        u = rng.uniform(1, 30)
+        S, M, h, B = (np.array(v) for v in form(q, qd))
+        b = np.array(R_of(q[:3])) @ np.array([0, 0, u])
+        dense = np.linalg.solve(B, M @ qdd + h.ravel() + S.T @ b)
+        T, Tdot = np.array(T_of(q[:3])), np.array(Tdot_of(q[:3], qd[:3]))
+        xi, xidot = np.r_[T @ qd[:3], qd[3:]], np.r_[T @ qdd[:3] + Tdot @ qd[:3], qdd[3:]]
+        fast = np.array(torque(q[3:], xi, xidot, u)).ravel()
+        assert np.abs(fast - dense).max() <= 1e-10 * np.abs(dense).max()

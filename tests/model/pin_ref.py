@@ -47,3 +47,7 @@ class PinRef:
     def forward_dynamics(self, q, xi, u, tau):
         """Our d xi/dt from Pinocchio's ABA, lift u along base z and tau = (tau_R, tau_r)."""
         return pin.aba(self.pm, self.pd, q, self.v(xi), self.v(np.r_[tau[:3], 0.0, 0.0, u, tau[3:]]))[self.perm]
+
+    def inverse_dynamics(self, q, xi, xidot):
+        """Our (wrench, tau_r) from Pinocchio's RNEA: base torque, base force, joint torques."""
+        return pin.rnea(self.pm, self.pd, q, self.v(xi), self.v(xidot))[self.perm]

@@ -1,14 +1,16 @@
 """Random kinematic trees (branching, fixed joints anywhere, tilted axes, rotated inertias,
 revolute, continuous and prismatic joints, zero-mass frames and point masses behind fixed joints,
-no moving joint at all): forward dynamics, mass matrix and CoM against Pinocchio, which builds its
-own model from the same text."""
+no moving joint at all): forward and inverse dynamics, mass matrix and CoM against Pinocchio, which
+builds its own model from the same text; the O(n) torque of (53) against its dense form."""
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
+from dense_ref import dense_torque
 from pin_ref import PinRef
 
+from aeromanip.dynamics import com
 from aeromanip.model.description import describe_urdf
 from aeromanip.model.model import Model
 
@@ -64,3 +66,11 @@ def test_random_tree_matches_pinocchio(seed):
         assert np.abs(got - a).max() <= 1e-9 * max(1.0, np.abs(a).max())
         np.testing.assert_allclose(model.mass_matrix(r), ref.mass_matrix(q), atol=1e-12)
         np.testing.assert_allclose(p0 + R @ model.com(r), pin.centerOfMass(ref.pm, ref.pd, q), atol=1e-12)
+        xidot = rng.normal(size=model.nv)
+        gen = ref.inverse_dynamics(q, xi, xidot)
+        got = np.concatenate([np.array(v).ravel() for v in model.f_inverse_dynamics(R, r, xi, xidot)])
+        assert np.abs(got - gen).max() <= 1e-10 * np.abs(gen).max()
+        x, Z = np.r_[xi[:3], xi[6:]], np.r_[xidot[:3], xidot[6:]]
+        dense = dense_torque(model, r, x, Z, u)
+        assert np.abs(np.array(com.reduced_torque(model)(r, x, Z, u)).ravel() - dense).max() <= 1e-10 * np.abs(dense).max()
+

@@ -5,7 +5,8 @@ Errors: ``z0 = (p - p_d, p_dot - p_d_dot)``, ``z1 = (b - b_d, gamma - gamma_d, r
 ``Y_d = (b_d_dot - B^T P z0, gamma_d_dot, r_d_dot) - K1 z1``; ``Z_d = Y_d_dot - z1 - K2 z2`` (20).
 ``Y_dot = Z_d`` is solved for ``(u_ddot, eta_ddot, r_ddot)`` (23: b_ddot is linear in them through
 D, singular at beta = pi/2 or u = 0), and the torques follow from (7):
-``tau = B^{-1}(M q_ddot + C q_dot + N + S^T b)`` (24). Then
+``tau = B^{-1}(M q_ddot + C q_dot + N + S^T b)`` (24), computed in base coordinates by
+:func:`aeromanip.dynamics.com.reduced_torque`. Then
 ``V2_dot = -1/2 z0^T Q z0 - z1^T K1 z1 - z2^T K2 z2``.
 
 With estimates (docs/ESTIMATION.md) (6) reads ``p_ddot = a_g + (b + d_hat)/m`` in the model flow,
@@ -19,6 +20,7 @@ import casadi as ca
 
 from aeromanip.control.core import E3, Check, Flow, Law, estimate_symbols, gather_checks, position_stage
 from aeromanip.control.gains import Gains
+from aeromanip.dynamics import com
 from aeromanip.dynamics import euler as ed
 from aeromanip.model import Model
 
@@ -74,10 +76,11 @@ def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=()):
     head = ca.solve(J, Z_d[:4] - ca.substitute(Ydot, W, ca.DM.zeros(4 + n)))
     Wsol = ca.vertcat(head, Z_d[4:])
 
-    q, qd = ca.vertcat(eta, r), ca.vertcat(etadot, rdot)
-    S, M, h, B = ed.reduced_form(model)(q, qd)
-    rhs = M @ Wsol[1:] + h + S.T @ b
-    tau = ca.vertcat(ca.solve(B[:3, :3], rhs[:3]), rhs[3:]) - d_tau_hat  # (24); B = blockdiag(T^T, I)
+    # (24) in base coordinates: B^{-1}(M q_ddot + C q_dot + N + S^T b) is the torque that gives
+    # d/dt (omega, r_dot) with omega = T(eta) eta_dot, by Newton-Euler passes in O(n)
+    omega = ed.euler_rate_map(eta) @ etadot
+    omega_dot = ed.euler_rate_map(eta) @ Wsol[1:4] + ca.jtimes(omega, eta, etadot)
+    tau = com.reduced_torque(model)(r, ca.vertcat(omega, rdot), ca.vertcat(omega_dot, Wsol[4:]), u) - d_tau_hat
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (17)

@@ -8,7 +8,8 @@ With ``a = R^T B^T P z0`` and ``c = C_theta(-rho) e3 u_d``:
 * (46, docs/ERRATA.md §8): ``rho_dot = G(rho) omega_e``, ``omega_e = omega - R^T R_d omega_d``;
 * ``Y_d = (u_d_dot - e3^T a, R^T R_d omega_d - G^{-1}(c x a), r_d_dot) - K1 z1`` (K1's rho block inside G^{-1});
 * (50): ``Z_d = Y_d_dot - diag(1, G, I)^T z1 - K2 z2``; (53): ``u_ddot = Z_d[0]`` and
-  ``tau = M Z_d[1:] + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u``,
+  ``tau = M Z_d[1:] + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u`` (computed in O(n) by
+  :func:`aeromanip.dynamics.com.reduced_torque`),
 
 so that ``V2_dot = -1/2 z0^T Q z0 - z1^T K1 z1 - z2^T K2 z2`` exactly.
 
@@ -87,10 +88,8 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     D = ca.diagcat(1, ret.G(rho), ca.SX.eye(n))
     Z_d = flow.d(Y_d) - D.T @ z1 - k2 * z2  # (50) with docs/ERRATA.md §8
 
-    xi = ca.vertcat(omega, rdot)
-    M = com.reduced_mass_matrix(model)(r)
-    free = com.momentum_rates(model)(r, xi, u, ca.DM.zeros(3 + n))  # [mu x omega; 1/2 xi^T dM xi] - S^T e3 u
-    tau = M @ Z_d[1:] + com.mass_matrix_rate(model)(r, xi) - free - d_tau_hat  # (53)
+    # (53): M Z + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u, by Newton-Euler passes in O(n)
+    tau = com.reduced_torque(model)(r, ca.vertcat(omega, rdot), Z_d[1:], u) - d_tau_hat
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (47)

@@ -3,7 +3,12 @@
 With ``xi_s = (omega, v0, r_dot)`` and ``xi = (omega, r_dot)``, the CoM velocity in base
 coordinates is ``v = v0 + S(r) xi`` (28); the reduced mass matrix ``M(r)`` (31) is the Schur
 complement of the translational block of ``M_s`` (27), and the momenta ``(mu, nu) = M(r) xi``
-evolve by (32). ``1/2 xi^T dM xi`` and ``dM/dt xi`` are taken by CasADi AD.
+evolve by (32). ``1/2 xi^T dM xi`` and ``dM/dt xi`` are taken by CasADi AD. The translational
+block of ``M_s`` is ``m I`` (m the total mass), so ``M_vv^{-1}`` is a division by m.
+
+The laws' torques use :func:`reduced_torque`, the same right-hand side by recursive Newton-Euler
+passes in O(n); M(r), its derivatives and :func:`momentum_rates` are the dense forms it is
+tested against (and the momentum observer's).
 """
 
 from __future__ import annotations
@@ -12,30 +17,30 @@ from functools import cache
 
 import casadi as ca
 
-from aeromanip.model import Model
+from aeromanip.model import Model, rbd
 
 
 def _blocks(model: Model, r):
-    """Split M_s(r) into the translational block and its couplings with xi = (omega, r_dot)."""
+    """Split M_s(r) into the coupling of v0 with xi = (omega, r_dot) and the xi block."""
     Ms = model.f_mass_matrix(r)
     rot = list(range(3)) + list(range(6, model.nv))
-    return Ms[3:6, 3:6], Ms[3:6, rot], Ms[rot, rot]
+    return Ms[3:6, rot], Ms[rot, rot]
 
 
 @cache
 def com_map(model: Model) -> ca.Function:
     """S(r) of (28), 3x(3+n): ``v = v0 + S(r) (omega, r_dot)``, all in base coordinates."""
     r = ca.SX.sym("r", model.n)
-    Mvv, Mvx, _ = _blocks(model, r)
-    return ca.Function("S", [r], [ca.solve(Mvv, Mvx)], ["r"], ["S"])
+    Mvx, _ = _blocks(model, r)
+    return ca.Function("S", [r], [Mvx / model.total_mass], ["r"], ["S"])
 
 
 @cache
 def reduced_mass_matrix(model: Model) -> ca.Function:
-    """M(r) of (31): ``M_xx - M_xv M_vv^{-1} M_vx``, (3+n)x(3+n), in (omega, r_dot) order."""
+    """M(r) of (31): ``M_xx - M_xv M_vv^{-1} M_vx`` with ``M_vv = m I``, (3+n)x(3+n), in (omega, r_dot) order."""
     r = ca.SX.sym("r", model.n)
-    Mvv, Mvx, Mxx = _blocks(model, r)
-    return ca.Function("M", [r], [Mxx - Mvx.T @ ca.solve(Mvv, Mvx)], ["r"], ["M"])
+    Mvx, Mxx = _blocks(model, r)
+    return ca.Function("M", [r], [Mxx - Mvx.T @ Mvx / model.total_mass], ["r"], ["M"])
 
 
 @cache
@@ -63,6 +68,20 @@ def mass_matrix_rate(model: Model) -> ca.Function:
     r, xi = ca.SX.sym("r", n), ca.SX.sym("xi", 3 + n)
     Mxi = reduced_mass_matrix(model)(r) @ xi
     return ca.Function("Mdot_xi", [r, xi], [ca.jtimes(Mxi, r, xi[3:])], ["r", "xi"], ["Mdot_xi"])
+
+
+@cache
+def reduced_torque(model: Model) -> ca.Function:
+    """``tau = M(r) xi_dot + dM/dt xi - [mu x omega; 1/2 xi^T dM/dr xi] + S^T e3 u`` for
+    (r, xi, xi_dot, u): the torques (N m) under which (32) gives ``d xi/dt = xi_dot`` with lift u (N).
+
+    The torque of (53) (and of (24) in base coordinates) before estimates; O(n) by
+    :func:`aeromanip.model.rbd.com_inverse_dynamics`.
+    """
+    n = model.n
+    r, xi, xidot, u = ca.SX.sym("r", n), ca.SX.sym("xi", 3 + n), ca.SX.sym("xi_dot", 3 + n), ca.SX.sym("u")
+    tau = rbd.com_inverse_dynamics(model.description.tree, r, xi, xidot, ca.vertcat(0, 0, u))
+    return ca.Function("reduced_torque", [r, xi, xidot, u], [tau], ["r", "xi", "xi_dot", "u"], ["tau"])
 
 
 @cache

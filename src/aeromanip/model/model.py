@@ -107,6 +107,17 @@ class Model:
             for i, name in enumerate(self.frame_names)
         }
 
+    @cached_property
+    def f_inverse_dynamics(self) -> ca.Function:
+        """CasADi function (R, r, xi, xidot) -> (wrench, tau_r): the base wrench (torque N m, force N;
+        base frame, at the base origin) and joint torques for which the forward dynamics give xidot
+        (the RNEA, O(n))."""
+        r, R = ca.SX.sym("r", self.n), ca.SX.sym("R", 3, 3)
+        xi, xidot = ca.SX.sym("xi", self.nv), ca.SX.sym("xidot", self.nv)
+        gen = rbd.inverse_dynamics(self.description.tree, R, r, xi, xidot, self.gravity)
+        return ca.Function("inverse_dynamics", [R, r, xi, xidot], [gen[:6], gen[6:]], ["R", "r", "xi", "xidot"],
+                           ["wrench", "tau_r"])
+
     def f_frame_pose(self, name: str) -> ca.Function:
         """CasADi function r -> 4x4 pose of frame ``name`` in the base frame."""
         try:

@@ -1,11 +1,13 @@
-"""Rigid-body algorithms on the lumped tree, as CasADi expressions: kinematics, CoM, CRBA, ABA.
+"""Rigid-body algorithms on the lumped tree, as CasADi expressions: kinematics, CoM, CRBA, ABA, RNEA.
 
 Spatial vectors are angular first, in body coordinates at the body frame origin: the order of
 the base twist ``xi = (omega0, v0, r_dot)``. The base is body 0; the child of moving joint k is
 body k + 1 (see :class:`aeromanip.model.description.Tree`). References: Featherstone, *Rigid
 Body Dynamics Algorithms* (2008): the composite-rigid-body algorithm (CRBA, ch. 6) gives the
-mass matrix M_s of (27) and the articulated-body algorithm (ABA, ch. 7) the forward dynamics in
-O(n), both for a floating base.
+mass matrix M_s of (27), the articulated-body algorithm (ABA, ch. 7) the forward dynamics in
+O(n) and the recursive Newton-Euler algorithm (RNEA, ch. 5) the inverse dynamics in O(n), all for a
+floating base. :func:`com_inverse_dynamics` is the RNEA in the CoM coordinates of §4.1: the
+torques of (53) and (24) without the reduced mass matrix (derivation in its docstring).
 
 Why ours rather than adam-robotics 0.5: its CasADi backend fails on models with no moving joint,
 on prismatic joints and in its frame Jacobians (so its ABA cannot take the base wrench).
@@ -48,6 +50,28 @@ def plucker(R, p):
     """Motion transform from parent to child coordinates for a child frame (R, p) in the parent."""
     Rt = R.T
     return ca.vertcat(ca.horzcat(Rt, ca.DM.zeros(3, 3)), ca.horzcat(-Rt @ skew(p), Rt))
+
+
+def _to_child(R, p, v):
+    """``X v`` for X = plucker(R, p): a motion vector from parent to child coordinates."""
+    w = v[:3]
+    return ca.vertcat(R.T @ w, R.T @ (v[3:] - ca.cross(p, w)))
+
+
+def _to_parent(R, p, f):
+    """``X^T f`` for X = plucker(R, p): a force vector from child to parent coordinates."""
+    n, fl = R @ f[:3], R @ f[3:]
+    return ca.vertcat(n + ca.cross(p, fl), fl)
+
+
+def _cross_motion_times(v, m):
+    """``v x m`` for motion vectors (Featherstone's crm(v) m)."""
+    return ca.vertcat(ca.cross(v[:3], m[:3]), ca.cross(v[:3], m[3:]) + ca.cross(v[3:], m[:3]))
+
+
+def _cross_force_times(v, f):
+    """``v x* f`` for a motion vector v and a force vector f (crf(v) f)."""
+    return ca.vertcat(ca.cross(v[:3], f[:3]) + ca.cross(v[3:], f[3:]), ca.cross(v[:3], f[3:]))
 
 
 def _cross_motion(v):
@@ -173,3 +197,73 @@ def forward_dynamics(tree: Tree, R, r, xi, wrench, tau_r, gravity: float):
         rdd[k] = (u[k] - ca.dot(U[k], ap)) / D[k]
         a[k + 1] = ap + S[k] * rdd[k]
     return ca.vertcat(a[0] + a_g, *rdd)
+
+
+def _subtree_forces(tree: Tree, poses, v0, a0, rdot, rddot) -> list:
+    """RNEA passes: ``F[i]``, the force (body i coordinates, at its origin) that body i and its
+    subtree need for base twist v0, base spatial acceleration a0 and joint rates and accelerations."""
+    n = tree.n
+    S, I = [motion_subspace(j) for j in tree.joints], _inertias(tree)
+    v, a, F = [v0] + [None] * n, [a0] + [None] * n, [None] * (n + 1)
+    F[0] = I[0] @ a0 + _cross_force_times(v0, I[0] @ v0)
+    for k in tree.order:
+        p = tree.parents[k]
+        vj = S[k] * rdot[k]
+        v[k + 1] = _to_child(*poses[k], v[p]) + vj
+        a[k + 1] = _to_child(*poses[k], a[p]) + S[k] * rddot[k] + _cross_motion_times(v[k + 1], vj)
+        F[k + 1] = I[k + 1] @ a[k + 1] + _cross_force_times(v[k + 1], I[k + 1] @ v[k + 1])
+    for k in reversed(tree.order):
+        p = tree.parents[k]
+        F[p] = F[p] + _to_parent(*poses[k], F[k + 1])
+    return F
+
+
+def inverse_dynamics(tree: Tree, R, r, xi, xidot, gravity: float):
+    """Generalized forces ``(wrench, tau_r)`` for which :func:`forward_dynamics` gives ``xidot``, O(n).
+
+    ``wrench`` = (torque N m, force N) on the base at its origin in base coordinates, ``tau_r`` joint
+    torques (N m, or N for prismatic joints): ``M_s(r) xidot + h(r, xi) - g(R, r)`` with gravity
+    ``-gravity e_z`` in the world, as the fictitious upward acceleration of the base.
+    """
+    a_g = ca.vertcat(0, 0, 0, R.T @ ca.DM([0, 0, -gravity]))
+    poses = [joint_transform(j, r[k]) for k, j in enumerate(tree.joints)]
+    F = _subtree_forces(tree, poses, xi[:6], xidot[:6] - a_g, xi[6:], xidot[6:])
+    return ca.vertcat(F[0], *[ca.dot(motion_subspace(j), F[k + 1]) for k, j in enumerate(tree.joints)])
+
+
+def com_inverse_dynamics(tree: Tree, r, xi, xidot, force):
+    """Torques ``(tau_R, tau_r)`` (N m; N for prismatic joints) for which the vehicle under the
+    base force ``force`` (N, base coordinates, at the base origin; the lift is ``e3 u``) and gravity
+    has ``d/dt (omega, r_dot) = xidot`` at ``xi = (omega, r_dot)``; O(n).
+
+    This is the right-hand side of (53) and of (24) (without estimates):
+    ``M(r) xidot + dM/dt xi - [mu x omega; 1/2 xi^T dM/dr xi] + S^T force``. Derivation: (32) is the
+    full dynamics in the coordinates ``(p, R, r)`` with ``v = v0 + S xi`` (28); with ``force`` and
+    torques tau it gives ``M xidot = [mu x omega; 1/2 xi^T dM xi] - dM/dt xi + tau - S^T force``,
+    and M(r) is positive definite, so the tau above is the only one giving ``xidot``. The full
+    inverse dynamics gives the same tau when the base's linear acceleration is the one that goes
+    with ``xidot`` and ``force``: the force row of ``M_s a + h - g`` must equal ``force``. That row is
+    ``m a_v + f_0`` (the translational block of M_s is m I), so with ``f_0`` the base force of an
+    RNEA pass at zero linear base acceleration (fictitious, gravity included), the acceleration is
+    ``w = (force - f_0)/m`` and adds ``M_xv w = m S^T w``: for each subtree, the force
+    ``(h x w, m_sub w)`` of a pure translation (h its first moment of mass about the body origin,
+    m_sub its mass) projected on the joint axis. Gravity and R drop out (a uniform field only moves
+    the CoM), and so does v0 (the CoM velocity does not enter (32)): the pass runs at ``v0 = 0``
+    with zero gravity.
+    """
+    n, zero = tree.n, ca.DM.zeros(3)
+    poses = [joint_transform(j, r[k]) for k, j in enumerate(tree.joints)]
+    F = _subtree_forces(tree, poses, ca.vertcat(xi[:3], zero), ca.vertcat(xidot[:3], zero), xi[3:], xidot[3:])
+    mass = [b.mass for b in tree.bodies]
+    h = [ca.DM(b.mass * np.asarray(b.com, float)) for b in tree.bodies]
+    for k in reversed(tree.order):
+        p, (R, pos) = tree.parents[k], poses[k]
+        mass[p] += mass[k + 1]
+        h[p] = h[p] + R @ h[k + 1] + mass[k + 1] * pos
+    w = [(force - F[0][3:]) / mass[0]] + [None] * n
+    tau_r = [None] * n
+    for k in tree.order:
+        w[k + 1] = poses[k][0].T @ w[tree.parents[k]]
+        shift = ca.vertcat(ca.cross(h[k + 1], w[k + 1]), mass[k + 1] * w[k + 1])
+        tau_r[k] = ca.dot(motion_subspace(tree.joints[k]), F[k + 1] + shift)
+    return ca.vertcat(F[0][:3] + ca.cross(h[0], w[0]), *tau_r)
