@@ -38,12 +38,17 @@ def median_time(fn, repeats: int, per: int = 1) -> float:
     return float(np.median(out))
 
 
-def build(urdf_path: Path):
+ZOO = Path(__file__).parents[1] / "tests" / "data" / "zoo"
+# a published 5-joint aerial manipulator (tilted hexarotor), with joint origins at multiples of pi/2
+HEXTILT = (ZOO / "example-robot-data" / "hextilt_flying_arm_5.urdf", "hextilt__base_link")
+
+
+def build(urdf_path: Path, base_link: str | None = None):
     import aeromanip
     from aeromanip.control import Reference, make_controller
     from aeromanip.reference import MinSnap
 
-    model = aeromanip.load_urdf(urdf_path)
+    model = aeromanip.load_urdf(urdf_path, base_link=base_link)
     n = model.n
     ref = Reference(
         MinSnap([0.0, 2.0], [[0, 0, 0], [0.5, 0.2, 0.3]]),
@@ -92,7 +97,7 @@ def reference_function(reference):
     return ca.Function("reference", [t, reference.symbol], out)
 
 
-def op_counts(urdf_path: Path) -> dict:
+def op_counts(urdf_path: Path, base_link: str | None = None) -> dict:
     """Instruction counts of the pieces, each its own function: the reference, the geometric law,
     its torque (53), the plant's ABA, the allocation (Y6 rotors of the hexrotor preset), and one
     closed-loop step with the law at every RKMK4 stage (the four stages and the glue)."""
@@ -100,7 +105,7 @@ def op_counts(urdf_path: Path) -> dict:
     from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
     from aeromanip.sim.closed_loop import loop_step
 
-    model, c = build(urdf_path)
+    model, c = build(urdf_path, base_link)
     pieces = {
         "reference": reference_function(c.reference),
         "law (geometric, cay)": c.law,
@@ -236,6 +241,7 @@ def main() -> None:
         path.write_text(chain_urdf(n))
     print("\ninstructions per piece (CasADi SX, common subexpressions shared)")
     counts = {label: op_counts(path) for label, path in {**models, **chains}.items()}
+    counts["hextilt arm (5 joints)"] = op_counts(*HEXTILT)
     print(f"  {'':28s}" + "".join(f"{label.split(' (')[0]:>16s}" for label in counts))
     for piece in next(iter(counts.values())):
         print(f"  {piece:28s}" + "".join(f"{c[piece]:16,d}" for c in counts.values()))

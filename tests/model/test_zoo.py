@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from pin_ref import PinRef
+from pin_ref import PinRef, snapped_urdf
 
 import aeromanip
 
@@ -33,7 +33,7 @@ def test_published_urdf_loads_and_matches_pinocchio(file):
     assert model.total_mass == pytest.approx(spec["mass"], rel=1e-12)
     for name in model.frame_names:
         assert np.all(np.isfinite(model.frame_pose(name, np.zeros(model.n)))), name
-    pm = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    pm = pin.buildModelFromXML(snapped_urdf(path.read_text()), pin.JointModelFreeFlyer())
     if pm.frames[pm.getFrameId(model.description.base, pin.BODY)].parentJoint != 1:
         pytest.skip("Pinocchio's free flyer sits on another link (a virtual base chain above the vehicle)")
     ref = PinRef(pm, model)

@@ -46,20 +46,15 @@ def motion_subspace(joint: Joint) -> ca.DM:
     return ca.DM(np.r_[np.zeros(3), a] if joint.type == "prismatic" else np.r_[a, np.zeros(3)])
 
 
-def plucker(R, p):
-    """Motion transform from parent to child coordinates for a child frame (R, p) in the parent."""
-    Rt = R.T
-    return ca.vertcat(ca.horzcat(Rt, ca.DM.zeros(3, 3)), ca.horzcat(-Rt @ skew(p), Rt))
-
-
 def _to_child(R, p, v):
-    """``X v`` for X = plucker(R, p): a motion vector from parent to child coordinates."""
+    """``X v``: a motion vector from parent to child coordinates, for the child frame (R, p) in the
+    parent; X = [[R^T, 0], [-R^T skew(p), R^T]] is Featherstone's motion transform."""
     w = v[:3]
     return ca.vertcat(R.T @ w, R.T @ (v[3:] - ca.cross(p, w)))
 
 
 def _to_parent(R, p, f):
-    """``X^T f`` for X = plucker(R, p): a force vector from child to parent coordinates."""
+    """``X^T f``: a force vector from child to parent coordinates (X as in :func:`_to_child`)."""
     n, fl = R @ f[:3], R @ f[3:]
     return ca.vertcat(n + ca.cross(p, fl), fl)
 
@@ -74,13 +69,39 @@ def _cross_force_times(v, f):
     return ca.vertcat(ca.cross(v[:3], f[:3]) + ca.cross(v[3:], f[3:]), ca.cross(v[:3], f[3:]))
 
 
-def _cross_motion(v):
-    w, u = skew(v[:3]), skew(v[3:])
-    return ca.vertcat(ca.horzcat(w, ca.DM.zeros(3, 3)), ca.horzcat(u, w))
+def _mirror(A):
+    """The symmetric matrix with A's upper triangle: the lower one is never computed (CasADi drops
+    the unused entries of a product)."""
+    n = A.shape[0]
+    return ca.vertcat(*[ca.horzcat(*[A[min(i, j), max(i, j)] for j in range(n)]) for i in range(n)])
 
 
-def _cross_force(v):
-    return -_cross_motion(v).T
+def _congruence(R, p, A):
+    """``X^T A X`` (X as in :func:`_to_child`) for a symmetric 6x6 A (inertia, child coordinates) to the
+    parent: the blocks rotated, then shifted by ``P = skew(p)``; symmetric blocks by their upper triangles."""
+    A11, A12, A22 = R @ A[:3, :3] @ R.T, R @ A[:3, 3:] @ R.T, R @ A[3:, 3:] @ R.T
+    P = skew(p)
+    K = P @ A12.T
+    top = _mirror(A11 + K + K.T - P @ A22 @ P)
+    return ca.vertcat(ca.horzcat(top, A12 + P @ A22), ca.horzcat(A12.T - A22 @ P, _mirror(A22)))
+
+
+def _ldl_solve(A, b):
+    """``A^{-1} b`` for a symmetric positive definite A by unrolled LDL^T (no pivoting or square
+    roots are needed for SPD matrices)."""
+    n = A.shape[0]
+    L, D = [[None] * n for _ in range(n)], [None] * n
+    for j in range(n):
+        D[j] = A[j, j] - sum((L[j][k] * L[j][k] * D[k] for k in range(j)), ca.SX(0))
+        for i in range(j + 1, n):
+            L[i][j] = (A[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), ca.SX(0))) / D[j]
+    y = [None] * n
+    for i in range(n):
+        y[i] = b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))
+    x = [None] * n
+    for i in reversed(range(n)):
+        x[i] = y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))
+    return ca.vertcat(*x)
 
 
 def spatial_inertia(mass: float, com, inertia) -> np.ndarray:
@@ -119,11 +140,9 @@ def center_of_mass(tree: Tree, r):
     return acc / total
 
 
-def _transforms(tree: Tree, r):
-    X = []
-    for k, j in enumerate(tree.joints):
-        X.append(plucker(*joint_transform(j, r[k])))
-    return X
+def _poses(tree: Tree, r) -> list:
+    """(R, p) of each moving joint's child in its parent body."""
+    return [joint_transform(j, r[k]) for k, j in enumerate(tree.joints)]
 
 
 def _inertias(tree: Tree) -> list:
@@ -133,11 +152,11 @@ def _inertias(tree: Tree) -> list:
 def mass_matrix(tree: Tree, r):
     """M_s(r) of (27) by the CRBA: (6+n)x(6+n) in the order (omega0, v0, r_dot)."""
     n = tree.n
-    X, S = _transforms(tree, r), [motion_subspace(j) for j in tree.joints]
+    X, S = _poses(tree, r), [motion_subspace(j) for j in tree.joints]
     Ic = _inertias(tree)
     for k in reversed(tree.order):
         p = tree.parents[k]
-        Ic[p] = Ic[p] + X[k].T @ Ic[k + 1] @ X[k]
+        Ic[p] = Ic[p] + _congruence(*X[k], Ic[k + 1])
     H = ca.SX.zeros(6 + n, 6 + n)
     H[:6, :6] = Ic[0]
     for k in range(n):
@@ -145,7 +164,7 @@ def mass_matrix(tree: Tree, r):
         H[6 + k, 6 + k] = ca.dot(S[k], F)
         j = k
         while True:
-            F = X[j].T @ F
+            F = _to_parent(*X[j], F)
             b = tree.parents[j]
             if b == 0:
                 H[:6, 6 + k] = F
@@ -164,36 +183,35 @@ def forward_dynamics(tree: Tree, R, r, xi, wrench, tau_r, gravity: float):
     ``-gravity e_z`` in the world.
     """
     n = tree.n
-    X, S, I = _transforms(tree, r), [motion_subspace(j) for j in tree.joints], _inertias(tree)
+    X, S, I = _poses(tree, r), [motion_subspace(j) for j in tree.joints], _inertias(tree)
     v, c = [None] * (n + 1), [None] * n
     v[0] = xi[:6]
     IA = list(I)
     pA = [None] * (n + 1)
-    pA[0] = _cross_force(v[0]) @ I[0] @ v[0] - wrench
+    pA[0] = _cross_force_times(v[0], I[0] @ v[0]) - wrench
     for k in tree.order:
-        qd = xi[6 + k]
-        vj = X[k] @ v[tree.parents[k]] + S[k] * qd
-        c[k] = _cross_motion(vj) @ (S[k] * qd)
-        v[k + 1] = vj
-        pA[k + 1] = _cross_force(vj) @ I[k + 1] @ vj
+        vj = S[k] * xi[6 + k]
+        v[k + 1] = _to_child(*X[k], v[tree.parents[k]]) + vj
+        c[k] = _cross_motion_times(v[k + 1], vj)
+        pA[k + 1] = _cross_force_times(v[k + 1], I[k + 1] @ v[k + 1])
     U, D, u = [None] * n, [None] * n, [None] * n
     for k in reversed(tree.order):
         Ia, pa = IA[k + 1], pA[k + 1]
         U[k] = Ia @ S[k]
         D[k] = ca.dot(S[k], U[k])
         u[k] = tau_r[k] - ca.dot(S[k], pa)
-        Ia = Ia - U[k] @ U[k].T / D[k]
+        Ia = _mirror(Ia - U[k] @ U[k].T / D[k])
         pa = pa + Ia @ c[k] + U[k] * u[k] / D[k]
         p = tree.parents[k]
-        IA[p] = IA[p] + X[k].T @ Ia @ X[k]
-        pA[p] = pA[p] + X[k].T @ pa
+        IA[p] = IA[p] + _congruence(*X[k], Ia)
+        pA[p] = pA[p] + _to_parent(*X[k], pa)
     # gravity as a fictitious upward acceleration of the base (Featherstone 7.3)
     a_g = ca.vertcat(0, 0, 0, R.T @ ca.DM([0, 0, -gravity]))
     a = [None] * (n + 1)
-    a[0] = -ca.solve(IA[0], pA[0])
+    a[0] = -_ldl_solve(IA[0], pA[0])
     rdd = [None] * n
     for k in tree.order:
-        ap = X[k] @ a[tree.parents[k]] + c[k]
+        ap = _to_child(*X[k], a[tree.parents[k]]) + c[k]
         rdd[k] = (u[k] - ca.dot(U[k], ap)) / D[k]
         a[k + 1] = ap + S[k] * rdd[k]
     return ca.vertcat(a[0] + a_g, *rdd)
@@ -226,7 +244,7 @@ def inverse_dynamics(tree: Tree, R, r, xi, xidot, gravity: float):
     ``-gravity e_z`` in the world, as the fictitious upward acceleration of the base.
     """
     a_g = ca.vertcat(0, 0, 0, R.T @ ca.DM([0, 0, -gravity]))
-    poses = [joint_transform(j, r[k]) for k, j in enumerate(tree.joints)]
+    poses = _poses(tree, r)
     F = _subtree_forces(tree, poses, xi[:6], xidot[:6] - a_g, xi[6:], xidot[6:])
     return ca.vertcat(F[0], *[ca.dot(motion_subspace(j), F[k + 1]) for k, j in enumerate(tree.joints)])
 
@@ -252,7 +270,7 @@ def com_inverse_dynamics(tree: Tree, r, xi, xidot, force):
     with zero gravity.
     """
     n, zero = tree.n, ca.DM.zeros(3)
-    poses = [joint_transform(j, r[k]) for k, j in enumerate(tree.joints)]
+    poses = _poses(tree, r)
     F = _subtree_forces(tree, poses, ca.vertcat(xi[:3], zero), ca.vertcat(xidot[:3], zero), xi[3:], xidot[3:])
     mass = [b.mass for b in tree.bodies]
     h = [ca.DM(b.mass * np.asarray(b.com, float)) for b in tree.bodies]
