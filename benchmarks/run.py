@@ -99,22 +99,41 @@ def reference_function(reference):
 
 def op_counts(urdf_path: Path, base_link: str | None = None) -> dict:
     """Instruction counts of the pieces, each its own function: the reference, the geometric law,
-    its torque (53), the plant's ABA, the allocation (Y6 rotors of the hexrotor preset), and one
-    closed-loop step with the law at every RKMK4 stage (the four stages and the glue)."""
+    its torque (53), the plant's ABA, the allocation (Y6 rotors of the hexrotor preset: the
+    minimum-norm path of a request within the limits, and the enumeration that runs only when
+    saturated), and one closed-loop step with the law at every RKMK4 stage (the four stages and the glue)."""
     from aeromanip.dynamics import com
     from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
     from aeromanip.sim.closed_loop import loop_step
 
     model, c = build(urdf_path, base_link)
+    allocation = RotorLayout.preset(**HEXROTOR_Y6).f_allocate
     pieces = {
         "reference": reference_function(c.reference),
         "law (geometric, cay)": c.law,
         "torque (53)": com.reduced_torque(model),
         "ABA": model.f_forward_dynamics_wrench,
-        "allocation (Y6)": RotorLayout.preset(**HEXROTOR_Y6).f_allocate,
+        "allocation (Y6), unsaturated": allocation.find_function("allocate_unsaturated"),
+        "allocation (Y6), enumeration": allocation.find_function("allocate_enumerated"),
         "closed-loop step": loop_step(c, DT),
     }
     return {k: instructions(f) for k, f in pieces.items()}
+
+
+def bench_allocation() -> dict:
+    """One compiled allocation call (Y6 rotors, 2000 calls in one function), a hover request within
+    the limits and a saturated one."""
+    from aeromanip.compiled import compile_function
+    from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
+
+    calls, f = 2000, RotorLayout.preset(**HEXROTOR_Y6).f_allocate
+    u, tau = ca.SX.sym("u"), ca.SX.sym("tau", 3)
+    loop = compile_function(ca.Function("allocations", [u, tau], [f(u, tau)[0]]).map(calls, "serial"))
+    res = {}
+    for label, (lift, torque) in (("within limits", (18.6, [0.01, -0.02, 0.001])), ("saturated", (18.6, [3.0, -2.0, 0.5]))):
+        U, T = np.full((1, calls), lift), np.tile(np.array(torque)[:, None], (1, calls))
+        res[f"allocation (Y6 rotors), {label}"] = median_time(lambda: loop(U, T), 7, calls)
+    return res
 
 
 def bench_flight(model, reference, x0):
@@ -255,6 +274,9 @@ def main() -> None:
         for k, v in rows.items():
             ratio = "" if k == "build + compile" else f"{v / ref:8.2f}x"
             print(f"  {k:48s} {fmt(v)}  {ratio}")
+    print("\nallocation: one compiled call")
+    for k, v in bench_allocation().items():
+        print(f"  {k:48s} {fmt(v)}")
     print("\nRotorPy (its own Crazyflie quadrotor, scipy integrator per step)")
     for k, v in bench_rotorpy().items():
         print(f"  {k:48s} {fmt(v)}")

@@ -282,6 +282,11 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     The layout is fixed, so every candidate's linear solve is a constant matrix computed here
     (stage 3's request-dependent column is eliminated with a left null vector); the expression
     is a few multiplications per candidate and a selection.
+
+    When B has full row rank, a request whose minimum-norm solution (stage 1 with no bound active,
+    ``y = B^T (B B^T)^{-1} c``) is within the box and whose lift is within range is answered by it
+    alone: the returned function (an MX function, kept as a call when called on SX) evaluates the
+    enumeration, ``allocate_enumerated``, only for the other requests.
     """
     W = layout.wrench_matrix()
     k = W.shape[1]
@@ -332,6 +337,7 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
                 rhs = c - (B[:, list(S)] @ (0.5 * np.array(signs)) if S else 0)
                 y[F] = K @ rhs
                 cands.append((y, feasible(y), ca.dot(y, y)))
+    free0 = cands[0][0] if np.linalg.matrix_rank(B) == m else None  # the candidate with no bound active
     y1, ok1 = select(cands)
 
     # stage 2: kept rows exact; yaw as close as possible
@@ -383,11 +389,26 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     y = ca.if_else(ok1, y1, ca.if_else(ok2, y2, ca.if_else(ok3, y3, fallback)))
     stage = ca.if_else(ok1, 1, ca.if_else(ok2, 2, ca.if_else(ok3, 3, 4)))
     stage = ca.if_else(ca.logic_and(stage == 1, u_c != u), 2, stage)  # lift clipped: not met exactly
-    thrusts = mid + span * y
-    rotor = ca.sqrt(ca.fmax(thrusts / ca.DM([r.kt for r in layout.rotors]), 0)) if layout.speed_based else thrusts
-    wrench = ca.DM(W) @ thrusts
-    return ca.Function("allocate", [u, tau], [rotor, thrusts, wrench, stage], ["u", "tau_R"],
-                       ["rotor", "thrusts", "wrench", "stage"])
+
+    def outputs(y, stage):
+        thrusts = mid + span * y
+        rotor = ca.sqrt(ca.fmax(thrusts / ca.DM([r.kt for r in layout.rotors]), 0)) if layout.speed_based else thrusts
+        return ca.vertcat(rotor, thrusts, ca.DM(W) @ thrusts, stage)
+
+    names = (["u", "tau_R"], ["rotor", "thrusts", "wrench", "stage"])
+    sizes = np.cumsum([0, k, k, 6, 1]).tolist()
+    if free0 is None:  # no exact unconstrained solution: every request needs the enumeration
+        return ca.Function("allocate", [u, tau], ca.vertsplit(outputs(y, stage), sizes), *names)
+    # Fast path: the first stage-1 candidate (no bound active) is the minimum of |y|^2 over B y = c,
+    # so when it is within the box and the lift within its range it is the allocation; only
+    # otherwise does the enumeration run (a conditional call, skipped at run time).
+    fast = ca.Function("allocate_unsaturated", [u, tau], [outputs(free0, 1), ca.logic_and(feasible(free0), u_c == u)])
+    enumerated = ca.Function("allocate_enumerated", [u, tau], [outputs(y, stage)])
+    U, T, packed = ca.MX.sym("u"), ca.MX.sym("tau", 3), ca.MX.sym("packed", sizes[-1])
+    keep = ca.Function("keep", [U, T, packed], [packed])
+    switch = ca.Function.conditional("allocate_switch", [keep], ca.Function("saturated", [U, T, packed], [enumerated(U, T)]))
+    out, ok = fast(U, T)
+    return ca.Function("allocate", [U, T], ca.vertsplit(switch(1 - ok, U, T, out), sizes), *names, {"never_inline": True})
 
 
 # Hexrotor preset (paper §5: Y6, three spokes at 120 degrees): 0.275 m spokes and 10-inch

@@ -223,3 +223,25 @@ def test_thrust_only_rotors_record_thrusts_equal_to_the_speed_rotors_run(tmp_pat
         np.testing.assert_allclose(b.data[f"f_{i}"], kt * a.data[f"w_{i}"] ** 2, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(b.data["com_x"], a.data["com_x"], atol=1e-9)
     assert b.summary["max_rotor_thrust_n"] == pytest.approx(kt * a.summary["max_rotor_speed_rad_s"] ** 2, rel=1e-9)
+
+
+@pytest.mark.parametrize("name", [*PRESETS, "tilted"])
+def test_fast_path_gives_the_enumeration_result(name):
+    """The minimum-norm fast path (taken when the request is within the limits) and the conditional
+    enumeration give exactly what the enumeration alone gives, saturated or not."""
+    from test_tilted import tilted
+
+    lay = tilted() if name == "tilted" else layout(name)
+    f = lay.f_allocate
+    full = f.find_function("allocate_enumerated")
+    A, (lo, hi) = lay.allocation_matrix(), lay.bounds
+    rng = np.random.default_rng(11)
+    feasible = rng.uniform(lo, hi, size=(100, A.shape[1])) @ A.T
+    wild = feasible * rng.uniform(0.5, 3.0, size=feasible.shape)
+    stages = []
+    for w in np.r_[feasible, wild, [[A[0] @ hi * 1.5, 0, 0, 0], [-1.0, 0, 0, 0]]]:
+        got = np.concatenate([np.array(v).ravel() for v in f(w[0], w[1:])])
+        want = np.array(full(w[0], w[1:])).ravel()
+        np.testing.assert_array_equal(got, want)
+        stages.append(want[-1])
+    assert min(stages) == 1 and max(stages) > 1  # both paths taken
