@@ -1,7 +1,30 @@
 """Pinocchio as the reference: our state and input orders mapped to its free-flyer model."""
 
+import math
+import re
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
+
+from aeromanip.model.description import SNAP_MIN_DECIMALS
+
+
+def snapped_urdf(text: str) -> str:
+    """URDF text with each joint-origin angle that aeromanip snaps to k pi/2 (printed with at least
+    SNAP_MIN_DECIMALS decimals, k pi/2 within half a unit of the last) written out in full, so that
+    Pinocchio reads the same model. The rule is restated here from the printed text itself."""
+    def angle(a: str) -> str:
+        decimals = len(a.partition(".")[2]) if "e" not in a.lower() else 0
+        k = round(float(a) / (math.pi / 2))
+        if decimals >= SNAP_MIN_DECIMALS and abs(float(a) - k * math.pi / 2) <= 0.5 * 10.0**-decimals:
+            return repr(k * math.pi / 2)
+        return a
+
+    def origin(m):
+        return re.sub(r'rpy="([^"]*)"', lambda r: 'rpy="' + " ".join(angle(a) for a in r.group(1).split()) + '"', m.group(0))
+
+    return re.sub(r"<joint\b.*?</joint>", lambda j: re.sub(r"<origin\b[^>]*>", origin, j.group(0)), text, flags=re.S)
 
 
 class PinRef:
@@ -19,11 +42,11 @@ class PinRef:
 
     @classmethod
     def from_file(cls, path, model):
-        return cls(pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer()), model)
+        return cls.from_text(Path(path).read_text(), model)
 
     @classmethod
     def from_text(cls, text, model):
-        return cls(pin.buildModelFromXML(text, pin.JointModelFreeFlyer()), model)
+        return cls(pin.buildModelFromXML(snapped_urdf(text), pin.JointModelFreeFlyer()), model)
 
     def q(self, p0, R, r):
         q = np.zeros(self.pm.nq)
@@ -47,3 +70,7 @@ class PinRef:
     def forward_dynamics(self, q, xi, u, tau):
         """Our d xi/dt from Pinocchio's ABA, lift u along base z and tau = (tau_R, tau_r)."""
         return pin.aba(self.pm, self.pd, q, self.v(xi), self.v(np.r_[tau[:3], 0.0, 0.0, u, tau[3:]]))[self.perm]
+
+    def inverse_dynamics(self, q, xi, xidot):
+        """Our (wrench, tau_r) from Pinocchio's RNEA: base torque, base force, joint torques."""
+        return pin.rnea(self.pm, self.pd, q, self.v(xi), self.v(xidot))[self.perm]
