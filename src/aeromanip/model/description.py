@@ -4,8 +4,9 @@ URDF is parsed by ``urdf_parser_py``. The description keeps every link and joint
 link frames are the model's frames); :attr:`ModelDescription.tree` lumps the links behind fixed
 joints into the body of their nearest moving ancestor, which is what the dynamics are built on.
 Zero-mass links behind fixed joints are then just frames, and point masses are fine wherever the
-mass matrix stays positive definite (:class:`aeromanip.model.Model` checks it). Geometry is
-ignored.
+mass matrix stays positive definite (:class:`aeromanip.model.Model` checks it). The links'
+``<visual>`` geometry is kept for drawing only (:attr:`ModelDescription.visuals`); the dynamics
+ignore it.
 """
 
 from __future__ import annotations
@@ -67,6 +68,28 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class Visual:
+    """One piece of a link's visual geometry, at ``pose`` (4x4) in the link frame; for drawing only.
+
+    ``kind`` and ``size`` (m): ``"box"`` (full extents x, y, z), ``"cylinder"`` (radius, length
+    along z, centred), ``"sphere"`` (radius,), ``"capsule"`` (radius, length between the cap
+    centres, along z), ``"ellipsoid"`` (semi-axes x, y, z), or ``"mesh"``: the file ``mesh``
+    (resolved; it may be missing) scaled by ``size`` per axis, or, from MJCF, MuJoCo's compiled
+    ``vertices`` (m, in the visual's frame; ``size`` is then 1, 1, 1) with triangle ``faces``.
+    ``rgba``: colour in 0..1, or None when not given.
+    """
+
+    link: str
+    kind: str
+    size: tuple[float, ...]
+    pose: np.ndarray
+    mesh: Path | None = None
+    vertices: np.ndarray | None = None
+    faces: np.ndarray | None = None
+    rgba: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True)
 class Frame:
     """A link frame fixed to body ``body`` of a :class:`Tree`, at ``pose`` (4x4) in that body's frame."""
 
@@ -112,7 +135,7 @@ class ModelDescription:
     """A validated kinematic tree: the base link, bodies and joints (file order), and the source.
 
     ``bodies`` and ``joints`` are the links and joints as described (every link a frame);
-    ``tree`` is the lumped tree of the dynamics.
+    ``tree`` is the lumped tree of the dynamics; ``visuals`` the links' visual geometry.
     """
 
     name: str
@@ -120,6 +143,7 @@ class ModelDescription:
     bodies: dict[str, Body]
     joints: list[Joint]
     source: str
+    visuals: tuple[Visual, ...] = ()
 
     @property
     def moving_joints(self) -> list[Joint]:
@@ -352,8 +376,49 @@ def _joint(j, source: str) -> Joint:
     return Joint(j.name, j.type, j.parent, j.child, origin, axis, **limits)
 
 
+def _mesh_file(filename: str, folder: Path) -> Path:
+    """A URDF mesh reference as a path: relative to ``folder``; ``package://PKG/REST`` as REST in the
+    first folder named PKG, or holding PKG, from ``folder`` upwards (without a ROS package index)."""
+    if not filename.startswith("package://"):
+        return folder / filename.removeprefix("file://")
+    pkg, _, rest = filename.removeprefix("package://").partition("/")
+    for f in (folder, *folder.parents):
+        candidates = [f / rest] if f.name == pkg else []
+        for c in [*candidates, f / pkg / rest]:
+            if c.is_file():
+                return c
+    return folder / rest
+
+
+def _visuals(robot, folder: Path) -> tuple[Visual, ...]:
+    """The links' ``<visual>`` elements; unknown geometry is left out."""
+    colors = {m.name: m.color.rgba for m in robot.materials if m.color is not None}
+    out = []
+    for link in robot.links:
+        for v in link.visuals:
+            g = v.geometry
+            if isinstance(g, urdf.Box):
+                kind, size, mesh = "box", tuple(g.size), None
+            elif isinstance(g, urdf.Cylinder):
+                kind, size, mesh = "cylinder", (g.radius, g.length), None
+            elif isinstance(g, urdf.Sphere):
+                kind, size, mesh = "sphere", (g.radius,), None
+            elif isinstance(g, urdf.Mesh):
+                kind, size, mesh = "mesh", tuple(g.scale or (1.0, 1.0, 1.0)), _mesh_file(g.filename, folder)
+            else:
+                continue
+            material = v.material
+            rgba = None
+            if material is not None:
+                rgba = material.color.rgba if material.color is not None else colors.get(material.name)
+            out.append(Visual(link.name, kind, tuple(map(float, size)), _pose(v.origin), mesh,
+                              rgba=tuple(map(float, rgba)) if rgba else None))
+    return tuple(out)
+
+
 def describe_urdf(text: str, source: str = "<string>", base_link: str | None = None) -> ModelDescription:
-    """Parse and validate URDF text; raise :class:`ModelError` naming the element at fault."""
+    """Parse and validate URDF text; raise :class:`ModelError` naming the element at fault. Mesh
+    files are looked up beside ``source`` (the current folder for text)."""
     robot = _parse(text, source)
     link_names = [l.name for l in robot.links]
     joint_names = [j.name for j in robot.joints]
@@ -442,7 +507,7 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
             raise ModelError(f"{source}: joint '{j.name}' moves no mass (link '{j.child}' and its children are massless)")
     if inert(base):
         raise ModelError(f"{source}: the model has no mass")
-    return ModelDescription(robot.name, base, bodies, joints, source)
+    return ModelDescription(robot.name, base, bodies, joints, source, _visuals(robot, Path(source).parent))
 
 
 def read_text(path: Path) -> str:

@@ -21,7 +21,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from aeromanip.model.description import Body, Joint, ModelDescription, ModelError, _duplicates, read_text, root_tag
+from aeromanip.model.description import Body, Joint, ModelDescription, ModelError, Visual, _duplicates, read_text, root_tag
 from aeromanip.rotors import Rotor
 
 _OBJ = mujoco.mjtObj
@@ -30,6 +30,16 @@ FREE, BALL, SLIDE, HINGE = (int(mujoco.mjtJoint.mjJNT_FREE), int(mujoco.mjtJoint
                             int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE))  # MuJoCo has no others
 TRN_JOINT, TRN_SITE = int(mujoco.mjtTrn.mjTRN_JOINT), int(mujoco.mjtTrn.mjTRN_SITE)
 DYN_NONE, GAIN_FIXED, BIAS_NONE = int(mujoco.mjtDyn.mjDYN_NONE), int(mujoco.mjtGain.mjGAIN_FIXED), int(mujoco.mjtBias.mjBIAS_NONE)
+_G = mujoco.mjtGeom
+# geom type -> (our kind, its size from MuJoCo's half-sizes)
+_SHAPES = {
+    int(_G.mjGEOM_BOX): ("box", lambda s: 2 * s),
+    int(_G.mjGEOM_CYLINDER): ("cylinder", lambda s: (s[0], 2 * s[1])),
+    int(_G.mjGEOM_SPHERE): ("sphere", lambda s: s[:1]),
+    int(_G.mjGEOM_CAPSULE): ("capsule", lambda s: (s[0], 2 * s[1])),
+    int(_G.mjGEOM_ELLIPSOID): ("ellipsoid", lambda s: s),
+}
+MESH = int(_G.mjGEOM_MESH)
 
 
 def _transform(pos, quat=None) -> np.ndarray:
@@ -257,11 +267,33 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
         raise ModelError(f"{source}: base_link '{base_link}' is not a body or site of the free-flying tree")
     if base_link is not None and base_link != bodies[base]:
         tree_joints = _reroot(tree_joints, bodies[base], base_link, source)
-    description = ModelDescription(model_name, base_link or bodies[base], links, tree_joints, source)
+    description = ModelDescription(model_name, base_link or bodies[base], links, tree_joints, source,
+                                   _visuals(m, bodies, inside))
     try:
         return description, _thrusters(m, description, sites, inside, source), None
     except ModelError as e:  # the rigid bodies are fine: fly them with a layout given elsewhere
         return description, (), f"{e}; the file's actuators are left out (no model.rotors)"
+
+
+def _visuals(m: mujoco.MjModel, bodies: list[str], inside) -> tuple[Visual, ...]:
+    """The geoms of the free-flying tree that MuJoCo's viewer shows by default (groups 0-2; by
+    convention collision geoms sit in group 3), meshes as compiled (scaled, in the geom frame)."""
+    out = []
+    for g in range(m.ngeom):
+        b, kind = m.geom_bodyid[g], int(m.geom_type[g])
+        if not inside[b] or m.geom_group[g] > 2 or (kind not in _SHAPES and kind != MESH):
+            continue
+        pose, rgba = _transform(m.geom_pos[g], m.geom_quat[g]), tuple(map(float, m.geom_rgba[g]))
+        if kind == MESH:
+            k = m.geom_dataid[g]
+            v0, f0 = m.mesh_vertadr[k], m.mesh_faceadr[k]
+            vertices = np.array(m.mesh_vert[v0:v0 + m.mesh_vertnum[k]], float)
+            faces = np.array(m.mesh_face[f0:f0 + m.mesh_facenum[k]], int)
+            out.append(Visual(bodies[b], "mesh", (1.0, 1.0, 1.0), pose, vertices=vertices, faces=faces, rgba=rgba))
+        else:
+            name, size = _SHAPES[kind]
+            out.append(Visual(bodies[b], name, tuple(map(float, size(m.geom_size[g]))), pose, rgba=rgba))
+    return tuple(out)
 
 
 def _thrusters(m: mujoco.MjModel, description: ModelDescription, sites: list[str], inside, source: str) -> tuple[Rotor, ...]:

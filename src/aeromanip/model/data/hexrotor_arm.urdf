@@ -10,6 +10,7 @@
   0.2 kg each, modelled as thin cylinders of radius 0.01 m along -z (a slender rod has
   I = m l^2/12 across its axis; the radius keeps the inertia positive definite).
   Link i frame sits at its joint; its CoM is l_i/2 down the link; the tip frame is l2 down link 2.
+  The <visual> elements (a hub, the arm's cylinders, a ball at the tip) are for drawing only.
 -->
 <robot name="hexrotor_arm">
   <link name="base">
@@ -18,6 +19,10 @@
       <mass value="1.5"/>
       <inertia ixx="0.0347" ixy="0" ixz="0" iyy="0.0459" iyz="0" izz="0.0760"/>
     </inertial>
+    <visual>
+      <geometry><cylinder radius="0.07" length="0.05"/></geometry>
+      <material name="hub"><color rgba="0.3 0.3 0.35 1"/></material>
+    </visual>
   </link>
   <link name="link1">
     <inertial>
@@ -25,6 +30,11 @@
       <mass value="0.2"/>
       <inertia ixx="0.001505" ixy="0" ixz="0" iyy="0.001505" iyz="0" izz="0.00001"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 -0.15" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.3"/></geometry>
+      <material name="arm"><color rgba="0.85 0.55 0.1 1"/></material>
+    </visual>
   </link>
   <link name="link2">
     <inertial>
@@ -32,8 +42,18 @@
       <mass value="0.2"/>
       <inertia ixx="0.001505" ixy="0" ixz="0" iyy="0.001505" iyz="0" izz="0.00001"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 -0.15" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.3"/></geometry>
+      <material name="arm"><color rgba="0.85 0.55 0.1 1"/></material>
+    </visual>
   </link>
-  <link name="tip"/>
+  <link name="tip">
+    <visual>
+      <geometry><sphere radius="0.02"/></geometry>
+      <material name="tool"><color rgba="0.8 0.15 0.15 1"/></material>
+    </visual>
+  </link>
   <joint name="shoulder" type="revolute">
     <parent link="base"/>
     <child link="link1"/>
