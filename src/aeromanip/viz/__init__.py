@@ -1,1 +1,1 @@
-"""Figures: time histories (Fig. 3) and vehicle frames (Fig. 2)."""
+"""Figures: time histories (Fig. 3), vehicle frames (Fig. 2), and the 3-D replay page in the browser."""
