@@ -1,0 +1,316 @@
+"""Tip tracking for any arm: an inverse kinematics of the tip about the system CoM, solved inside
+the law's expression graph (issue 12; paper §5, docs/ERRATA.md §9-10).
+
+The task. The desired system CoM ``x_d(t)``, the tip path ``y_d(t)`` (world, m) and the heading
+``psi(t)`` are given. ``R_h`` is the attitude of (43): third column ``c3 = b_d/|b_d|``, first column
+the heading projected off it (:func:`aeromanip.control.core.desired_attitude`). The desired
+attitude is ``R_d = R_h Rz(phi)``, which keeps ``R_d e3 = c3`` for every ``phi``, and the tip must
+satisfy (61) about the system CoM (ERRATA §9):
+
+    e(r, phi) = t(r) - c(r) - Rz(phi)^T v = 0,    v = R_h^T (y_d - x_d)  (m, heading frame),
+
+with ``t(r)`` the tip and ``c(r)`` the system CoM in the base frame. When the arm alone cannot move
+the tip in three dimensions (a planar arm: the preset, Borinot's), ``phi`` is an unknown, which is
+(59)-(60) in general form; otherwise ``phi = 0`` and the attitude keeps the heading. Redundancy
+(more unknowns ``y`` than the three equations) is resolved by the posture objective
+
+    f(y) = 1/2 |r - r_nom|^2 + 1/2 phi^2 + sum_i k ((r_i - (hi_i - delta))_+^4 + ((lo_i + delta) - r_i)_+^4) / delta^4
+
+(rad^2: nearest to the nominal posture and to the heading; the limit penalty is C^3, zero except
+within ``delta`` of a joint limit, so the second time derivatives the laws take stay continuous).
+The solution is the root ``z* = (y*, lambda*)`` of the optimality conditions (KKT)
+
+    F(z, v) = (grad f(y) + J(y, v)^T lambda, e(y, v)) = 0,    J = de/dy (3 x dim y).
+
+For a square task (dim y = 3) ``f`` only fixes the multipliers and ``y*`` solves (61) exactly.
+
+Why a rootfinder (route A of the issue) and not the IK as a controller state (route B). ``z*`` is
+a CasADi ``rootfinder`` (``fast_newton``) called in the SX graph of the law. Its derivatives come
+from the implicit function theorem, ``dz*/ds = -F_z^{-1} F_v dv/ds``, exactly, at every order the
+laws take along the flow (Flow.d twice), and they depend on the state only, never on the inputs.
+Route B would add IK states that the closed loop, the FlightController and the exported C would
+all have to integrate, and its solution only converges to the IK, so neither the tip target nor
+the closed form of (57)-(61) on the preset would be met exactly; route A is exact to the Newton
+tolerance and leaves every caller of the law unchanged. Checked before choosing: the rootfinder
+works inside SX graphs, with nested forward derivatives (third order matches finite differences),
+and ``fast_newton`` generates C that compiles (``newton`` does not).
+
+Newton needs a start, and the law has no memory: the start is a table of solutions along the
+reference at the nominal thrust ``b_d = m (p_d'' + g e3)``, computed before flight by continuation
+(:meth:`TipIK.plan`) and interpolated in t. The start does not change the root Newton converges
+to, only which one; the root's derivatives do not depend on it. Planning is also the feasibility
+check: a tip path out of reach, through a singular arm configuration or beyond a joint limit
+raises :class:`TipError` with the time, the distance and the joint. During the run the law
+monitors the IK residual and the smallest singular value of J (checks ``tip_ik``,
+``tip_singular``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from aeromanip.control.core import Check, desired_attitude
+from aeromanip.control.geometric import MIN_HEADING_SINE
+from aeromanip.control.tip import TipError
+from aeromanip.dynamics.euler import rot_z
+from aeromanip.model import Model
+
+LIMIT_BAND = 0.2  # rad: the limit penalty acts within this distance of a joint limit
+LIMIT_WEIGHT = 10.0  # the penalty at the limit, in units of f (rad^2)
+NEWTON_TOL = 1e-13  # |F|_inf at which Newton stops
+NEWTON_MAX_ITER = 30
+MAX_RESIDUAL = 1e-8  # |F|_inf above which the IK counts as failed (m, or rad for the stationarity rows)
+MIN_SINGULAR = 0.01  # smallest singular value of J relative to the arm's reach (m/rad per m)
+MAX_STEP = 0.5  # rad: largest distance of a solution from its start (planned or predicted) before it counts as a jump
+PLAN_STEP = 0.01  # s: default spacing of the planning samples
+
+
+def smallest_singular_value(J):
+    """Smallest singular value of a 3 x k CasADi matrix (k >= 3), from the eigenvalues of J J^T in
+    closed form (trigonometric solution of the characteristic cubic)."""
+    A = J @ J.T
+    q = (A[0, 0] + A[1, 1] + A[2, 2]) / 3
+    off = A[0, 1] ** 2 + A[0, 2] ** 2 + A[1, 2] ** 2
+    p = ca.sqrt(((A[0, 0] - q) ** 2 + (A[1, 1] - q) ** 2 + (A[2, 2] - q) ** 2 + 2 * off) / 6)
+    p = ca.fmax(p, 1e-15 * q + 1e-300)  # isotropic A: B = 0 and every eigenvalue is q
+    half_det = ca.det((A - q * ca.SX.eye(3)) / p) / 2
+    angle = ca.acos(ca.fmin(ca.fmax(half_det, -1), 1)) / 3
+    return ca.sqrt(ca.fmax(q + 2 * p * ca.cos(angle + 2 * np.pi / 3), 0))
+
+
+def task(reference, t, b_d):
+    """``(R_h, v, w, s)``: the heading attitude of (43) for thrust ``b_d`` (N), the tip offset
+    ``w = y_d - x_d`` (world, m), ``v = R_h^T w`` and ``s = |c3 x h|`` (the heading's margin)."""
+    R_h, _, s = desired_attitude(b_d, reference.yaw_expr(t))
+    w = reference.tip_expr(t) - reference.com_expr(t)
+    return R_h, R_h.T @ w, w, s
+
+
+@dataclass(frozen=True, eq=False)
+class TipPlan:
+    """IK solutions ``z = (r, [phi], lambda)`` (rows) at ``times`` (s) along a reference at nominal
+    thrust, with the task ``v`` (m) and the sensitivities ``dz*/dv`` there (one matrix per time)."""
+
+    times: np.ndarray
+    solutions: np.ndarray
+    tasks: np.ndarray
+    sensitivities: np.ndarray
+
+    def start(self, t, v):
+        """Newton's start for the task ``v`` at time ``t`` (CasADi): the solution interpolated in t
+        (held outside ``times``), moved to first order towards ``v``."""
+        k = self.solutions.shape[1]
+        if self.times.size == 1:
+            return ca.DM(self.solutions[0]) + ca.DM(self.sensitivities[0]) @ (v - ca.DM(self.tasks[0]))
+        table = np.hstack([self.solutions, self.tasks, self.sensitivities.reshape(self.times.size, -1, order="F")])
+        row = ca.interpolant("tip_start", "linear", [self.times], table.ravel())(ca.fmin(ca.fmax(t, self.times[0]), self.times[-1]))
+        return row[:k] + ca.reshape(row[k + 3 :], k, 3) @ (v - row[k : k + 3])
+
+
+@dataclass(frozen=True, eq=False)
+class TipIK:
+    """The IK of the tip about the system CoM for one model and tool frame (see the module docstring).
+
+    ``solver`` is the rootfinder ``(z0, v) -> z*`` (angles within half a turn of the start ``z0``); ``diagnostics`` gives ``(|F|_inf, sigma_min(J))``
+    at ``(z, v)``, ``sensitivity`` the implicit-function derivative ``dz*/dv = -F_z^{-1} F_v``; ``reach`` is the largest tip distance from the system CoM (m) over sampled
+    postures within the limits, for messages and to scale the singularity margin.
+    """
+
+    model: Model
+    tip_frame: str
+    nominal: np.ndarray
+    free_heading: bool
+    lower: np.ndarray
+    upper: np.ndarray
+    reach: float
+    solver: ca.Function
+    diagnostics: ca.Function
+    sensitivity: ca.Function
+
+    @property
+    def n_unknowns(self) -> int:
+        """dim y: the joints, and phi with a free heading."""
+        return self.model.n + self.free_heading
+
+    @classmethod
+    def from_model(cls, model: Model, tip_frame: str, nominal=None, free_heading: bool | None = None) -> "TipIK":
+        """Build the IK for ``model``'s frame ``tip_frame``; ``nominal`` posture (rad; default the
+        middle of each joint's limits, 0 without limits). ``free_heading`` (default: exactly when
+        the joints alone cannot move the tip in three dimensions) lets the IK choose phi.
+
+        Raises :class:`TipError` if the frame is unknown or the arm cannot serve a 3-D tip task.
+        """
+        n = model.n
+        if tip_frame not in model.frame_names:
+            raise TipError(f"no frame '{tip_frame}' in the model (frames: {', '.join(model.frame_names)})")
+        lower = np.array([j.lower for j in model.joints], float)
+        upper = np.array([j.upper for j in model.joints], float)
+        finite = np.isfinite(lower) & np.isfinite(upper)
+        if nominal is None:
+            nominal = np.where(finite, (np.where(finite, lower, 0) + np.where(finite, upper, 0)) / 2, 0.0)
+        nominal = np.asarray(nominal, float).ravel()
+        if nominal.shape != (n,):
+            raise TipError(f"nominal posture: expected {n} angles ({', '.join(model.joint_names)}), got {nominal.size}")
+
+        r, phi, v = ca.SX.sym("r", n), ca.SX.sym("phi"), ca.SX.sym("v", 3)
+        rel = model.f_frame_pose(tip_frame)(r)[:3, 3] - model.f_com(r)
+        rng = np.random.default_rng(0)
+        lo, hi = np.where(np.isfinite(lower), lower, -np.pi), np.where(np.isfinite(upper), upper, np.pi)
+        samples = rng.uniform(lo, hi, (200, n))
+        # rank of the tip's motion about the CoM at generic postures, without and with phi (at e = 0)
+        J_phi = ca.jacobian(rot_z(phi).T @ v, phi)
+        generic = ca.Function("generic", [r], [rel, ca.jacobian(rel, r), ca.substitute(J_phi, ca.vertcat(phi, v), ca.vertcat(0, rel))])
+        ranks = [(np.linalg.matrix_rank(np.array(Jr), tol=1e-9), np.linalg.matrix_rank(np.hstack([np.array(Jr), np.array(Jp)]), tol=1e-9))
+                 for _, Jr, Jp in (generic(s) for s in samples[:20])]
+        if max(b for _, b in ranks) < 3:
+            raise TipError(f"frame '{tip_frame}' cannot be moved in three dimensions about the system CoM by the joints "
+                           f"({', '.join(model.joint_names) or 'none'}) and a rotation about the thrust axis")
+        if free_heading is None:
+            free_heading = bool(max(a for a, _ in ranks) < 3)
+        reach = max(float(ca.norm_2(generic(s)[0])) for s in samples)
+
+        y = ca.vertcat(r, phi) if free_heading else r
+        e = rel - (rot_z(phi).T @ v if free_heading else v)
+        J = ca.jacobian(e, y)
+        f = 0.5 * ca.sumsqr(r - nominal) + (0.5 * phi**2 if free_heading else 0)
+        for i in np.flatnonzero(np.isfinite(lower)):
+            f += LIMIT_WEIGHT * ca.fmax(lower[i] + LIMIT_BAND - r[i], 0) ** 4 / LIMIT_BAND**4
+        for i in np.flatnonzero(np.isfinite(upper)):
+            f += LIMIT_WEIGHT * ca.fmax(r[i] - (upper[i] - LIMIT_BAND), 0) ** 4 / LIMIT_BAND**4
+        lam = ca.SX.sym("lambda", 3)
+        z = ca.vertcat(y, lam)
+        F = ca.vertcat(ca.gradient(f, y) + J.T @ lam, e)
+        sigma = smallest_singular_value(J)
+        newton = ca.rootfinder("tip_newton", "fast_newton", ca.Function("tip_kkt", [z, v], [F]),
+                               {"abstol": NEWTON_TOL, "abstolStep": 0.0, "max_iter": NEWTON_MAX_ITER, "error_on_fail": False})
+        # Newton may land on the same posture a turn away from its start: take the turn back
+        # (a constant along the flow, so no derivative changes)
+        periodic = np.r_[[j.type in ("revolute", "continuous") for j in model.joints], [True] * int(free_heading), [False] * 3]
+        z0 = ca.SX.sym("z0", z.numel())
+        root = newton(z0, v)
+        turns = ca.floor((root - z0) / (2 * np.pi) + 0.5)
+        solver = ca.Function("tip_ik", [z0, v], [root - 2 * np.pi * ca.DM(periodic.astype(float)) * turns], ["z0", "v"], ["z"])
+        diagnostics = ca.Function("tip_diagnostics", [z, v], [ca.norm_inf(F), sigma], ["z", "v"], ["residual", "sigma"])
+        sensitivity = ca.Function("tip_sensitivity", [z, v], [-ca.solve(ca.jacobian(F, z), ca.jacobian(F, v))])
+        return cls(model, tip_frame, nominal, bool(free_heading), lower, upper, reach, solver, diagnostics, sensitivity)
+
+    def split(self, z):
+        """(r, phi) of a solution ``z`` (phi = 0 without a free heading)."""
+        n = self.model.n
+        return z[:n], (z[n] if self.free_heading else 0)
+
+    def plan(self, reference, times) -> TipPlan:
+        """Solve the IK at ``times`` (s, increasing) along ``reference`` at the nominal thrust
+        ``b_d = m (p_d'' + g e3)``, by continuation from the solution nearest to the heading
+        attitude and the nominal posture at ``times[0]``.
+
+        Raises :class:`TipError` at the first time where the target is out of reach (Newton finds
+        no root near the previous one), the arm is near a singular configuration (sigma_min(J) <
+        MIN_SINGULAR reach) or a joint leaves its limits; the message names the time, the tip's
+        distance from the CoM target and the joint.
+        """
+        times = np.asarray(times, float).ravel()
+        if times.size < 1 or np.any(np.diff(times) <= 0):
+            raise TipError("planning times must be increasing")
+        m, g = self.model.total_mass, self.model.gravity
+        t = ca.SX.sym("t")
+        p_d = reference.com_expr(t)
+        b_d = m * (ca.jacobian(ca.jacobian(p_d, t), t) + ca.DM([0, 0, g]))
+        _, v, w, _ = task(reference, t, b_d)
+        tv = ca.Function("task", [t, reference.symbol], [v, ca.norm_2(w)])
+        vs, dists = (np.array(a) for a in tv.map(times.size)(times.reshape(1, -1), reference.values))
+        dists = dists.ravel()
+        solve, diag = self.solver, self.diagnostics
+        n, k = self.model.n, self.n_unknowns
+
+        def newton(seed, vk):
+            z = np.array(solve(seed, vk)).ravel()
+            res, sig = (float(a) for a in diag(z, vk))
+            return z, res, sig
+
+        z = self._start(vs[:, 0], newton)
+        if z is None:
+            raise TipError(self._out_of_reach(times[0], dists[0]))
+        solutions = []
+        for i, ti in enumerate(times):
+            z_new, res, sig = newton(z, vs[:, i])
+            if not res <= MAX_RESIDUAL or (i and np.abs(z_new[:k] - z[:k]).max() > MAX_STEP):
+                raise TipError(self._out_of_reach(ti, dists[i]))
+            if sig < MIN_SINGULAR * self.reach:
+                raise TipError(f"t = {ti:.4f} s: the tip target is {dists[i]:.4f} m from the CoM target and puts the arm "
+                               f"near a singular configuration (smallest singular value of the tip Jacobian {sig:.2e} m/rad)")
+            bad = np.flatnonzero((z_new[:n] < self.lower) | (z_new[:n] > self.upper))
+            if bad.size:
+                j = bad[0]
+                raise TipError(f"t = {ti:.4f} s: the tip target is {dists[i]:.4f} m from the CoM target and needs joint "
+                               f"'{self.model.joint_names[j]}' at {z_new[j]:.4f}, outside its limits "
+                               f"[{self.lower[j]:g}, {self.upper[j]:g}]")
+            z = z_new
+            solutions.append(z)
+        sens = np.array([np.array(self.sensitivity(zi, vs[:, i])) for i, zi in enumerate(solutions)])
+        return TipPlan(times, np.array(solutions), vs.T, sens)
+
+    def _out_of_reach(self, t, dist) -> str:
+        return (f"t = {t:.4f} s: the tip target is {dist:.4f} m from the CoM target, out of the arm's reach "
+                f"(at most about {self.reach:.4f} m; no IK solution continues the previous one)")
+
+    def _start(self, v, newton):
+        """The converged root within the limits nearest to the heading attitude and the nominal
+        posture (|phi| + |r - r_nom|, angles wrapped), from seeds at the nominal posture and random
+        ones within the limits; None if none converges."""
+        n, k = self.model.n, self.n_unknowns
+        rng = np.random.default_rng(1)
+        lo, hi = np.where(np.isfinite(self.lower), self.lower, -np.pi), np.where(np.isfinite(self.upper), self.upper, np.pi)
+        postures = np.vstack([self.nominal, rng.uniform(lo, hi, (31, n))])
+        headings = [0.0, np.pi / 2, np.pi, -np.pi / 2] if self.free_heading else [None]
+        best, best_cost = None, np.inf
+        for r0 in postures:
+            for phi0 in headings:
+                seed = np.r_[r0, [] if phi0 is None else [phi0], np.zeros(3)]
+                z, res, _ = newton(seed, v)
+                if not res <= MAX_RESIDUAL or np.any(z[:n] < self.lower) or np.any(z[:n] > self.upper):
+                    continue
+                cost = np.linalg.norm(np.angle(np.exp(1j * (z[:n] - self.nominal)))) + abs(np.angle(np.exp(1j * z[n:k]))).sum()
+                if cost < best_cost - 1e-9:
+                    best, best_cost = z, cost
+        return best
+
+
+def general_tip_targets(ik: TipIK, reference, times=None):
+    """``targets(t, b_d, flow) -> (R_d, r_d, checks)`` for both laws: ``R_d = R_h Rz(phi*)``,
+    ``r_d = r*`` from the IK root (module docstring), its start interpolated from ``ik.plan``.
+
+    ``times`` (s) are the planning samples; default every PLAN_STEP over the span of the
+    reference's splines (outside it the reference holds). Raises :class:`TipError` if the tip path
+    is infeasible (see :meth:`TipIK.plan`).
+    """
+    if times is None:
+        splines = [reference.com, reference.yaw, reference.tip]
+        t0, t1 = min(s.times[0] for s in splines), max(s.times[-1] for s in splines)
+        times = np.linspace(t0, t1, int(np.ceil((t1 - t0) / PLAN_STEP)) + 1)
+    plan = ik.plan(reference, times)
+
+    def targets(t, b_d, flow):
+        R_h, v, w, heading_sine = task(reference, t, b_d)
+        start = plan.start(t, v)
+        z = ik.solver(start, v)
+        step = ca.norm_inf(z[: ik.n_unknowns] - start[: ik.n_unknowns])
+        r_d, phi = ik.split(z)
+        R_d = R_h @ rot_z(phi) if ik.free_heading else R_h
+        residual, sigma = ik.diagnostics(z, v)
+        checks = [
+            (Check("tip_ik", "the tip IK found no solution (residual {value:.2e}): the tip target is out of reach "
+                             "or the branch was lost"), MAX_RESIDUAL - residual, residual),
+            (Check("tip_singular", "the arm is near a singular configuration (smallest singular value of the tip "
+                                   "Jacobian {value:.2e} m/rad)"), sigma - MIN_SINGULAR * ik.reach, sigma),
+            (Check("tip_branch", "the tip IK left the planned branch (its solution is {value:.3f} rad from the planned "
+                                 "one): the attitude is too far from the plan's"), MAX_STEP - step, step),
+            (Check("heading", "desired thrust axis is parallel to the heading direction (|c3 x h| = {value:.2e})"),
+             heading_sine - MIN_HEADING_SINE, heading_sine),
+        ]
+        return R_d, r_d, checks
+
+    return targets
