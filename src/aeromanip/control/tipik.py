@@ -237,8 +237,11 @@ class TipIK:
         solutions = []
         for i, ti in enumerate(times):
             z_new, res, sig = newton(z, vs[:, i])
-            if not res <= MAX_RESIDUAL or (i and np.abs(z_new[:k] - z[:k]).max() > MAX_STEP):
+            if not res <= MAX_RESIDUAL:
                 raise TipError(self._out_of_reach(ti, dists[i]))
+            if i and (jump := np.abs(z_new[:k] - z[:k]).max()) > MAX_STEP:
+                raise TipError(f"t = {ti:.4f} s: the tip target is {dists[i]:.4f} m from the CoM target and the IK solution "
+                               f"jumps by {jump:.3f} rad since t = {times[i - 1]:.4f} s: a singular configuration lies between")
             if sig < MIN_SINGULAR * self.reach:
                 raise TipError(f"t = {ti:.4f} s: the tip target is {dists[i]:.4f} m from the CoM target and puts the arm "
                                f"near a singular configuration (smallest singular value of the tip Jacobian {sig:.2e} m/rad)")
