@@ -114,9 +114,11 @@ class TipPlan:
 class TipIK:
     """The IK of the tip about the system CoM for one model and tool frame (see the module docstring).
 
-    ``solver`` is the rootfinder ``(z0, v) -> z*`` (angles within half a turn of the start ``z0``); ``diagnostics`` gives ``(|F|_inf, sigma_min(J))``
-    at ``(z, v)``, ``sensitivity`` the implicit-function derivative ``dz*/dv = -F_z^{-1} F_v``; ``reach`` is the largest tip distance from the system CoM (m) over sampled
-    postures within the limits, for messages and to scale the singularity margin.
+    ``solver`` is the rootfinder ``(z0, v) -> z*`` (angles within half a turn of the start ``z0``);
+    ``diagnostics`` gives ``(|F|_inf, sigma_min(J))`` at ``(z, v)``; ``sensitivity`` is the
+    implicit-function derivative ``dz*/dv = -F_z^{-1} F_v``; ``reach`` is the largest tip distance
+    from the system CoM (m) over sampled postures within the limits, for messages and to scale the
+    singularity margin.
     """
 
     model: Model
