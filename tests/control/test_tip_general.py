@@ -16,7 +16,8 @@ from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.model import load_urdf
 from aeromanip.model.state import StateLayout
 from aeromanip.reference import MinSnap
-from aeromanip.scenario import initial_state, load_scenario, shipped_scenario, simulate
+from aeromanip.control.tip import tip_targets
+from aeromanip.experiment import build, load_scenario, shipped_scenario
 from aeromanip.sim.closed_loop import run
 from conftest import lyapunov_rate_at_states, random_states
 
@@ -111,27 +112,28 @@ def test_redundancy_is_resolved_nearest_to_the_nominal_posture(arm):
 def reach_runs():
     """The shipped reach manoeuvre with the closed form (57)-(61) and with the general solver."""
     sc = load_scenario(shipped_scenario("reach"))
-    ik = TipIK.from_model(sc.model, "tip")
-    targets = general_tip_targets(ik, sc.reference)
-    closed = simulate(sc)
-    c = make_controller(sc.model, sc.reference, sc.kind, sc.retraction, sc.gains, targets)
-    general = run(c, initial_state(sc), sc.duration, sc.dt, tip_frame=sc.tip_frame)
-    return sc, targets, closed, general
+    exp = build(sc)
+    ik = TipIK.from_model(exp.model, "tip")
+    targets = general_tip_targets(ik, exp.reference)
+    closed = exp.run()
+    c = make_controller(exp.model, exp.reference, sc.controller.kind, sc.controller.retraction, exp.gains, targets)
+    general = run(c, exp.initial_state(), sc.duration, sc.dt, tip_frame="tip")
+    return exp, targets, closed, general
 
 
 def test_general_solver_is_the_closed_form_on_the_preset(reach_runs):
     """(57)-(61) to 1e-9 along the reach manoeuvre, on the scenario's branch: the targets at the run's
     CoM states, and the two closed loops sample by sample."""
-    sc, targets, closed, general = reach_runs
+    exp, targets, closed, general = reach_runs
     d = closed.data
     p = np.column_stack([d[f"com_{a}"] for a in "xyz"])
     pdot = np.gradient(p, d["t"], axis=0)  # any velocity will do: both are evaluated at the same state
-    fc = target_fn(sc.model, sc.reference, sc.gains, sc.targets).map(len(d["t"]))
-    fg = target_fn(sc.model, sc.reference, sc.gains, targets).map(len(d["t"]))
-    args = (d["t"].reshape(1, -1), p.T, pdot.T, sc.reference.values)
+    fc = target_fn(exp.model, exp.reference, exp.gains, tip_targets(exp.tip_ik, exp.reference, *exp.branch)).map(len(d["t"]))
+    fg = target_fn(exp.model, exp.reference, exp.gains, targets).map(len(d["t"]))
+    args = (d["t"].reshape(1, -1), p.T, pdot.T, exp.reference.values)
     for a, b in zip(fc(*args), fg(*args)):
         assert np.abs(np.array(a) - np.array(b)).max() <= 1e-9
-    for k in [f"r_ref_{j}" for j in sc.model.joint_names] + ["tau_x", "tau_y", "com_x", "com_z", "tip_x", "tip_z"]:
+    for k in [f"r_ref_{j}" for j in exp.model.joint_names] + ["tau_x", "tau_y", "com_x", "com_z", "tip_x", "tip_z"]:
         assert np.abs(general.data[k] - d[k]).max() <= 1e-9, k
 
 

@@ -19,7 +19,7 @@ from aeromanip.cli.main import app
 from aeromanip.io import atomic_path, atomic_paths
 from aeromanip.sim.result import Result
 
-TRACK_OUTPUTS = ("trajectory.csv", "summary.json", "history.png")
+TRACK_OUTPUTS = ("trajectory.csv", "summary.json", "history.png", "replay.html")
 
 
 def previous_outputs(out: Path, names=TRACK_OUTPUTS) -> dict:

@@ -30,7 +30,8 @@ CUBE_URDF = DATA / "urdf" / "cube_arm.urdf"
 def track():
     """The README's track scenario, cut to 1 s: (model, result)."""
     sc = dataclasses.replace(aeromanip.load_scenario(ROOT / "examples" / "track.toml"), duration=1.0)
-    return sc.model, aeromanip.simulate(sc)
+    exp = aeromanip.build(sc)
+    return exp.model, exp.run()
 
 
 def flight(model, seconds=1.0, samples=201) -> Result:

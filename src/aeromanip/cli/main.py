@@ -130,11 +130,13 @@ def track(
     controller: str = _LAW,
     retraction: str = _RETRACTION,
 ):
-    """Track a scenario's reference: writes trajectory.csv, summary.json and history.png to OUT."""
+    """Track a scenario's reference: writes trajectory.csv, summary.json, history.png and
+    replay.html (3-D, in any browser) to OUT."""
     from aeromanip.errors import SimulationError
     from aeromanip.viz.history import write_history
+    from aeromanip.viz.replay import write_replay
 
-    names = ("trajectory.csv", "summary.json", "history.png")
+    names = ("trajectory.csv", "summary.json", "history.png", "replay.html")
     _check_out(out, names)
     sc, exp = _load(scenario, controller, retraction)
     typer.echo(f"{sc.controller.kind} controller on {exp.model!r}: {sc.duration:g} s at dt = {sc.dt:g} s", err=True)
@@ -144,12 +146,13 @@ def track(
         result = exp.run(sc.initial)
     except SimulationError as e:
         _fail(str(e), 1)
-    with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path):
+    with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path, replay_path):
         result.to_csv(csv_path)
         result.write_summary(summary_path)
         write_history(result, exp.model.joint_names, history_path, title=f"{scenario.name}: {sc.controller.kind}")
+        write_replay(exp.model, result, replay_path, title=f"{scenario.name}: {sc.controller.kind}")
     _print_summary(result.summary)
-    typer.echo(f"wrote {out}/trajectory.csv, summary.json, history.png")
+    typer.echo(f"wrote {out}/{', '.join(names)}")
 
 
 @_command
@@ -216,16 +219,18 @@ def reach(
 ):
     """The paper's aggressive reaching manoeuvre (§5) on the hexrotor: CoM and tip tracked together.
 
-    Writes trajectory.csv, summary.json, history.png (Fig. 3), frames.png (Fig. 2) and reach.gif.
+    Writes trajectory.csv, summary.json, history.png (Fig. 3), frames.png (Fig. 2), replay.html
+    (3-D, in any browser) and reach.gif.
     """
     from aeromanip.errors import SimulationError
     from aeromanip.experiment import ActuatorSpec, shipped_scenario
     from aeromanip.viz.frames import reach_clearance, write_animation, write_frames
     from aeromanip.viz.history import write_history
+    from aeromanip.viz.replay import write_replay
 
     if motor_lag is not None and not (np.isfinite(motor_lag) and motor_lag >= 0):
         _fail(f"--actuators: the motor time constant must be a number >= 0 s, got {motor_lag}")
-    names = ["trajectory.csv", "summary.json", "history.png", "frames.png"] + (["reach.gif"] if gif else [])
+    names = ["trajectory.csv", "summary.json", "history.png", "frames.png", "replay.html"] + (["reach.gif"] if gif else [])
     _check_out(out, names)
     sc, exp = _load(shipped_scenario("reach"), controller, retraction,
                     **({} if motor_lag is None else {"actuators": ActuatorSpec(time_constant=motor_lag)}))
@@ -241,12 +246,13 @@ def reach(
         result.write_summary(paths[1])
         write_history(result, exp.model.joint_names, paths[2], title=f"Aggressive reach, {label}: states, inputs and V")
         write_frames(exp.model, result, paths[3], title=f"Aggressive reach, {label}")
+        write_replay(exp.model, result, paths[4], title=f"Aggressive reach, {label}")
         if gif:
             with typer.progressbar(length=1, label="reach.gif", file=__import__("sys").stderr) as bar:
                 def progress(i, n):
                     bar.length = n
                     bar.update(1)
-                write_animation(exp.model, result, paths[4], progress=progress)
+                write_animation(exp.model, result, paths[5], progress=progress)
     s = result.summary
     typer.echo(f"final error: CoM {s['final_com_error_m']:.2e} m, tip {s['final_tip_error_m']:.2e} m; "
                f"max error: CoM {s['max_com_error_m']:.2e} m, tip {s['max_tip_error_m']:.2e} m")

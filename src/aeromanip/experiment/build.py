@@ -20,6 +20,7 @@ import numpy as np
 from aeromanip.control import Controller, GainError, Gains, Reference, make_controller
 from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
+from aeromanip.control.tipik import TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.experiment.spec import ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
@@ -123,7 +124,7 @@ class Experiment:
     controller: Controller
     actuators: Actuators | None
     loop: ClosedLoop
-    tip_ik: PlanarTwoLinkIK | None
+    tip_ik: PlanarTwoLinkIK | TipIK | None
     branch: tuple[float, float] | None
     initial_state_fn: ca.Function  # (com_offset, rpy_offset, joint_offset, reference values) -> x0
 
@@ -225,11 +226,21 @@ def _build(sc: Scenario) -> Experiment:
             fail("model.tip_frame", "tip tracking needs a tip frame")
         try:
             tip_ik = PlanarTwoLinkIK.from_model(model, tip_frame)
-            tip_ik.check_reach(ts, np.linalg.norm(_sample(tip, ts) - _sample(com, ts), axis=1))
+        except TipError:  # not the paper's planar arm through the base CoM: the general solver
+            tip_ik = None
+        try:
+            if tip_ik is not None:  # the closed form (57)-(61)
+                tip_ik.check_reach(ts, np.linalg.norm(_sample(tip, ts) - _sample(com, ts), axis=1))
+                branch = _choose_branch(model, reference, gains, tip_ik, spec.c2_sign, spec.elbow_sign)
+                targets = tip_targets(tip_ik, reference, *branch)
+            else:
+                for k in ("c2_sign", "elbow_sign"):
+                    if getattr(spec, k) is not None:
+                        fail(f"reference.{k}", "applies to the closed form of the planar two-link arm only")
+                tip_ik = TipIK.from_model(model, tip_frame)
+                targets = general_tip_targets(tip_ik, reference)  # plans the path: reach, singularities, limits
         except TipError as e:
             fail("reference.tip_points", str(e))
-        branch = _choose_branch(model, reference, gains, tip_ik, spec.c2_sign, spec.elbow_sign)
-        targets = tip_targets(tip_ik, reference, *branch)
 
     actuators = _actuators(sc.actuators, model, fail) if sc.actuators is not None else None
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,

@@ -133,8 +133,7 @@ class ClosedLoop:
         lag = nv > 0
         nz = nx + 2 + nv
         live = actuators is None and self.control_dt is None
-        Sym = ca.MX if live else ca.SX
-        X, t = Sym.sym("X", nz + nobs + 1 + nref), Sym.sym("t")
+        X, t = ca.SX.sym("X", nz + nobs + 1 + nref), ca.SX.sym("t")
         z0, obs, halted, P = X[:nz], X[nz : nz + nobs], X[nz + nobs], X[nz + nobs + 1 :]
         x, u, udot = X[:nx], X[nx], X[nx + 1]
         friction = joint_friction(model, dt) if losses else None
@@ -162,7 +161,9 @@ class ClosedLoop:
         if live:
             tt, zz, PP = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("ref", nref)
             o = law(tt, zz[:nx], zz[nx], zz[nx + 1], PP, zz[nz:])
-            rates_fn = ca.Function("stage", [tt, zz, PP], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o], {"cse": True})
+            # one call node per stage: generated C holds the law once rather than four times
+            rates_fn = ca.Function("stage", [tt, zz, PP], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o],
+                                   {"cse": True, "never_inline": True})
             first = rates_fn(t, X[: nz + nobs], P)
             out0 = first[1:]
             z = after_step(rkmk4(X[: nz + nobs], t, dt, lambda t_, z_: rates_fn(t_, z_, P)[0], k1=first[0]))
@@ -188,8 +189,7 @@ class ClosedLoop:
         X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, P)
         rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P)
         rec = ca.vertcat(*[e for _, e in rows])
-        opts = {} if live else {"cse": True}
-        step = ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], opts)
+        step = ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], {"cse": True})
         return step, [c for c, _ in rows]
 
     # --- running ---------------------------------------------------------------------------------
@@ -234,18 +234,24 @@ class ClosedLoop:
     def run_loop_state(self, X0, duration: float) -> Trajectory:
         """As :meth:`run`, from a loop state (see :meth:`loop_state`)."""
         samples = self._steps(duration) + 1
-        chunk, X, parts, done = self._chunk(), np.asarray(X0, float), [], 0
+        chunks = -(-samples // CHUNK)
+        # CasADi writes into numpy arrays through its buffer interface: no conversion per chunk
+        buf, call = self._chunk().buffer()
+        X, ts = np.array(X0, float), np.empty(CHUNK)
+        X_all, rec = np.empty((CHUNK, X.size)), np.empty((chunks * CHUNK, len(self.names)))
+        buf.set_arg(0, memoryview(X))
+        buf.set_arg(1, memoryview(ts))
+        buf.set_res(0, memoryview(X_all))
         halt = self.nx + 2 + self.nv + self.nobs
-        while done < samples:
-            ts = (done + np.arange(CHUNK)) * self.period
-            X_all, rec = chunk(X, ts.reshape(1, -1))
-            parts.append(np.array(rec)[:, : samples - done])
-            X = np.array(X_all)[:, -1]
-            done += CHUNK
+        for k in range(chunks):
+            ts[:] = (k * CHUNK + np.arange(CHUNK)) * self.period
+            buf.set_res(1, memoryview(rec[k * CHUNK : (k + 1) * CHUNK]))
+            call()
+            X[:] = X_all[-1]
             if X[halt] > 0:  # a check failed: the rest of the run is the frozen state
+                rec[(k + 1) * CHUNK :] = rec[(k + 1) * CHUNK - 1]
                 break
-        recs = np.hstack(parts)
-        data = {k: recs[i] for i, k in enumerate(self.names)}
+        data = {k: rec[:samples, i] for i, k in enumerate(self.names)}
         self.raise_on_failed_check(data)
         return Trajectory(self.names, data)
 
