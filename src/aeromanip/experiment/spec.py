@@ -82,6 +82,17 @@ def _times(value, key: str) -> Vec:
     return t
 
 
+def _path(times, values, times_key: str, values_key: str, width: int | None, least: int, what: str):
+    """Checked (times, rows): increasing times, at least ``least`` of them, one row of values each."""
+    times = _times(times, times_key)
+    if len(times) < least:
+        _fail(times_key, f"{what} needs at least {least} times, got {len(times)}")
+    rows = _matrix(values, values_key, width)
+    if len(rows) != len(times):
+        _fail(values_key, f"has {len(rows)} entries but {times_key} has {len(times)}")
+    return times, rows
+
+
 @dataclass(frozen=True)
 class Waypoints:
     """Minimum-snap reference through ``points`` (one row per time, s), at rest at both ends."""
@@ -90,13 +101,7 @@ class Waypoints:
     points: tuple[Vec, ...]
 
     def checked(self, times_key: str, values_key: str, width: int | None) -> "Waypoints":
-        times = _times(self.times, times_key)
-        if len(times) < 2:
-            _fail(times_key, f"needs at least two times, got {len(times)}")
-        points = _matrix(self.points, values_key, width)
-        if len(points) != len(times):
-            _fail(values_key, f"has {len(points)} entries but {times_key} has {len(times)}")
-        return Waypoints(times, points)
+        return Waypoints(*_path(self.times, self.points, times_key, values_key, width, 2, "a waypoint reference"))
 
 
 @dataclass(frozen=True)
@@ -107,13 +112,7 @@ class Samples:
     values: tuple[Vec, ...]
 
     def checked(self, times_key: str, values_key: str, width: int | None) -> "Samples":
-        times = _times(self.times, times_key)
-        values = _matrix(self.values, values_key, width)
-        if len(values) != len(times):
-            _fail(values_key, f"has {len(values)} rows but {times_key} has {len(times)}")
-        if len(times) < 8:
-            _fail(times_key, f"a sampled trajectory needs at least 8 samples, got {len(times)}")
-        return Samples(times, values)
+        return Samples(*_path(self.times, self.values, times_key, values_key, width, 8, "a sampled trajectory"))
 
 
 @dataclass(frozen=True)
