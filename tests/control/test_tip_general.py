@@ -232,3 +232,17 @@ def test_the_law_with_the_rootfinder_compiles_to_C(arm, tmp_path, monkeypatch):
     args = (t, x, u, ud, ref.values, np.zeros(0))
     for a, b in zip(law(*args), lib(*args)):
         np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-12, atol=1e-12)
+
+
+def test_shipped_touch_scenario_tracks_tip_and_com():
+    """The shipped reach-and-touch with the published 5-joint hextilt arm: the general IK about
+    the system CoM, from initial offsets with default gains; dV/dt = V̇_design along the run."""
+    from conftest import lyapunov_rate_error
+
+    res = build(load_scenario(shipped_scenario("touch"))).run()
+    s = res.summary
+    assert s["final_tip_error_m"] <= 1e-6 and s["final_com_error_m"] <= 1e-6, s
+    assert s["max_tip_error_m"] < 0.05
+    tip_end = np.array([res.data[f"tip_{a}"][-1] - res.data[f"com_{a}"][-1] for a in "xyz"])
+    np.testing.assert_allclose(tip_end, [-0.22, 0.0, -0.12], atol=1e-6)
+    assert lyapunov_rate_error(res).max() < 1e-3

@@ -97,8 +97,11 @@ def _load(scenario: Path, controller: str | None = None, retraction: str | None 
 
     from aeromanip.experiment import ControllerSpec, ScenarioError, build, load_scenario
 
+    from aeromanip.experiment import shipped_scenario
+
     try:
-        sc = load_scenario(scenario)
+        named = shipped_scenario(str(scenario))
+        sc = load_scenario(named if not scenario.exists() and scenario.suffix == "" and named.exists() else scenario)
         if controller is not None or retraction is not None:
             kind = controller or sc.controller.kind
             try:
@@ -125,7 +128,7 @@ def _print_summary(summary: dict) -> None:
 
 @_command
 def track(
-    scenario: Path = typer.Argument(..., help="scenario TOML file"),
+    scenario: Path = typer.Argument(..., help="scenario TOML file, or a shipped one by name: reach, touch"),
     out: Path = typer.Option(Path("aeromanip-out/track"), "--out", help="output folder"),
     controller: str = _LAW,
     retraction: str = _RETRACTION,

@@ -28,4 +28,11 @@ def quadrotor_arm(gravity: float = GRAVITY) -> Model:
     return model
 
 
-PRESETS = {"hexrotor-arm": hexrotor_arm, "quadrotor-arm": quadrotor_arm}
+def hextilt_arm5(gravity: float = GRAVITY) -> Model:
+    """A published aerial manipulator: the fixed-tilt hexarotor with a 5-joint arm of
+    example-robot-data (LAAS-CNRS, BSD-2-Clause; ``data/hextilt_flying_arm_5.LICENSE.txt``), the
+    URDF unedited; tool frame ``flying_arm_5__gripper``. The file gives no rotor frames."""
+    return load_urdf(_DATA / "hextilt_flying_arm_5.urdf", base_link="hextilt__base_link", gravity=gravity)
+
+
+PRESETS = {"hexrotor-arm": hexrotor_arm, "quadrotor-arm": quadrotor_arm, "hextilt-arm5": hextilt_arm5}
