@@ -59,8 +59,7 @@ def build(urdf_path: Path, base_link: str | None = None):
 
 
 def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
-    from aeromanip.compiled import compile_function
-    from aeromanip.sim.closed_loop import _loop, loop_step
+    from aeromanip.sim.closed_loop import ClosedLoop
     from aeromanip.sim.plant import StateLayout
 
     model, c = build(urdf_path)
@@ -71,19 +70,36 @@ def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
     calls = 5000
     t_ctrl = median_time(lambda: [evaluate(0.1, x0, u0, 0.0) for _ in range(calls)], 5, calls)
     t0 = time.perf_counter()
-    loop = compile_function(_loop(loop_step(c, DT), steps))
+    loop = ClosedLoop(c, DT)
+    loop.run(x0, DT)  # builds and compiles
     t_compile = time.perf_counter() - t0
-    X0 = np.r_[x0, u0, 0.0, 0.0, c.reference.values]  # plant, u, u_dot, halted, reference values
-    ts = (np.arange(steps) * DT).reshape(1, -1)
-    t_step = median_time(lambda: loop(X0, ts), 7, steps)
-    return model, {"controller call from Python": t_ctrl, **bench_flight(model, c.reference, x0),
-                   "closed-loop step (compiled loop)": t_step, "build + compile": t_compile}
+    t_step = median_time(lambda: loop.run(x0, steps * DT), 7, steps + 1)
+    return model, {"controller call from Python": t_ctrl, **bench_flight(c, x0),
+                   "closed-loop step (ClosedLoop.run)": t_step, "build + compile": t_compile}
+
+
+def bench_simulate(seconds: float = 10.0) -> dict:
+    """The user's path: aeromanip.simulate() of the README's scenario (hexrotor preset) for
+    ``seconds`` at 1 ms, warm in process, with other initial offsets each time: per step."""
+    import dataclasses
+
+    import aeromanip
+    from aeromanip.experiment import InitialSpec
+
+    sc = dataclasses.replace(aeromanip.load_scenario(Path(__file__).parents[1] / "examples" / "track.toml"), duration=seconds)
+    aeromanip.simulate(sc)
+    offsets = iter(range(10**6))
+    steps = round(seconds / sc.dt)
+    return {"simulate() warm, other offsets each call": median_time(
+        lambda: aeromanip.simulate(dataclasses.replace(sc, initial=InitialSpec(com_offset=(0.01 * next(offsets), 0, 0)))),
+        7, steps)}
 
 
 def instructions(f) -> int:
-    """Instructions of CasADi function ``f`` as SX with common subexpressions shared (MX expanded)."""
+    """Instructions of CasADi function ``f`` as SX with every call inlined and common subexpressions
+    shared (MX expanded)."""
     g = f if f.is_a("SXFunction") else f.expand()
-    return ca.Function("ops", g.sx_in(), g.call(g.sx_in()), {"cse": True}).n_instructions()
+    return ca.Function("ops", g.sx_in(), g.call(g.sx_in(), True, False), {"cse": True}).n_instructions()
 
 
 def reference_function(reference):
@@ -101,10 +117,10 @@ def op_counts(urdf_path: Path, base_link: str | None = None) -> dict:
     """Instruction counts of the pieces, each its own function: the reference, the geometric law,
     its torque (53), the plant's ABA, the allocation (Y6 rotors of the hexrotor preset: the
     minimum-norm path of a request within the limits, and the enumeration that runs only when
-    saturated), and one closed-loop step with the law at every RKMK4 stage (the four stages and the glue)."""
+    saturated). A closed-loop step with the law at every RKMK4 stage costs about four times law
+    plus ABA."""
     from aeromanip.dynamics import com
     from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
-    from aeromanip.sim.closed_loop import loop_step
 
     model, c = build(urdf_path, base_link)
     allocation = RotorLayout.preset(**HEXROTOR_Y6).f_allocate
@@ -115,7 +131,6 @@ def op_counts(urdf_path: Path, base_link: str | None = None) -> dict:
         "ABA": model.f_forward_dynamics_wrench,
         "allocation (Y6), unsaturated": allocation.find_function("allocate_unsaturated"),
         "allocation (Y6), enumeration": allocation.find_function("allocate_enumerated"),
-        "closed-loop step": loop_step(c, DT),
     }
     return {k: instructions(f) for k, f in pieces.items()}
 
@@ -136,11 +151,11 @@ def bench_allocation() -> dict:
     return res
 
 
-def bench_flight(model, reference, x0):
+def bench_flight(controller, x0):
     """FlightController.step on a fixed state, and the State built from arrays each step as well."""
     import aeromanip
 
-    fc = aeromanip.FlightController(model, reference, DT)
+    fc = aeromanip.FlightController(controller, DT)
     s = aeromanip.State.from_vector(x0)
     fields = [np.array(getattr(s, k)) for k in ("position", "quaternion", "velocity", "angular_velocity", "joints", "joint_rates")]
     calls = 2000  # 2 s of control from near hover: the checks stay satisfied
@@ -268,7 +283,8 @@ def main() -> None:
         return
     for label, path in models.items():
         model, ours = bench_aeromanip(path)
-        rows = {**ours, **bench_mujoco(path, model), **bench_pinocchio(path)}
+        rows = {**ours, **(bench_simulate() if label.startswith("hexrotor") else {}), **bench_mujoco(path, model),
+                **bench_pinocchio(path)}
         ref = rows["MuJoCo mj_step, Euler (C loop)"]
         print(f"\n{label}: median times; ratio to MuJoCo's Euler mj_step")
         for k, v in rows.items():
@@ -290,7 +306,7 @@ def main() -> None:
         p.write_text(chain_urdf(n))
         _, r = bench_aeromanip(p)
         ns.append(n)
-        ts.append(r["closed-loop step (compiled loop)"])
+        ts.append(r["closed-loop step (ClosedLoop.run)"])
         print(f"  n = {n:3d}  step {fmt(ts[-1])}   build + compile {r['build + compile']:.1f} s")
     if len(ns) > 1:
         slope = np.polyfit(np.log(ns), np.log(ts), 1)[0]
