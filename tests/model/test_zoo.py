@@ -105,3 +105,23 @@ def test_published_description_tracks_with_default_gains(tmp_path, file):
     s = result.summary
     assert s["final_com_error_m"] < 1e-3, s
     assert s.get("final_joint_error_rad", 0.0) < 1e-3, s
+
+
+def test_a_plain_quadrotor_as_shipped_tracks_with_aeromanip_track(tmp_path):
+    """No moving joint at all (PyFlyt's Crazyflie, zero-mass propeller frames): the command line
+    flies it end to end."""
+    from typer.testing import CliRunner
+
+    from aeromanip.cli.main import app
+
+    path = tmp_path / "cf2x.toml"
+    path.write_text(SCENARIO.format(kind="urdf", path=ZOO / "pyflyt" / "cf2x.urdf", base=""))
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["track", str(path), "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    import json
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["final_com_error_m"] < 1e-3 and "final_joint_error_rad" not in summary
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert not any(h.startswith("r_") for h in header)
