@@ -95,6 +95,25 @@ def bench_simulate(seconds: float = 10.0) -> dict:
         7, steps)}
 
 
+def bench_tip(steps: int = 1000) -> dict:
+    """Closed-loop step of the reach manoeuvre (hexrotor preset) with the closed-form tip IK
+    (57)-(61) and with the general rootfinder IK about the system CoM, compiled, law at every stage."""
+    from aeromanip.control import make_controller
+    from aeromanip.control.tipik import TipIK, general_tip_targets
+    from aeromanip.experiment import build, load_scenario, shipped_scenario
+    from aeromanip.sim.closed_loop import ClosedLoop
+
+    exp = build(load_scenario(shipped_scenario("reach")))
+    x0 = exp.initial_state()
+    general = make_controller(exp.model, exp.reference, "geometric", "cay", exp.gains,
+                              general_tip_targets(TipIK.from_model(exp.model, "tip"), exp.reference))
+    res = {}
+    for label, loop in (("closed form", exp.loop), ("general IK", ClosedLoop(general, DT, tip_frame="tip"))):
+        loop.run(x0, DT)
+        res[f"reach step, {label} tip IK"] = median_time(lambda: loop.run(x0, steps * DT), 5, steps + 1)
+    return res
+
+
 def instructions(f) -> int:
     """Instructions of CasADi function ``f`` as SX with every call inlined and common subexpressions
     shared (MX expanded)."""
@@ -290,6 +309,11 @@ def main() -> None:
         for k, v in rows.items():
             ratio = "" if k == "build + compile" else f"{v / ref:8.2f}x"
             print(f"  {k:48s} {fmt(v)}  {ratio}")
+    print("\ntip tracking: closed-loop step of the reach manoeuvre")
+    tip = bench_tip()
+    closed = tip["reach step, closed form tip IK"]
+    for k, v in tip.items():
+        print(f"  {k:48s} {fmt(v)}  {v / closed:8.2f}x the closed form")
     print("\nallocation: one compiled call")
     for k, v in bench_allocation().items():
         print(f"  {k:48s} {fmt(v)}")
