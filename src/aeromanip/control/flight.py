@@ -266,6 +266,7 @@ class FlightController:
         self._margins, self._values = out[at["margins"]], out[at["values"]]
         self._obs, self._obs_start = slice(16 + 2 * n, 16 + 2 * n + nobs), at["obs_start"]
         self._estimates = out[at["estimates"]]
+        self._last = np.zeros(2 + nobs)
         self.reset()
 
     @classmethod
@@ -294,6 +295,11 @@ class FlightController:
     def estimates(self) -> dict[str, float]:
         """The disturbance estimates of the last step (see ``controller.estimate_names``)."""
         return dict(zip(self.controller.estimate_names, self._estimates.tolist()))
+
+    @property
+    def last_state(self) -> np.ndarray:
+        """The controller's state ``(u, u_dot, obs)`` at which the last step evaluated the law (a copy)."""
+        return self._last.copy()
 
     @property
     def u(self) -> float:
@@ -329,5 +335,6 @@ class FlightController:
             raise SimulationError.from_check(self.controller.checks[k], t, self._values[k])
         torque, joint_torques, speeds = self._views
         cmd = Command._of_law(inp[self._ext][0], torque, joint_torques, speeds)
+        self._last[:] = inp[self._ext]
         inp[self._ext] = fn.out[self._next]
         return cmd

@@ -10,7 +10,7 @@ in ``initial`` share one :class:`Experiment`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -22,13 +22,15 @@ from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.control.tipik import TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
-from aeromanip.experiment.spec import ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
+from aeromanip.experiment.spec import SENSOR_KEYS, ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
+from aeromanip.model.variant import vary
 from aeromanip.model.presets import PRESETS
 from aeromanip.model.state import StateLayout
 from aeromanip.reference import MinSnap, Sampled
 from aeromanip.rotors import Actuators, LayoutError, Rotor, RotorLayout
 from aeromanip.sim.closed_loop import ClosedLoop
+from aeromanip.sim.plant import Gust, Plant
 from aeromanip.sim.result import Result
 
 
@@ -124,6 +126,7 @@ class Experiment:
     controller: Controller
     actuators: Actuators | None
     loop: ClosedLoop
+    plant: Plant | None  # the true vehicle, wind and noise where they differ from the model
     tip_ik: PlanarTwoLinkIK | TipIK | None
     branch: tuple[float, float] | None
     initial_state_fn: ca.Function  # (com_offset, rpy_offset, joint_offset, reference values) -> x0
@@ -160,8 +163,18 @@ class Experiment:
         at the same times; raises :class:`aeromanip.SimulationError` on a failed check."""
         t0 = time.perf_counter()
         ref = self.reference.values if reference_values is None else np.asarray(reference_values, float)
-        traj = self.loop.run(self.initial_state(initial, ref), self.scenario.duration, ref)
+        x0, duration = self.initial_state(initial, ref), self.scenario.duration
+        if self.scenario.plant.engine == "mujoco":
+            traj = self.mujoco.run(self.loop, x0, duration, ref)
+        else:
+            traj = self.loop.run(x0, duration, ref)
         return Result.from_trajectory(traj, self.model.joints, time.perf_counter() - t0, self.meta, self.loop.channels)
+
+    @property
+    def mujoco(self):
+        """The MuJoCo engine of ``plant.engine = "mujoco"`` (:class:`aeromanip.sim.mujoco_engine.MujocoPlant`)."""
+        sc = self.scenario
+        return _mujoco(self.plant, self.controller, sc.dt, sc.period, sc.plant.joint_friction)
 
     @property
     def meta(self) -> dict:
@@ -171,8 +184,12 @@ class Experiment:
             "scenario": sc.source, "model": self.model_name, "controller": sc.controller.kind,
             "retraction": sc.controller.retraction, "estimate": list(sc.controller.estimate),
             "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "gains": self.gains.as_dict(),
-            "joint_friction": sc.plant.joint_friction,
+            "joint_friction": sc.plant.joint_friction, "engine": sc.plant.engine,
         }
+        if sc.plant.mismatched or any(sc.plant.wind.force) or sc.plant.wind.turbulence:
+            meta["plant"] = {k: v for k, v in asdict(sc.plant).items() if k not in ("engine", "joint_friction")}
+        if sc.sensors is not None:
+            meta["sensors"] = asdict(sc.sensors)
         if self.actuators is not None:
             meta["actuators"] = {"layout": self.actuators.layout.name, "time_constant_s": self.actuators.time_constant}
         if self.branch is not None:
@@ -245,9 +262,63 @@ def _build(sc: Scenario) -> Experiment:
     actuators = _actuators(sc.actuators, model, fail) if sc.actuators is not None else None
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
                                  estimate=sc.controller.estimate)
-    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction)
-    return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, tip_ik, branch,
+    plant = _plant(sc, model, fail)
+    if sc.plant.engine == "mujoco" and actuators is not None:
+        fail("plant.engine", "the MuJoCo engine applies the law's lift and torques; [actuators] are for the aeromanip engine")
+    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, plant)
+    return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, plant, tip_ik, branch,
                       _initial_state_fn(model, reference, gains, targets))
+
+
+@lru_cache(maxsize=16)
+def _mujoco(plant: Plant, controller: Controller, dt: float, period: float, joint_friction: bool):
+    from aeromanip.sim.mujoco_engine import MujocoPlant  # MuJoCo is imported only for this engine
+
+    return MujocoPlant(plant, controller, dt, period, joint_friction)
+
+
+def _plant(sc: Scenario, model: Model, fail) -> Plant | None:
+    """[plant] and [sensors]: the true vehicle (its file, scaled and shifted links, the models after
+    each payload), the wind and the noise; None when the plant is the model (the MuJoCo engine
+    always gets one)."""
+    spec = sc.plant
+    true, key = model, "model"
+    if spec.urdf is not None or spec.mjcf is not None:
+        key = "plant.urdf" if spec.urdf is not None else "plant.mjcf"
+        true, _ = _model(ModelSpec(urdf=spec.urdf, mjcf=spec.mjcf, base_link=sc.model.base_link), sc.base_dir, sc.source)
+        if true.joint_names != model.joint_names:
+            fail(key, f"the plant's joints {true.joint_names} must be the model's {model.joint_names}")
+    desc = true.description
+    links = list(desc.bodies)
+    for name in ("mass_scale", "inertia_scale", "com_shift"):
+        value = getattr(spec, name)
+        for link, _ in () if isinstance(value, float) else value:
+            if link not in desc.bodies:
+                fail(f"plant.{name}.{link}", f"no link {link!r} in {desc.source} (links: {', '.join(links)})")
+    for i, p in enumerate(spec.payload, 1):
+        if p.frame not in desc.bodies:
+            fail(f"plant.payload[{i}].frame", f"no link {p.frame!r} in {desc.source} (links: {', '.join(links)})")
+    noise = None
+    if sc.sensors is not None:
+        n, std = model.n, [getattr(sc.sensors, k) for k in SENSOR_KEYS]
+        noise = np.repeat(std, [3, 3, 3, 3, n, n])[np.r_[0:6, 12:12 + n, 9:12, 6:9, 12 + n:12 + 2 * n]]
+        noise = noise if noise.any() else None
+    wind = spec.wind
+    if not (spec.mismatched or any(wind.force) or wind.turbulence or noise is not None or spec.engine == "mujoco"):
+        return None
+
+    def variant(payloads):
+        if not spec.mismatched:
+            return model
+        try:
+            return Model(vary(desc, spec.mass_scale, spec.inertia_scale, spec.com_shift, payloads), gravity=model.gravity)
+        except ModelError as e:
+            fail("plant", str(e))
+
+    order = sorted(spec.payload, key=lambda p: p.time)
+    picked = [(p.time, variant([(q.frame, q.mass) for q in order[: k + 1]])) for k, p in enumerate(order)]
+    gust = Gust(wind.turbulence, wind.drag, wind.seed) if wind.turbulence else None
+    return Plant(variant([]), tuple(picked), wind.force, gust, noise, 0 if sc.sensors is None else sc.sensors.seed)
 
 
 def _check_joint_limits(model: Model, r_d: np.ndarray, ts: np.ndarray, fail) -> None:

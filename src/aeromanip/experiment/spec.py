@@ -288,23 +288,142 @@ class ActuatorSpec:
                     _fail(f"actuators.{k}", "applies with actuators.layout only")
 
 
-@dataclass(frozen=True)
-class PlantSpec:
-    """The simulated vehicle where it differs from the law's model: ``joint_friction`` applies the
-    description's joint damping and Coulomb friction."""
+ENGINES = ("aeromanip", "mujoco")
 
-    joint_friction: bool = False
+
+def _per_link(value, key: str, kind: str) -> float | tuple[tuple[str, float | Vec], ...]:
+    """A number for every link, or a table {link: value} (``kind``: "factor" or "shift", 3 numbers)."""
+    if kind == "factor" and not isinstance(value, (dict, tuple, list)):
+        return number(value, key, positive=True)
+    items = value.items() if isinstance(value, dict) else value
+    if isinstance(value, (list, tuple)) and not all(isinstance(i, (list, tuple)) and len(i) == 2 for i in value):
+        _fail(key, f"must be {'a number or ' if kind == 'factor' else ''}a table {{link = ...}}, got {value!r}")
+    out = {}
+    for link, v in items:
+        if not isinstance(link, str):
+            _fail(key, f"link names must be strings, got {link!r}")
+        out[link] = number(v, f"{key}.{link}", positive=True) if kind == "factor" else vector(v, f"{key}.{link}", 3)
+    return tuple(sorted(out.items()))
+
+
+@dataclass(frozen=True)
+class WindSpec:
+    """Wind on the base, at its origin: a constant ``force`` (N, world frame) plus turbulence, a
+    Dryden-like gust velocity of standard deviation ``turbulence`` (m/s per axis, world frame)
+    turned into a force by the linear ``drag`` (N s/m); ``seed`` draws the gust's phases
+    (:class:`aeromanip.sim.plant.Gust`)."""
+
+    force: Vec = (0.0, 0.0, 0.0)
+    turbulence: float = 0.0
+    drag: float = 1.0
+    seed: int = 0
 
     def __post_init__(self):
+        object.__setattr__(self, "force", vector(self.force, "plant.wind.force", 3))
+        object.__setattr__(self, "turbulence", number(self.turbulence, "plant.wind.turbulence", minimum=0.0))
+        object.__setattr__(self, "drag", number(self.drag, "plant.wind.drag", minimum=0.0))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            _fail("plant.wind.seed", f"must be a non-negative integer, got {self.seed!r}")
+
+
+@dataclass(frozen=True)
+class PayloadSpec:
+    """A point ``mass`` (kg) picked up at the origin of link ``frame`` at ``time`` (s): from then on
+    it moves with that link."""
+
+    frame: str
+    mass: float
+    time: float
+
+    def checked(self, key: str) -> "PayloadSpec":
+        if not isinstance(self.frame, str) or not self.frame:
+            _fail(f"{key}.frame", f"must be a link name, got {self.frame!r}")
+        return PayloadSpec(self.frame, number(self.mass, f"{key}.mass", positive=True),
+                           number(self.time, f"{key}.time", minimum=0.0))
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """The simulated vehicle where it differs from the law's model (README, "Real conditions").
+
+    ``engine``: "aeromanip" (the compiled closed loop) or "mujoco" (MuJoCo's model of the same
+    description, stepped from Python through :class:`aeromanip.FlightController`); ``urdf`` or
+    ``mjcf``: the true vehicle (same joint names; default the model's file); ``mass_scale``: a
+    factor on every link's mass or {link: factor} (the link's inertia scales with it: the same
+    shape, denser); ``inertia_scale``: a further factor on the inertias, same forms;
+    ``com_shift``: {link: [x, y, z]} (m, link frame) moves a link's CoM; ``joint_friction``: the
+    description's joint damping and Coulomb friction act; ``wind``; ``payload``: point masses
+    picked up during the run. Links are named as in the description (the base by its link name).
+    """
+
+    engine: str = "aeromanip"
+    urdf: str | None = None
+    mjcf: str | None = None
+    mass_scale: float | tuple = 1.0
+    inertia_scale: float | tuple = 1.0
+    com_shift: tuple = ()
+    joint_friction: bool = False
+    wind: WindSpec = field(default_factory=WindSpec)
+    payload: tuple[PayloadSpec, ...] = ()
+
+    def __post_init__(self):
+        if self.engine not in ENGINES:
+            _fail("plant.engine", f"unknown engine {self.engine!r} (known: {', '.join(ENGINES)})")
+        if self.urdf is not None and self.mjcf is not None:
+            _fail("plant", "give plant.urdf or plant.mjcf, not both")
+        for k in ("urdf", "mjcf"):
+            v = getattr(self, k)
+            if v is not None and (not isinstance(v, str) or not v):
+                _fail(f"plant.{k}", f"must be a non-empty string, got {v!r}")
         if not isinstance(self.joint_friction, bool):
             _fail("plant.joint_friction", f"must be true or false, got {self.joint_friction!r}")
+        object.__setattr__(self, "mass_scale", _per_link(self.mass_scale, "plant.mass_scale", "factor"))
+        object.__setattr__(self, "inertia_scale", _per_link(self.inertia_scale, "plant.inertia_scale", "factor"))
+        object.__setattr__(self, "com_shift", _per_link(self.com_shift, "plant.com_shift", "shift"))
+        if not isinstance(self.wind, WindSpec):
+            _fail("plant.wind", f"must be a WindSpec, got {type(self.wind).__name__}")
+        payload = (self.payload,) if isinstance(self.payload, PayloadSpec) else tuple(self.payload)
+        if not all(isinstance(p, PayloadSpec) for p in payload):
+            _fail("plant.payload", "must be PayloadSpecs ([[plant.payload]] tables)")
+        object.__setattr__(self, "payload", tuple(p.checked(f"plant.payload[{i}]") for i, p in enumerate(payload, 1)))
+
+    @property
+    def mismatched(self) -> bool:
+        """Whether the plant's bodies differ from the model's file (another file, scaled, shifted, payloads)."""
+        return (self.urdf is not None or self.mjcf is not None or self.mass_scale != 1.0 or self.inertia_scale != 1.0
+                or bool(self.com_shift) or bool(self.payload))
+
+
+SENSOR_KEYS = ("position", "attitude", "velocity", "angular_rate", "joints", "joint_rates")
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """Gaussian measurement noise on the state the law sees, standard deviations in SI units:
+    base ``position`` (m, world), ``attitude`` (rad, a rotation vector in the base frame),
+    ``velocity`` (m/s), ``angular_rate`` (rad/s, base frame), ``joints`` (rad) and ``joint_rates``
+    (rad/s); an independent sample every control period, drawn from ``seed``."""
+
+    position: float = 0.0
+    attitude: float = 0.0
+    velocity: float = 0.0
+    angular_rate: float = 0.0
+    joints: float = 0.0
+    joint_rates: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        for k in SENSOR_KEYS:
+            object.__setattr__(self, k, number(getattr(self, k), f"sensors.{k}", minimum=0.0))
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
+            _fail("sensors.seed", f"must be a non-negative integer, got {self.seed!r}")
 
 
 @dataclass(frozen=True)
 class Scenario:
     """An experiment: ``duration`` and integration step ``dt`` (s; the duration a whole multiple of
     the control period), optional zero-order hold ``control_dt`` (a whole multiple of dt), the
-    model, the law, what to track, where to start, the actuators and the plant; ``source`` names it
+    model, the law, what to track, where to start, the actuators, the plant and the sensors' noise; ``source`` names it
     in messages (the TOML file) and ``base_dir`` is where its relative paths start."""
 
     duration: float
@@ -316,6 +435,7 @@ class Scenario:
     control_dt: float | None = None
     actuators: ActuatorSpec | None = None
     plant: PlantSpec = field(default_factory=PlantSpec)
+    sensors: SensorSpec | None = None
     source: str = "<scenario>"
     base_dir: str = "."
 
@@ -325,6 +445,8 @@ class Scenario:
                     "plant": PlantSpec}.get(f.name)
             if kind is not None and not isinstance(getattr(self, f.name), kind):
                 _fail(f.name, f"must be a {kind.__name__}, got {type(getattr(self, f.name)).__name__}")
+        if self.sensors is not None and not isinstance(self.sensors, SensorSpec):
+            _fail("sensors", f"must be a SensorSpec, got {type(self.sensors).__name__}")
         if self.actuators is not None and not isinstance(self.actuators, ActuatorSpec):
             _fail("actuators", f"must be an ActuatorSpec, got {type(self.actuators).__name__}")
         duration = number(self.duration, "duration", positive=True)

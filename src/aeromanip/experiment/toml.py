@@ -11,19 +11,22 @@ import tomllib
 from pathlib import Path
 
 from aeromanip.experiment.spec import (
-    REFERENCE_KEYS, ActuatorSpec, ControllerSpec, InitialSpec, ModelSpec, PlantSpec, ReferenceSpec, RotorSpec, Samples,
-    Scenario, ScenarioError, Waypoints,
+    REFERENCE_KEYS, SENSOR_KEYS, ActuatorSpec, ControllerSpec, InitialSpec, ModelSpec, PayloadSpec, PlantSpec,
+    ReferenceSpec, RotorSpec, Samples, Scenario, ScenarioError, SensorSpec, WindSpec, Waypoints,
 )
 
-_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators", "plant"}
+_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators", "plant", "sensors"}
 _SECTIONS = {
     "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame"},
     "controller": {"kind", "retraction", "gains", "estimate"},
     "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | {"c2_sign", "elbow_sign", "samples"},
     "initial": {"com_offset", "rpy_offset", "joint_offset"},
     "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
-    "plant": {"joint_friction"},
+    "plant": {"engine", "urdf", "mjcf", "mass_scale", "inertia_scale", "com_shift", "joint_friction", "wind", "payload"},
+    "sensors": {*SENSOR_KEYS, "seed"},
 }
+_WIND_KEYS = {"force", "turbulence", "drag", "seed"}
+_PAYLOAD_KEYS = {"frame", "mass", "time"}
 _ROTOR_KEYS = {"position", "frame", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius"}
 
 
@@ -109,6 +112,30 @@ def _actuators(sec: dict) -> ActuatorSpec:
     return ActuatorSpec(**{**sec, "rotors": rotors})
 
 
+def _plant(sec: dict) -> PlantSpec:
+    """[plant] with its [plant.wind] table and [[plant.payload]] array of tables."""
+    wind = sec.get("wind", {})
+    if not isinstance(wind, dict):
+        raise ScenarioError("plant.wind: must be a table ([plant.wind])")
+    for k in wind:
+        if k not in _WIND_KEYS:
+            raise ScenarioError(f"plant.wind.{k}: unknown key (known: {', '.join(sorted(_WIND_KEYS))})")
+    payloads = sec.get("payload", [])
+    if not isinstance(payloads, list) or not all(isinstance(p, dict) for p in payloads):
+        raise ScenarioError("plant.payload: must be an array of tables ([[plant.payload]])")
+    specs = []
+    for i, p in enumerate(payloads, 1):
+        where = f"plant.payload[{i}]"
+        for k in p:
+            if k not in _PAYLOAD_KEYS:
+                raise ScenarioError(f"{where}.{k}: unknown key (known: {', '.join(sorted(_PAYLOAD_KEYS))})")
+        for k in sorted(_PAYLOAD_KEYS):
+            if k not in p:
+                raise ScenarioError(f"{where}.{k}: missing key")
+        specs.append(PayloadSpec(**p))
+    return PlantSpec(**{**sec, "wind": WindSpec(**wind), "payload": tuple(specs)})
+
+
 def scenario_from_toml(data: dict, source: str = "<toml>", base_dir: str = ".") -> Scenario:
     """A :class:`Scenario` from parsed TOML; errors name ``source`` and the key."""
     try:
@@ -131,7 +158,7 @@ def scenario_from_toml(data: dict, source: str = "<toml>", base_dir: str = ".") 
             duration=data["duration"], dt=data["dt"], control_dt=data.get("control_dt"),
             model=ModelSpec(**sec["model"]), controller=controller, reference=_reference(sec["reference"], Path(base_dir)),
             initial=InitialSpec(**sec["initial"]), actuators=_actuators(sec["actuators"]) if "actuators" in data else None,
-            plant=PlantSpec(**sec["plant"]), source=source, base_dir=base_dir,
+            plant=_plant(sec["plant"]), sensors=SensorSpec(**sec["sensors"]) if "sensors" in data else None, source=source, base_dir=base_dir,
         )
     except ScenarioError as e:
         raise ScenarioError(f"{source}: {e}") from None

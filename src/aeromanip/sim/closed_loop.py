@@ -36,7 +36,7 @@ from aeromanip.control import Controller
 from aeromanip.errors import SimulationError
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import Actuators
-from aeromanip.sim.plant import StateLayout, joint_friction, lift_wrench, plant_rates, rkmk4
+from aeromanip.sim.plant import Plant, StateLayout, joint_friction, lift_wrench, measure, plant_rates, rkmk4
 
 CHUNK = 500  # steps per call of the compiled loop
 
@@ -57,8 +57,11 @@ class Trajectory:
     data: dict[str, np.ndarray]
 
 
-def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P):
-    """(Channel, expression) pairs of everything a run records, in column order."""
+def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: Plant | None = None):
+    """(Channel, expression) pairs of everything a run records, in column order, at the plant
+    state ``x`` (the law's outputs ``out`` may come from a measured one): ``com_*`` is the
+    controller's model's CoM there, what the law tracks; ``true_com_*`` the plant's own, when its
+    bodies differ."""
     model = controller.model
     p0, R, r, xi = StateLayout(model.n).split(x)
     o = dict(zip(controller.law.name_out(), out))
@@ -68,8 +71,10 @@ def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P):
     def vector(prefix, unit, value, axes="xyz"):
         rows.extend((Channel(f"{prefix}{a}", unit), value[i]) for i, a in enumerate(axes))
 
-    vector("com_", "m", o["com"])
+    vector("com_", "m", p0 + R @ model.f_com(r))
     vector("com_ref_", "m", o["com_ref"])
+    if plant is not None and (plant.model is not model or plant.payloads):
+        vector("true_com_", "m", plant.model_at(t, lambda m: p0 + R @ m.f_com(r)))
     vector("p0_", "m", p0)
     vector("q", "-", quat_from_rot(R), "wxyz")
     vector("q_ref_", "-", quat_from_rot(R_ref), "wxyz")
@@ -106,20 +111,24 @@ class ClosedLoop:
     ``dt`` (s) is the integration step; ``control_dt`` (a whole multiple of dt) holds the law's
     outputs; ``tip_frame`` adds the tool tip to the record; ``actuators`` put rotors between law
     and plant; ``joint_losses`` makes the plant apply the description's joint damping and Coulomb
-    friction, which the law does not know. ``channels`` lists what a run records.
+    friction, which the law does not know; ``plant`` (:class:`aeromanip.sim.plant.Plant`) is the
+    true vehicle with its wind and the sensors' noise, when they differ from the controller's
+    model (noise samples are then a per-step input of the step, drawn by :meth:`Plant.noise_samples`).
+    ``channels`` lists what a run records; ``record(X, t[, noise])`` computes them at a loop state.
     """
 
     def __init__(self, controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None,
-                 actuators: Actuators | None = None, joint_losses: bool = False):
+                 actuators: Actuators | None = None, joint_losses: bool = False, plant: Plant | None = None):
         self.controller, self.dt, self.control_dt = controller, float(dt), None if control_dt is None else float(control_dt)
-        self.tip_frame, self.actuators, self.joint_losses = tip_frame, actuators, joint_losses
+        self.tip_frame, self.actuators, self.joint_losses, self.plant = tip_frame, actuators, joint_losses, plant
+        self.nnoise = plant.noise.size if plant is not None and plant.noise is not None else 0
         self.period = self.control_dt or self.dt
         model = controller.model
         self.nx = StateLayout(model.n).size
         self.nv = actuators.k if actuators is not None and actuators.time_constant > 0 else 0
         self.nobs = controller.law.nnz_in(5)
         self.nref = controller.reference.symbol.numel()
-        self.step, self.channels = self._build()
+        self.step, self.record, self.channels = self._build()
         self.names = [c.name for c in self.channels]
         self._compiled: dict[tuple, ca.Function] = {}  # by compile settings
         self._maps: dict[tuple, ca.Function] = {}
@@ -136,7 +145,16 @@ class ClosedLoop:
         X, t = ca.SX.sym("X", nz + nobs + 1 + nref), ca.SX.sym("t")
         z0, obs, halted, P = X[:nz], X[nz : nz + nobs], X[nz + nobs], X[nz + nobs + 1 :]
         x, u, udot = X[:nx], X[nx], X[nx + 1]
-        friction = joint_friction(model, dt) if losses else None
+        plant, noise = self.plant, ca.SX.sym("noise", self.nnoise)
+        noisy = self.nnoise > 0
+
+        def sensed(xx, nn):
+            return measure(xx, nn) if noisy else xx
+
+        def true_rates(tt, xx, wrench, tau_r):
+            if plant is None:
+                return plant_rates(model, xx, wrench, tau_r, losses)
+            return plant.rates(tt, xx, wrench, tau_r, losses)
 
         def rates_with(uddot, tau, wrench=None, v_cmd=None, obs_rate=None):
             def rates(tt, z):
@@ -149,26 +167,30 @@ class ClosedLoop:
                     dv = (v_cmd - v) / actuators.time_constant
                 else:
                     wrench_now = wrench
-                plant = plant_rates(model, z[:nx], wrench_now, tau[3:], losses)
-                return ca.vertcat(plant, z[nx + 1], uddot, dv, ca.DM.zeros(0, 1) if obs_rate is None else obs_rate)
+                xdot = true_rates(tt, z[:nx], wrench_now, tau[3:])
+                return ca.vertcat(xdot, z[nx + 1], uddot, dv, ca.DM.zeros(0, 1) if obs_rate is None else obs_rate)
 
             return rates
 
-        def after_step(z):
-            return z if friction is None else ca.vertcat(friction(z[:nx]), z[nx:])
+        def after_step(z, tt):
+            if not losses:
+                return z
+            stepped = plant.model_at(tt, lambda m: joint_friction(m, dt)(z[:nx])) if plant else joint_friction(model, dt)(z[:nx])
+            return ca.vertcat(stepped, z[nx:])
 
         rotor = []
         if live:
-            tt, zz, PP = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("ref", nref)
-            o = law(tt, zz[:nx], zz[nx], zz[nx + 1], PP, zz[nz:])
+            tt, zz, PP, NN = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("ref", nref), ca.SX.sym("noise", self.nnoise)
+            o = law(tt, sensed(zz[:nx], NN), zz[nx], zz[nx + 1], PP, zz[nz:])
             # one call node per stage: generated C holds the law once rather than four times
-            rates_fn = ca.Function("stage", [tt, zz, PP], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o],
+            rates_fn = ca.Function("stage", [tt, zz, PP, NN], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o],
                                    {"cse": True, "never_inline": True})
-            first = rates_fn(t, X[: nz + nobs], P)
+            first = rates_fn(t, X[: nz + nobs], P, noise)  # the measurement held over the step
             out0 = first[1:]
-            z = after_step(rkmk4(X[: nz + nobs], t, dt, lambda t_, z_: rates_fn(t_, z_, P)[0], k1=first[0]))
+            z = after_step(rkmk4(X[: nz + nobs], t, dt, lambda t_, z_: rates_fn(t_, z_, P, noise)[0], k1=first[0]), t)
         else:
-            out0 = law(t, x, u, udot, P, obs)
+            x_seen = sensed(x, noise)
+            out0 = law(t, x_seen, u, udot, P, obs)
             uddot, tau = out0[0], out0[1]
             # the lift held at its value at the start of the period, like the torques (and like a flight
             # controller's command to an external plant); u itself is integrated on
@@ -182,15 +204,17 @@ class ClosedLoop:
             z = z0
             steps = int(round(self.period / dt))
             for k in range(steps):
-                z = after_step(rkmk4(z, t + k * dt, dt, held))
+                z = after_step(rkmk4(z, t + k * dt, dt, held), t + k * dt)
             applied = ca.vertcat(wrench[:3], tau[3:])  # the torques the plant got, and below its lift
-            z = ca.vertcat(z, obs + self.period * controller.observer_rate(x, wrench[5], applied, obs))
+            z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
         X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, P)
-        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P)
+        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P, plant)
         rec = ca.vertcat(*[e for _, e in rows])
-        step = ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], {"cse": True})
-        return step, [c for c, _ in rows]
+        args, names = ([X, t, noise], ["X", "t", "noise"]) if noisy else ([X, t], ["X", "t"])
+        step = ca.Function("loop_step", args, [X_next, rec], names, ["X_next", "rec"], {"cse": True})
+        record = ca.Function("record", args, [rec], names, ["rec"], {"cse": True})
+        return step, record, [c for c, _ in rows]
 
     # --- running ---------------------------------------------------------------------------------
 
@@ -242,9 +266,12 @@ class ClosedLoop:
         buf.set_arg(0, memoryview(X))
         buf.set_arg(1, memoryview(ts))
         buf.set_res(0, memoryview(X_all))
+        noise = self.plant.noise_samples(chunks * CHUNK) if self.nnoise else None
         halt = self.nx + 2 + self.nv + self.nobs
         for k in range(chunks):
             ts[:] = (k * CHUNK + np.arange(CHUNK)) * self.period
+            if noise is not None:  # rows of the C-ordered array are the per-step columns of the input
+                buf.set_arg(2, memoryview(noise[k * CHUNK : (k + 1) * CHUNK]))
             buf.set_res(1, memoryview(rec[k * CHUNK : (k + 1) * CHUNK]))
             call()
             X[:] = X_all[-1]
@@ -263,11 +290,15 @@ class ClosedLoop:
         runs, samples = X.shape[1], self._steps(duration) + 1
         key = (runs, threads, compiled.settings())
         if key not in self._maps:
-            self._maps[key] = self._chunk().map("runs", "thread", runs, [1], [], {"max_num_threads": threads or os.cpu_count() or 1})
+            repeated = [1, 2] if self.nnoise else [1]  # every run sees the same time and noise samples
+            self._maps[key] = self._chunk().map("runs", "thread", runs, repeated, [],
+                                                {"max_num_threads": threads or os.cpu_count() or 1})
         mapped, parts, done = self._maps[key], [], 0
+        noise = self.plant.noise_samples(-(-samples // CHUNK) * CHUNK) if self.nnoise else None
         while done < samples:
             ts = (done + np.arange(CHUNK)) * self.period
-            X_all, rec = mapped(X, ts.reshape(1, -1))
+            extra = [noise[done : done + CHUNK].T] if noise is not None else []
+            X_all, rec = mapped(X, ts.reshape(1, -1), *extra)
             parts.append(np.array(rec).reshape(len(self.names), runs, CHUNK)[:, :, : samples - done])
             X = np.array(X_all).reshape(X.shape[0], runs, CHUNK)[:, :, -1]
             done += CHUNK
@@ -299,7 +330,8 @@ class ClosedLoop:
 
 
 def run(controller: Controller, x0, duration: float, dt: float, control_dt: float | None = None,
-        tip_frame: str | None = None, actuators: Actuators | None = None, joint_losses: bool = False) -> Trajectory:
+        tip_frame: str | None = None, actuators: Actuators | None = None, joint_losses: bool = False,
+        plant: Plant | None = None) -> Trajectory:
     """One run of a closed loop built for it (see :class:`ClosedLoop`; build one and reuse it for
     many runs)."""
-    return ClosedLoop(controller, dt, control_dt, tip_frame, actuators, joint_losses).run(x0, duration)
+    return ClosedLoop(controller, dt, control_dt, tip_frame, actuators, joint_losses, plant).run(x0, duration)

@@ -11,7 +11,8 @@ so R stays on SO(3) to round-off. A run of many steps is one ``mapaccum`` loop.
 
 from __future__ import annotations
 
-from functools import cache
+from dataclasses import dataclass
+from functools import cache, cached_property
 
 import casadi as ca
 import numpy as np
@@ -39,6 +40,91 @@ def plant_rates(model: Model, x, wrench, tau_r, joint_losses: bool = False):
     if joint_losses and model.n:
         tau_r = tau_r - ca.DM([j.damping for j in model.joints]) * xi[6:]
     return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r))
+
+
+GUST_TIME = 1.0  # s, correlation time L/V of the Dryden-like gusts (a few metres of scale at a few m/s)
+GUST_TERMS = 32  # sinusoids per axis
+
+
+@dataclass(frozen=True)
+class Gust:
+    """Dryden-like turbulence: a gust velocity (m/s, world frame) of standard deviation ``intensity``
+    per axis, as a deterministic function of time, and the force ``drag * velocity`` (N) it exerts.
+
+    Each axis is a sum of :data:`GUST_TERMS` cosines ``a_k cos(w_k t + phi_k)`` whose amplitudes
+    follow the first-order (Dryden longitudinal) spectrum ``Phi(w) = sigma^2 (2 T / pi) / (1 + (T w)^2)``,
+    ``T = GUST_TIME``, sampled on log-spaced bands from 0.02/T to 50/T rad/s and scaled so that the
+    variance is exactly ``sigma^2``; the frequencies within their bands and the phases are drawn from
+    ``seed``. A function of time rather than a noise input keeps the compiled loop free of inputs.
+    """
+
+    intensity: float
+    drag: float
+    seed: int = 0
+
+    @cached_property
+    def terms(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(amplitudes, frequencies, phases), each 3 x GUST_TERMS (m/s, rad/s, rad)."""
+        rng = np.random.default_rng(self.seed)
+        edges = np.geomspace(0.02 / GUST_TIME, 50.0 / GUST_TIME, GUST_TERMS + 1)
+        w = edges[:-1] * (edges[1:] / edges[:-1]) ** rng.uniform(size=(3, GUST_TERMS))
+        power = (2 * GUST_TIME / np.pi) / (1 + (GUST_TIME * w) ** 2) * np.diff(edges)
+        a = np.sqrt(2 * power / power.sum(axis=1, keepdims=True)) * self.intensity  # sum a^2 / 2 = sigma^2
+        return a, w, rng.uniform(0, 2 * np.pi, size=(3, GUST_TERMS))
+
+    def force(self, t):
+        """The gust force at time ``t`` (N, world frame; SX or number)."""
+        a, w, phi = (ca.DM(v) for v in self.terms)
+        return self.drag * ca.sum2(a * ca.cos(w * t + phi))
+
+
+@dataclass(frozen=True, eq=False)
+class Plant:
+    """The simulated vehicle where it differs from the controller's model.
+
+    ``model``: the true vehicle; ``payloads``: ``(time, model)`` pairs, the model from that time on
+    (payloads picked up; times increasing); ``wind``: constant force (N, world frame) and ``gust``
+    (:class:`Gust`) on the base at its origin; ``noise``: standard deviations of the measurement
+    noise per entry of the local state (see :func:`measure`), or None; ``seed`` draws it.
+    """
+
+    model: Model
+    payloads: tuple[tuple[float, Model], ...] = ()
+    wind: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust: Gust | None = None
+    noise: np.ndarray | None = None
+    seed: int = 0
+
+    def model_at(self, t, of):
+        """``of(model)`` for the model in effect at time ``t`` (an ``if_else`` chain over the payloads)."""
+        value = of(self.model)
+        for time, model in self.payloads:
+            value = ca.if_else(t >= time, of(model), value)
+        return value
+
+    def force(self, t):
+        """External force on the base origin at time ``t`` (N, world frame)."""
+        f = ca.DM(self.wind)
+        return f if self.gust is None else f + self.gust.force(t)
+
+    def rates(self, t, x, wrench, tau_r, joint_losses: bool = False):
+        """:func:`plant_rates` of the true vehicle at time ``t`` under ``wrench`` plus the wind."""
+        R = ca.reshape(x[3:12], 3, 3)
+        total = wrench + ca.vertcat(ca.DM.zeros(3), R.T @ self.force(t))  # the wind at the base origin, base frame
+        return self.model_at(t, lambda m: plant_rates(m, x, total, tau_r, joint_losses))
+
+    def noise_samples(self, count: int) -> np.ndarray:
+        """``count`` measurement-noise vectors (rows), the same for every run of this plant."""
+        return np.random.default_rng(self.seed).standard_normal((count, self.noise.size)) * self.noise
+
+
+def measure(x, noise):
+    """The state the sensors report: plant state ``x`` with ``noise`` added in local coordinates,
+    ordered as the state: position (m, world), attitude (rotation vector, base frame: ``R exp(n)``),
+    joints, angular rate (base frame), base-origin velocity (base frame), joint rates."""
+    p0, R, r, xi = StateLayout((x.numel() - 18) // 2).split(x)
+    n = r.numel()
+    return StateLayout(n).join(p0 + noise[0:3], R @ so3.exp(noise[3:6]), r + noise[6 : 6 + n], xi + noise[6 + n :])
 
 
 FRICTION_SWEEPS = 3  # Gauss-Seidel sweeps over the joints: exact for one joint, close for coupled ones

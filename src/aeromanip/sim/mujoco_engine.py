@@ -1,0 +1,167 @@
+"""The MuJoCo engine: MuJoCo's own model of the true vehicle, driven by the flight controller.
+
+MuJoCo compiles the plant's description file (URDF or MJCF) through ``MjSpec`` with a free base
+joint; where the plant differs from the file (scaled masses and inertias, shifted centres of mass,
+payloads), the changed links' mass, CoM (``ipos``) and inertia (``fullinertia``) are written into
+the spec before compiling, and MuJoCo lumps the links itself. Geometry is dropped (the laws know
+no contacts) and joint limits are lifted (the law knows none); with ``joint_losses`` the file's
+joint damping and ``frictionloss`` act as MuJoCo models them, else both are zero. Each payload
+gives one more compiled model, switched to at its time with the state carried over. MuJoCo steps
+with RK4 at ``dt``.
+
+Every control period the loop reads the state, adds the sensors' noise, asks
+:class:`aeromanip.FlightController` for the command and holds it over the period: the lift along
+the current base z at the base origin, the base torque, the joint torques, and the wind (world
+frame) at the base origin. The records are the compiled closed loop's channels
+(:meth:`ClosedLoop.record`) at MuJoCo's state, so both engines give the same :class:`Result`.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import casadi as ca
+import mujoco
+import numpy as np
+
+import aeromanip.compiled as compiled
+from aeromanip.compiled import BufferedCall
+from aeromanip.control import Controller
+from aeromanip.control.flight import FlightController, State
+from aeromanip.model.description import ModelDescription, describe_file, read_text, root_tag
+from aeromanip.model.state import StateLayout
+from aeromanip.sim.closed_loop import ClosedLoop, Trajectory
+from aeromanip.sim.plant import Plant, measure
+
+
+def _file_description(desc: ModelDescription) -> ModelDescription:
+    """The description of ``desc``'s file as read (before any variation)."""
+    path = Path(desc.source)
+    if root_tag(read_text(path), str(path)) == "mujoco":
+        from aeromanip.model.mjcf import describe_mjcf
+
+        return describe_mjcf(path, base_link=desc.base)[0]
+    return describe_file(path, desc.base)
+
+
+def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float, dt: float, joint_losses: bool):
+    """MuJoCo's model of ``desc``'s file with a free base, the links where ``desc`` differs from
+    ``file`` (the file as read) edited, RK4 at ``dt``; and the joints' qpos and dof addresses in
+    the description's order."""
+    spec = mujoco.MjSpec.from_file(desc.source)
+    base = spec.body(desc.base)
+    if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in spec.joints):
+        if base is None or base.parent.name != "world":
+            raise ValueError(f"{desc.source}: the MuJoCo engine needs the base '{desc.base}' to be a child of the world")
+        base.add_freejoint()
+    for g in list(spec.geoms):
+        spec.delete(g)
+    for mesh in list(spec.meshes):
+        spec.delete(mesh)
+    for name, b in desc.bodies.items():
+        old = file.bodies[name]
+        if b.mass == old.mass and np.array_equal(b.com, old.com) and np.array_equal(b.inertia, old.inertia):
+            continue
+        body = spec.body(name)
+        if body is None:
+            raise ValueError(f"{desc.source}: link '{name}' is no body of MuJoCo's model of the file")
+        I = b.inertia
+        body.mass, body.ipos, body.iquat = b.mass, b.com, [1.0, 0.0, 0.0, 0.0]
+        body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        body.explicitinertial = True
+    for j in spec.joints:
+        j.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        if not joint_losses:
+            j.damping, j.frictionloss = np.zeros_like(j.damping), 0.0
+    spec.option.timestep, spec.option.integrator = dt, mujoco.mjtIntegrator.mjINT_RK4
+    spec.option.gravity = [0.0, 0.0, -gravity]
+    m = spec.compile()
+    names = [j.name for j in desc.tree.joints]
+    return m, np.array([m.jnt_qposadr[m.joint(n).id] for n in names], int), np.array([m.jnt_dofadr[m.joint(n).id] for n in names], int)
+
+
+class MujocoPlant:
+    """The MuJoCo engine for ``plant`` and ``controller``: models compiled once, runs many."""
+
+    def __init__(self, plant: Plant, controller: Controller, dt: float, period: float, joint_losses: bool):
+        self.plant, self.controller, self.dt, self.period = plant, controller, float(dt), float(period)
+        file = _file_description(plant.model.description)
+        g = plant.model.gravity
+        self.models = [(0.0, *mujoco_model(plant.model.description, file, g, dt, joint_losses))]
+        self.models += [(t, *mujoco_model(m.description, file, g, dt, joint_losses)) for t, m in plant.payloads]
+        self.flight = FlightController(controller, period)
+        tt = ca.SX.sym("t")
+        self._wind = BufferedCall.of(ca.Function("wind", [tt], [plant.force(tt)]))
+        self._record = None
+
+    def _recorder(self, loop: ClosedLoop) -> BufferedCall:
+        """``loop.record`` of one packed vector (X, t, noise), compiled once."""
+        if self._record is None:
+            v = ca.SX.sym("v", loop.record.nnz_in())
+            sizes = np.cumsum([0] + [loop.record.nnz_in(i) for i in range(loop.record.n_in())]).tolist()
+            fn = ca.Function("record_packed", [v], [loop.record(*ca.vertsplit(v, sizes))])
+            self._record = BufferedCall.of(compiled.compile_function(fn))
+            if loop.nnoise:
+                x, n = ca.SX.sym("x", loop.nx), ca.SX.sym("n", loop.nnoise)
+                self._measure = BufferedCall.of(ca.Function("measure", [ca.vertcat(x, n)], [measure(x, n)]))
+        return self._record
+
+    def run(self, loop: ClosedLoop, x0, duration: float, reference_values=None) -> Trajectory:
+        """Fly from plant state ``x0`` for ``duration`` s; samples every control period, as
+        :meth:`ClosedLoop.run` gives them (``wall_time_per_step`` on the trajectory: s per MuJoCo step)."""
+        flight, n = self.flight, self.controller.model.n
+        if reference_values is not None and not np.array_equal(reference_values, self.controller.reference.values):
+            raise ValueError("the MuJoCo engine flies the scenario's own reference values")
+        rec_fn, layout = self._recorder(loop), StateLayout(n)
+        samples = loop._steps(duration) + 1
+        noise = self.plant.noise_samples(samples) if loop.nnoise else np.zeros((samples, 0))
+        X = loop.loop_state(x0)
+        nz = loop.nx + 2 + loop.nv
+        rec = np.empty((samples, len(loop.names)))
+        sub, switch = round(self.period / self.dt), 1
+        m, jq, jv = self.models[0][1:]
+        d = mujoco.MjData(m)
+        p0, R, r, xi = layout.split(np.asarray(x0, float))
+        quat = np.empty(4)
+        mujoco.mju_mat2Quat(quat, R.ravel())  # MuJoCo's matrices are row-major
+        d.qpos[:3], d.qpos[3:7], d.qpos[jq] = p0, quat, r
+        d.qvel[:3], d.qvel[3:6], d.qvel[jv] = R @ xi[3:6], xi[0:3], xi[6:]
+        flight.reset()
+        Rm, force, wall = np.empty(9), np.zeros(m.nv), time.perf_counter()
+        for k in range(samples):
+            t = k * self.period
+            mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
+            Rk = Rm.reshape(3, 3)
+            x = layout.join(d.qpos[:3], Rk, d.qpos[jq], np.r_[d.qvel[3:6], Rk.T @ d.qvel[:3], d.qvel[jv]])
+            if loop.nnoise:
+                self._measure.inp[:] = np.r_[x, noise[k]]
+                self._measure.call()
+                state = State.from_vector(self._measure.out)
+            else:
+                state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
+            cmd = flight.step(t, state)
+            X[: loop.nx], X[loop.nx : nz + loop.nobs] = x, flight.last_state
+            rec_fn.inp[:] = np.r_[X, t, noise[k]]
+            rec_fn.call()
+            rec[k] = rec_fn.out
+            if k == samples - 1:
+                break
+            for s in range(sub):
+                ts = t + s * self.dt
+                while switch < len(self.models) and ts >= self.models[switch][0]:  # a payload is picked up
+                    m, jq, jv = self.models[switch][1:]
+                    d2 = mujoco.MjData(m)
+                    d2.qpos[:], d2.qvel[:], d2.time = d.qpos, d.qvel, d.time
+                    d, force, switch = d2, np.zeros(m.nv), switch + 1
+                mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
+                self._wind.inp[0] = ts
+                self._wind.call()
+                force[:3] = Rm.reshape(3, 3)[:, 2] * cmd.lift + self._wind.out  # world frame, at the base origin
+                force[3:6], force[jv] = cmd.torque, cmd.joint_torques  # base frame; joints
+                d.qfrc_applied[:] = force
+                mujoco.mj_step(m, d)
+        self.wall_time_per_step = (time.perf_counter() - wall) / max(1, (samples - 1) * sub)
+        data = {name: rec[:, i] for i, name in enumerate(loop.names)}
+        loop.raise_on_failed_check(data)
+        return Trajectory(loop.names, data)
