@@ -34,6 +34,8 @@ from aeromanip.model.state import StateLayout
 from aeromanip.sim.closed_loop import ClosedLoop, Trajectory
 from aeromanip.sim.plant import Plant, measure
 
+POINT_INERTIA = 1e-12  # kg m^2, the inertia MuJoCo gets for a point mass (it needs a positive one)
+
 
 def _file_description(desc: ModelDescription) -> ModelDescription:
     """The description of ``desc``'s file as read (before any variation)."""
@@ -66,7 +68,8 @@ def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float,
         body = spec.body(name)
         if body is None:
             raise ValueError(f"{desc.source}: link '{name}' is no body of MuJoCo's model of the file")
-        I = b.inertia
+        # MuJoCo refuses a massive body without inertia (a point mass): give it a negligible one
+        I = b.inertia + POINT_INERTIA * np.eye(3) if b.mass > 0 and np.linalg.eigvalsh(b.inertia)[0] < POINT_INERTIA else b.inertia
         body.mass, body.ipos, body.iquat = b.mass, b.com, [1.0, 0.0, 0.0, 0.0]
         body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
         body.explicitinertial = True
