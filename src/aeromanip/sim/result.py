@@ -52,14 +52,23 @@ class Result:
         joint_names = [j.name for j in joints]
         columns = [c for c in traj.names if not c.startswith(("margin_", "value_")) and c != "saturated"]
         com_err = np.sqrt(sum((d[f"com_{a}"] - d[f"com_ref_{a}"]) ** 2 for a in "xyz"))
+        tail = slice(len(com_err) - max(1, len(com_err) // 10), None)  # the last 10 % of the run
         summary = {
             "final_com_error_m": float(com_err[-1]),
             "max_com_error_m": float(com_err.max()),
+            "rms_com_error_m": float(np.sqrt(np.mean(com_err**2))),
+            "steady_com_error_m": float(com_err[tail].max()),  # the largest over the last 10 %
         }
+        if "true_com_x" in d:  # the plant's own CoM, which a CoM the model does not know moves
+            true_err = np.sqrt(sum((d[f"true_com_{a}"] - d[f"com_ref_{a}"]) ** 2 for a in "xyz"))
+            summary["final_true_com_error_m"] = float(true_err[-1])
+            summary["steady_true_com_error_m"] = float(true_err[tail].max())
         if joint_names:
             jerr = np.abs(np.stack([d[f"r_{j}"] - d[f"r_ref_{j}"] for j in joint_names]))
             summary["final_joint_error_rad"] = float(jerr[:, -1].max())
             summary["max_joint_error_rad"] = float(jerr.max())
+            summary["rms_joint_error_rad"] = float(np.sqrt(np.mean(jerr**2, axis=1)).max())  # of the worst joint
+            summary["steady_joint_error_rad"] = float(jerr[:, tail].max())
             limited = [j for j in joints if np.isfinite(j.effort)]
             if limited:
                 frac = {j.name: float(np.abs(d[f"tau_{j.name}"]).max() / j.effort) for j in limited}
@@ -70,6 +79,9 @@ class Result:
             terr = np.sqrt(sum((d[f"tip_{a}"] - d[f"tip_ref_{a}"]) ** 2 for a in "xyz"))
             summary["final_tip_error_m"] = float(terr[-1])
             summary["max_tip_error_m"] = float(terr.max())
+        estimates = [c for c in traj.names if c.startswith(("d_", "dtau_"))]
+        if estimates:  # N (force on the CoM, world), N m (generalized torques)
+            summary["final_estimates"] = {c: float(d[c][-1]) for c in estimates}
         quat = np.stack([d["qw"], d["qx"], d["qy"], d["qz"]])
         # tilt: angle between base z and world z, cos = 1 - 2 (qx^2 + qy^2)
         tilt = np.arccos(np.clip(1 - 2 * (quat[1] ** 2 + quat[2] ** 2), -1, 1))

@@ -26,10 +26,12 @@ def _rpy(d):
 
 
 def history_figure(result: Result, joint_names, title: str = ""):
-    """Return a matplotlib figure: CoM (and tip), attitude, joints, lift, torques, V."""
+    """Return a matplotlib figure: CoM (and tip), attitude, joints, lift, torques, V, and when
+    recorded the rotors and the disturbance estimates."""
     d, t = result.data, result.data["t"]
     extra = [c for c in ("w_1", "f_1") if c in d]
-    rows = 4 if not extra else 5
+    forces, torques = [c for c in d if c.startswith("d_")], [c for c in d if c.startswith("dtau_")]
+    rows = 4 + bool(extra) + bool(forces or torques)
     fig, ax = plt.subplots(rows, 2, figsize=(12, 2.6 * rows), sharex=True, constrained_layout=True)
     a = ax[0, 0]
     for k in "xyz":
@@ -85,6 +87,16 @@ def history_figure(result: Result, joint_names, title: str = ""):
         a.set_ylabel(label)
         a.legend(ncol=3, fontsize=7)
         ax[4, 1].axis("off")
+    if forces or torques:  # the disturbance observers' estimates (docs/ESTIMATION.md)
+        row = ax[-1]
+        for a, names, label in ((row[0], forces, "force estimate [N]"), (row[1], torques, "torque estimates [N m]")):
+            if not names:
+                a.axis("off")
+                continue
+            for i, c in enumerate(names):
+                a.plot(t, d[c], color=_COLORS.get(c[-1], f"C{i}") if c[-2] == "_" else f"C{i}", label=c)
+            a.set_ylabel(label)
+            a.legend(ncol=3, fontsize=6)
     for a in ax[-1]:
         a.set_xlabel("time [s]")
     for a in ax.flat:

@@ -1,0 +1,135 @@
+"""Plant != model (issue 11): the 5-joint Hextilt arm flown against a heavier base with a shifted
+CoM and wind, a payload, its own joint losses and sensor noise, on the aeromanip and the MuJoCo
+engine, with and without the disturbance observers (docs/ESTIMATION.md).
+
+Observer gains: ko = 20 /s (twice the default: the payload's weight is rejected within the 2 s the
+test allows, while velocity noise passes into the force estimate only as ko m ~ 35 N s/m) and
+ki = 300 /s: a lagging torque estimate of a joint's viscous damping c acts as an extra inertia c/ki,
+and the arm's links are light (c/I up to ~4000 /s), so the torque observer must be fast; ki dt = 0.6
+at 2 ms is well inside RK4's bound (2.8) and the explicit Euler step of the flight controller's (2).
+"""
+
+import dataclasses
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from aeromanip.dynamics.com import com_map, reduced_mass_matrix
+from aeromanip.experiment import (
+    ControllerSpec, ModelSpec, PayloadSpec, PlantSpec, ReferenceSpec, Scenario, SensorSpec, WindSpec, Waypoints, build,
+)
+from aeromanip.lie import hat
+from aeromanip.model.state import StateLayout
+
+URDF = Path(__file__).parents[1] / "data" / "zoo" / "example-robot-data" / "hextilt_flying_arm_5.urdf"
+BASE, TIP = "hextilt__base_link", "flying_arm_5__gripper"
+BOTH = ("force", "torque")
+GAINS = {"ko": 20.0, "ki": 300.0}
+MISMATCH = dict(mass_scale={BASE: 1.1}, com_shift={BASE: [0.01, 0.0, 0.0]}, wind=WindSpec(force=(1.0, 0.0, 0.0)))
+ENGINES = ["aeromanip", "mujoco"]
+
+
+def scenario(engine="aeromanip", estimate=BOTH, duration=4.0, sensors=None, gains=GAINS, **plant):
+    """A 2 s move of the CoM (0.4 m) and of every joint, then a hold, at dt = 2 ms."""
+    ref = ReferenceSpec(com=Waypoints((0.0, 2.0), ((0, 0, 0), (0.3, 0.1, 0.2))),
+                        joints=Waypoints((0.0, 2.0), ((0,) * 5, (0.3, -0.2, 0.2, 0.1, 0.3))))
+    return Scenario(duration=duration, dt=2e-3, model=ModelSpec(urdf=str(URDF), base_link=BASE), reference=ref,
+                    controller=ControllerSpec(estimate=estimate, gains=gains if estimate else {}),
+                    plant=PlantSpec(engine=engine, **plant), sensors=sensors)
+
+
+def errors(result, joints):
+    d = result.data
+    com = np.sqrt(sum((d[f"com_{a}"] - d[f"com_ref_{a}"]) ** 2 for a in "xyz"))
+    return com, np.abs(np.stack([d[f"r_{j}"] - d[f"r_ref_{j}"] for j in joints])).max(axis=0)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_estimation_rejects_a_heavier_base_a_shifted_com_and_wind(engine):
+    """Base +10 %, its CoM 1 cm off, 1 N of wind: the nominal law is left far off, the estimating
+    law ends within 1 mm and 1e-3 rad; the true CoM keeps the offset no law can see."""
+    nominal = build(scenario(engine, (), **MISMATCH)).run().summary
+    assert nominal["final_com_error_m"] > 0.1 and nominal["final_joint_error_rad"] > 0.5
+    exp = build(scenario(engine, **MISMATCH))
+    s = exp.run().summary
+    assert s["final_com_error_m"] <= 1e-3 and s["final_joint_error_rad"] <= 1e-3
+    base = exp.plant.model.description.bodies[BASE].mass
+    np.testing.assert_allclose(s["final_true_com_error_m"], base * 0.01 / exp.plant.model.total_mass, rtol=0.05)
+    est = s["final_estimates"]  # the wind and the extra weight of the base, on the CoM
+    np.testing.assert_allclose([est["d_x"], est["d_y"], est["d_z"]], [1.0, 0.0, -0.1 * base / 1.1 * 9.81], atol=1e-3)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_payload_picked_at_the_tip_is_rejected_within_two_seconds(engine):
+    exp = build(scenario(engine))
+    arm = exp.model.total_mass - exp.model.description.bodies[BASE].mass
+    exp = build(scenario(engine, payload=(PayloadSpec(TIP, 0.2 * arm, 2.0),)))
+    res = exp.run()
+    com, joint = errors(res, exp.model.joint_names)
+    t = res.data["t"]
+    assert com[t < 2.0].max() < 1e-3 < com[t > 2.0].max()  # the pick-up kicks the CoM off
+    assert com[-1] <= 1e-3 and joint[-1] <= 1e-3
+    assert res.data["true_com_z"][-1] < res.data["com_z"][-1] - 1e-3  # the payload hangs below
+
+
+def test_joints_settle_against_their_own_damping_and_friction():
+    """The URDF's damping (0.1 N m s) and Coulomb friction (0.1 N m) on every joint, applied by the
+    plant: the nominal law leaves the joints stuck off their references; with estimation they settle."""
+    nominal = build(scenario(estimate=(), joint_friction=True)).run().summary
+    assert nominal["steady_joint_error_rad"] > 0.05
+    s = build(scenario(joint_friction=True)).run().summary
+    assert s["steady_joint_error_rad"] <= 1e-2
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_sensor_noise_keeps_the_run_bounded(engine):
+    """1 mm, 0.5 deg, 1 cm/s, 1 deg/s (joints 0.5 deg, 1 deg/s): no check fires, the errors stay at
+    the noise's scale, and both engines see the same noise."""
+    noise = SensorSpec(position=1e-3, attitude=np.deg2rad(0.5), velocity=0.01, angular_rate=np.deg2rad(1.0),
+                       joints=np.deg2rad(0.5), joint_rates=np.deg2rad(1.0), seed=3)
+    res = build(scenario(engine, sensors=noise, duration=2.0)).run()
+    s = res.summary
+    assert 1e-4 < s["rms_com_error_m"] < 1e-2 and s["max_joint_error_rad"] < 0.05
+    assert np.all(np.abs(res.data["u"] - 1.6864 * 9.81) < 5.0)
+
+
+def test_a_plant_that_is_the_model_changes_nothing():
+    exp = build(scenario())
+    assert exp.plant is None and "true_com_x" not in exp.loop.names
+    assert exp.run().summary["final_com_error_m"] < 1e-9
+
+
+def test_lyapunov_identity_along_a_run_with_wind():
+    """At loop states along a run of the compiled loop with 1 N of wind on the base (d = F on the
+    CoM, d_tau = -S^T R^T F: ESTIMATION.md §1), estimates held: dV/dt along the true flow equals
+    Vdot_design + (dV/dp_dot) d_tilde/m + (dV/dxi) M^{-1} d_tau_tilde (§4)."""
+    exp = build(scenario(wind=WindSpec(force=(1.0, 0.0, 0.0)), gains={}))  # slow observers: large d_tilde
+    c, loop, model = exp.controller, exp.loop, exp.model
+    L, n, F = StateLayout(model.n), model.n, ca.DM([1.0, 0.0, 0.0])
+    X_all, _ = loop._chunk()(loop.loop_state(exp.initial_state()), np.arange(500) * exp.scenario.dt)
+    X_all = np.array(X_all)
+    t, x, u, ud = ca.SX.sym("t"), ca.SX.sym("x", L.size), ca.SX.sym("u"), ca.SX.sym("ud")
+    est = ca.SX.sym("est", 6 + n)
+    K = ca.vertcat(ca.DM(c.gains.ko), ca.DM(c.gains.ki))
+    obs = c.observer_start(x) - est / K  # the estimates held at est as the state moves
+    out = dict(zip(c.law.name_out(), c.law(t, x, u, ud, c.reference.values, obs)))
+    _, R, r, xi = L.split(x)
+    tau = out["tau"]
+    xidot = model.f_forward_dynamics_wrench(R, r, xi, ca.vertcat(tau[:3], R.T @ F + ca.DM([0, 0, 1]) * u), tau[3:])
+    xdot = ca.vertcat(R @ xi[3:6], ca.vec(R @ hat(xi[0:3])), xi[6:], xidot)
+    dV = ca.jacobian(out["V"], t) + ca.jtimes(out["V"], ca.vertcat(x, u, ud), ca.vertcat(xdot, ud, out["uddot"]))
+    S, M = com_map(model)(r), reduced_mass_matrix(model)(r)
+    dpdot = (F - est[:3]) / model.total_mass
+    dxi = ca.solve(M, -S.T @ R.T @ F - est[3:])
+    dx = ca.vertcat(ca.DM.zeros(12 + n), dxi[:3], R.T @ dpdot - S @ dxi, dxi[3:])
+    f = ca.Function("f", [t, x, u, ud, est], [dV, out["Vdot_design"], ca.jtimes(out["V"], x, dx)])
+    nx, rates = L.size, []
+    for k in range(10, 500, 40):
+        Xk, tk = X_all[:, k], (k + 1) * exp.scenario.dt  # the state after step k
+        o = dict(zip(c.law.name_out(), c.law(tk, Xk[:nx], Xk[nx], Xk[nx + 1], c.reference.values, Xk[nx + 2 : nx + 8 + n])))
+        rates.append([float(v) for v in f(tk, Xk[:nx], Xk[nx], Xk[nx + 1], o["estimates"])])
+    dV, design, corr = np.array(rates).T
+    assert np.abs(corr).max() > 1e-2 * np.abs(design).max()  # the estimates are still converging here
+    np.testing.assert_allclose(dV, design + corr, rtol=1e-8, atol=1e-8 * np.abs(design).max())
