@@ -17,6 +17,10 @@ allocated to rotor thrusts once per period and the plant receives the full wrenc
 produce (torque and force, base frame, at the base origin; after a first-order motor lag if any),
 lateral force included for tilted rotors.
 
+With a :class:`aeromanip.sim.plant.Plant` the plant is the true vehicle (its own model, switched
+at each payload's time, and the wind at the base origin) and the law sees the state with the
+sensors' noise added, one sample per step (a per-step input of the step).
+
 A :class:`ClosedLoop` is built once: its step is one CasADi function, compiled as a ``mapaccum``
 over a fixed number of steps (:data:`CHUNK`) and called as often as a run needs, so building and
 compiling cost the same for any duration, and later runs with other initial states or waypoint
