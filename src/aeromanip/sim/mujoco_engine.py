@@ -29,7 +29,7 @@ import aeromanip.compiled as compiled
 from aeromanip.compiled import BufferedCall
 from aeromanip.control import Controller
 from aeromanip.control.flight import FlightController, State
-from aeromanip.model.description import ModelDescription, describe_file, read_text, root_tag
+from aeromanip.model.description import ModelDescription, ModelError, describe_file, read_text, root_tag
 from aeromanip.model.state import StateLayout
 from aeromanip.sim.closed_loop import ClosedLoop, Trajectory
 from aeromanip.sim.plant import Plant, measure
@@ -55,7 +55,7 @@ def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float,
     base = spec.body(desc.base)
     if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in spec.joints):
         if base is None or base.parent.name != "world":
-            raise ValueError(f"{desc.source}: the MuJoCo engine needs the base '{desc.base}' to be a child of the world")
+            raise ModelError(f"{desc.source}: the MuJoCo engine needs the base '{desc.base}' to be a child of the world")
         base.add_freejoint()
     for g in list(spec.geoms):
         spec.delete(g)
@@ -67,7 +67,7 @@ def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float,
             continue
         body = spec.body(name)
         if body is None:
-            raise ValueError(f"{desc.source}: link '{name}' is no body of MuJoCo's model of the file")
+            raise ModelError(f"{desc.source}: link '{name}' is no body of MuJoCo's model of the file")
         # MuJoCo refuses a massive body without inertia (a point mass): give it a negligible one
         I = b.inertia + POINT_INERTIA * np.eye(3) if b.mass > 0 and np.linalg.eigvalsh(b.inertia)[0] < POINT_INERTIA else b.inertia
         body.mass, body.ipos, body.iquat = b.mass, b.com, [1.0, 0.0, 0.0, 0.0]
