@@ -10,16 +10,15 @@ import pytest
 from aeromanip.control import Reference, make_controller
 from aeromanip.control.core import target_fn
 from aeromanip.control.gains import Gains
-from aeromanip.control.tip import TipError
+from aeromanip.control.tip import TipError, tip_targets
 from aeromanip.control.tipik import LIMIT_BAND, TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.model import load_urdf
 from aeromanip.model.state import StateLayout
 from aeromanip.reference import MinSnap
-from aeromanip.control.tip import tip_targets
 from aeromanip.experiment import build, load_scenario, shipped_scenario
 from aeromanip.sim.closed_loop import run
-from conftest import lyapunov_rate_at_states, random_states
+from conftest import lyapunov_rate_at_states, lyapunov_rate_error, random_states
 
 ZOO = Path(__file__).parents[1] / "data" / "zoo" / "example-robot-data"
 # (file, base link, tool frame, tip waypoints (world, m) at 0.5 s and 2.5 s)
@@ -237,8 +236,6 @@ def test_the_law_with_the_rootfinder_compiles_to_C(arm, tmp_path, monkeypatch):
 def test_shipped_touch_scenario_tracks_tip_and_com():
     """The shipped reach-and-touch with the published 5-joint hextilt arm: the general IK about
     the system CoM, from initial offsets with default gains; dV/dt = V̇_design along the run."""
-    from conftest import lyapunov_rate_error
-
     res = build(load_scenario(shipped_scenario("touch"))).run()
     s = res.summary
     assert s["final_tip_error_m"] <= 1e-6 and s["final_com_error_m"] <= 1e-6, s
