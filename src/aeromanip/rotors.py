@@ -16,7 +16,7 @@ from itertools import combinations, product
 import casadi as ca
 import numpy as np
 
-from aeromanip.errors import Error
+from aeromanip.errors import ArgumentError, Error, numbers
 
 
 class LayoutError(Error, ValueError):
@@ -193,12 +193,11 @@ class RotorLayout:
         range; as a last resort, the clipped least-squares thrusts (lateral force then a by-product
         of that fit).
         """
-        u = np.asarray(u, float)
-        tau = np.asarray(tau_R, float)
+        u, tau = numbers(u, "allocate: u"), numbers(tau_R, "allocate: tau_R")
         single = u.ndim == 0
         U, T = np.atleast_1d(u), np.atleast_2d(tau)
         if T.shape[-1] != 3 or T.shape[0] != U.shape[0]:
-            raise ValueError(f"allocate: tau_R must be 3 values per request, got shape {tau.shape} for {U.size} lifts")
+            raise ArgumentError(f"allocate: tau_R must be 3 values per request, got shape {tau.shape} for {U.size} lifts")
         f = self.f_allocate.map(U.size)
         rotor, thrusts, wrench, stage = (np.array(v).T for v in f(U.reshape(1, -1), T.T))
         achieved = wrench[:, [5, 0, 1, 2]]

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from aeromanip.errors import ArgumentError, numbers
 from aeromanip.experiment import Scenario, build
 from aeromanip.io import atomic_path
 
@@ -55,11 +56,11 @@ class SweepResult:
 def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
     if value is None:
         return np.zeros((runs, width))
-    a = np.asarray(value, float)
+    a = numbers(value, name)
     if a.ndim == 1:
         a = np.tile(a, (runs, 1))
-    if a.shape != (runs, width) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: expected {runs} rows of {width} finite numbers, got shape {a.shape}")
+    if a.shape != (runs, width):
+        raise ArgumentError(f"{name}: expected {runs} rows of {width} finite numbers, got shape {a.shape}")
     return a
 
 

@@ -148,9 +148,9 @@ def test_unnormalized_axis_is_normalized(tmp_path):
 def test_numeric_api_rejects_bad_arguments(hexrotor):
     import numpy as np
 
-    with pytest.raises(ValueError, match=r"r must have 2 entries \(shoulder, elbow\), got 3"):
+    with pytest.raises(ValueError, match=r"r \(shoulder, elbow\) must have 2 entries, got 3"):
         hexrotor.mass_matrix([0, 0, 0])
-    with pytest.raises(ValueError, match="r must be finite"):
+    with pytest.raises(ValueError, match=r"r \(shoulder, elbow\) must be finite"):
         hexrotor.com([np.nan, 0])
     with pytest.raises(ValueError, match="R must be a 3x3 rotation matrix"):
         hexrotor.forward_dynamics(2 * np.eye(3), [0, 0], np.zeros(8), 10.0, np.zeros(5))

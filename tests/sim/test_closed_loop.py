@@ -62,9 +62,9 @@ def test_channels_have_units_and_mean_what_they_say(experiment):
 
 def test_bad_durations_and_states_are_named(experiment):
     loop = experiment.loop
-    with pytest.raises(ValueError, match=r"duration 0.0005 s must be a positive whole multiple of the control period 0.001 s"):
+    with pytest.raises(ValueError, match=r"duration 0.0005 s must be a positive whole multiple of the record interval 0.001 s"):
         loop.run(experiment.initial_state(), 0.0005)
-    with pytest.raises(ValueError, match=r"x0 must be 22 finite numbers"):
+    with pytest.raises(ValueError, match=r"x0 \(the plant state\) must have 22 entries, got 5"):
         loop.run(np.zeros(5), 0.1)
 
 

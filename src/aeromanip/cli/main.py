@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import os
 import signal
 import warnings
 from pathlib import Path
@@ -62,18 +63,38 @@ def _insistent_interrupts():
         signal.signal(signal.SIGALRM, previous[1])
 
 
+DEBUG_ENV = "AEROMANIP_DEBUG"  # set to 1 for the traceback of an internal error
+
+
 def _command(fn):
     """Register ``fn`` as a subcommand that answers Ctrl-C, within a second, with the line
-    ``interrupted`` and exit code 130."""
+    ``interrupted`` and exit code 130; a user's mistake (an :class:`aeromanip.Error`) with
+    ``error: ...`` and exit code 2 (1 for the system's: a full disk, a permission); anything else, an internal error, with one line saying how
+    to report it (the traceback with ``AEROMANIP_DEBUG=1``) and exit code 3."""
 
     @functools.wraps(fn)
     def run(*args, **kwargs):
+        from aeromanip.errors import Error
+
         try:
             with _insistent_interrupts():
                 return fn(*args, **kwargs)
         except KeyboardInterrupt:
             typer.echo("interrupted", err=True)
             raise typer.Exit(130) from None
+        except (typer.Exit, typer.Abort, typer.TyperException):  # the commands' own exits and usage errors
+            raise
+        except Error as e:
+            _fail(str(e))
+        except OSError as e:  # the machine's, not the program's: a full disk, a missing permission
+            _fail(f"{e.filename + ': ' if e.filename else ''}{e.strerror or e}", 1)
+        except Exception as e:  # not a user's mistake: a bug to report
+            if os.environ.get(DEBUG_ENV, "") not in ("", "0"):
+                raise
+            first = str(e).strip().splitlines()[0] if str(e).strip() else ""
+            typer.echo(f"internal error: {type(e).__name__}: {first} -- this is a bug in aeromanip; please report it "
+                       f"with the command and its input files (run again with {DEBUG_ENV}=1 for the traceback)", err=True)
+            raise typer.Exit(3) from None
 
     return app.command()(run)
 

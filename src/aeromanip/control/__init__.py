@@ -11,6 +11,7 @@ from aeromanip.control.core import ESTIMATES, Check, Reference, check_estimate, 
 from aeromanip.control.gains import GainError, Gains
 from aeromanip.control.observer import momentum_observer
 from aeromanip.dynamics import euler as ed
+from aeromanip.errors import ArgumentError
 from aeromanip.model import Model
 from aeromanip.model.state import StateLayout
 
@@ -84,7 +85,7 @@ class Controller:
             inp[2 + nx] = udot
             if nobs:
                 if obs is None:
-                    raise TypeError(f"this controller estimates {' and '.join(self.estimate)}: pass its observer states obs")
+                    raise ArgumentError(f"this controller estimates {' and '.join(self.estimate)}: pass its observer states obs")
                 inp[inp.size - nobs :] = obs
             trigger()
             return views
@@ -113,7 +114,7 @@ def make_controller(
     from aeromanip.control.geometric import geometric_law
 
     if kind not in KINDS:
-        raise ValueError(f"controller.kind: unknown kind '{kind}' (known: {', '.join(KINDS)})")
+        raise ArgumentError(f"controller.kind: unknown kind '{kind}' (known: {', '.join(KINDS)})")
     gains = gains or Gains.build(model)
     estimate = check_estimate(estimate)
     L = StateLayout(model.n)
@@ -124,7 +125,7 @@ def make_controller(
     omega, rdot = xi_s[0:3], xi_s[6:]
     if kind == "geometric":
         if retraction not in RETRACTION_NAMES:
-            raise ValueError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
+            raise ArgumentError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
         _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign, estimate)
         args = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
     else:

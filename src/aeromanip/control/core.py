@@ -14,6 +14,7 @@ import casadi as ca
 import numpy as np
 
 from aeromanip.control.gains import Gains
+from aeromanip.errors import ArgumentError, UnknownName
 from aeromanip.model import Model
 from aeromanip.reference import MinSnap
 
@@ -76,12 +77,12 @@ class Reference:
         v = self.values.copy()
         for name, pts in points.items():
             if name not in self._offsets:
-                raise KeyError(f"no {name!r} reference (have: {', '.join(self._offsets)})")
+                raise UnknownName(f"no {name!r} reference (have: {', '.join(self._offsets)})")
             a, b = self._offsets[name]
             shape = getattr(self, name).points.shape
             arr = np.asarray(pts, float).reshape(shape) if np.size(pts) == b - a else None
             if arr is None:
-                raise ValueError(f"{name}: expected {shape[0]} points of {shape[1]} values")
+                raise ArgumentError(f"{name}: expected {shape[0]} points of {shape[1]} values")
             v[a:b] = arr.ravel(order="F")
         return v
 
@@ -142,7 +143,7 @@ def check_estimate(estimate) -> tuple[str, ...]:
     names = (estimate,) if isinstance(estimate, str) else tuple(estimate)
     unknown = sorted(set(names) - set(ESTIMATES))
     if unknown:
-        raise ValueError(f"controller.estimate: unknown estimate '{unknown[0]}' (known: {', '.join(ESTIMATES)})")
+        raise ArgumentError(f"controller.estimate: unknown estimate '{unknown[0]}' (known: {', '.join(ESTIMATES)})")
     return tuple(e for e in ESTIMATES if e in names)
 
 

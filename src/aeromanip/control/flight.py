@@ -27,7 +27,7 @@ from aeromanip.control import Controller, Gains, Reference, make_controller
 from aeromanip.lie import quat_from_rot, rot_from_quat
 from aeromanip.model import Model
 from aeromanip.rotors import RotorLayout
-from aeromanip.errors import Error, SimulationError
+from aeromanip.errors import ArgumentError, Error, SimulationError
 from aeromanip.rotors import Actuators
 from aeromanip.model.state import StateLayout
 
@@ -247,10 +247,10 @@ class FlightController:
 
     def __init__(self, controller: Controller, control_dt: float, actuators: Actuators | None = None):
         if not isinstance(controller, Controller):
-            raise TypeError(f"FlightController: expected a Controller, got {type(controller).__name__} "
-                            "(from a model and a reference: FlightController.from_model)")
+            raise ArgumentError(f"FlightController: expected a Controller, got {type(controller).__name__} "
+                                "(from a model and a reference: FlightController.from_model)")
         if isinstance(control_dt, bool) or not isinstance(control_dt, (int, float)) or not (np.isfinite(control_dt) and control_dt > 0):
-            raise ValueError(f"control_dt: must be a positive number of seconds, got {control_dt}")
+            raise ArgumentError(f"control_dt: must be a positive number of seconds, got {control_dt}")
         self.controller, self.model = controller, controller.model
         self.control_dt, self.actuators = float(control_dt), actuators
         layout = actuators.layout if actuators is not None else None

@@ -22,6 +22,7 @@ from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.control.tipik import TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
+from aeromanip.errors import ArgumentError
 from aeromanip.experiment.spec import ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
 from aeromanip.model.presets import PRESETS
@@ -170,7 +171,7 @@ class Experiment:
         meta = {
             "scenario": sc.source, "model": self.model_name, "controller": sc.controller.kind,
             "retraction": sc.controller.retraction, "estimate": list(sc.controller.estimate),
-            "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "gains": self.gains.as_dict(),
+            "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "record_dt_s": sc.record_dt, "gains": self.gains.as_dict(),
             "joint_friction": sc.plant.joint_friction,
         }
         if self.actuators is not None:
@@ -184,7 +185,7 @@ def build(scenario: Scenario) -> Experiment:
     """The runnable pieces of ``scenario``, built once per content (initial offsets aside) and kept
     in process. Raises :class:`ScenarioError` naming the file and key before any long computation."""
     if not isinstance(scenario, Scenario):
-        raise TypeError(f"build: expected a Scenario, got {type(scenario).__name__}")
+        raise ArgumentError(f"build: expected a Scenario, got {type(scenario).__name__}")
     exp = replace(_build(replace(scenario, initial=InitialSpec())), scenario=scenario)
     exp.offsets(scenario.initial)  # the joint offsets fit the model
     return exp
@@ -245,7 +246,7 @@ def _build(sc: Scenario) -> Experiment:
     actuators = _actuators(sc.actuators, model, fail) if sc.actuators is not None else None
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
                                  estimate=sc.controller.estimate)
-    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction)
+    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, sc.record_dt)
     return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, tip_ik, branch,
                       _initial_state_fn(model, reference, gains, targets))
 

@@ -49,6 +49,21 @@ def number(value, key: str, positive: bool = False, minimum: float | None = None
     return value
 
 
+def integer(value, key: str, allowed: tuple[int, ...], other: str = "") -> int:
+    """``value`` as an int, which must be an integer (not a bool, not a float) among ``allowed``;
+    ``other`` names what else the key may be, for the message."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value not in allowed:
+        _fail(key, f"must be {', '.join(map(str, allowed))}{other} (integers), got {value!r}")
+    return int(value)
+
+
+def text(value, key: str) -> str:
+    """``value``, which must be a non-empty string."""
+    if not isinstance(value, str) or not value:
+        _fail(key, f"must be a non-empty string, got {value!r}")
+    return value
+
+
 def vector(value, key: str, size: int | None = None) -> Vec:
     """``value`` as a tuple of finite numbers (of ``size`` entries if given)."""
     if isinstance(value, np.ndarray):
@@ -72,6 +87,12 @@ def _matrix(value, key: str, width: int | None) -> tuple[Vec, ...]:
     if rows and len({len(r) for r in rows}) != 1:
         _fail(key, "rows must all have the same length")
     return rows
+
+
+def _multiple(value: float, unit: float) -> bool:
+    """Whether ``value`` is a whole multiple (at least 1) of ``unit``, to round-off."""
+    ratio = value / unit
+    return round(ratio) >= 1 and abs(ratio - round(ratio)) <= 1e-9 * ratio
 
 
 def _times(value, key: str) -> Vec:
@@ -132,9 +153,8 @@ class ModelSpec:
         if len(given) != 1:
             _fail("model", "give exactly one of model.preset, model.urdf and model.mjcf")
         for k in ("preset", "urdf", "mjcf", "base_link", "tip_frame"):
-            v = getattr(self, k)
-            if v is not None and (not isinstance(v, str) or not v):
-                _fail(f"model.{k}", f"must be a non-empty string, got {v!r}")
+            if getattr(self, k) is not None:
+                text(getattr(self, k), f"model.{k}")
         if self.preset is not None and self.base_link is not None:
             _fail("model.base_link", "applies to model.urdf and model.mjcf only")
 
@@ -150,23 +170,28 @@ class ControllerSpec:
     estimate: tuple[str, ...] = ()
 
     def __post_init__(self):
-        if self.kind not in KINDS:
+        if not isinstance(self.kind, str) or self.kind not in KINDS:
             _fail("controller.kind", f"unknown kind {self.kind!r} (known: {', '.join(KINDS)})")
         if self.kind == "euler" and self.retraction is not None:
             _fail("controller.retraction", "applies to kind = 'geometric' only")
         retraction = self.retraction or ("cay" if self.kind == "geometric" else None)
-        if retraction is not None and retraction not in RETRACTIONS:
+        if retraction is not None and (not isinstance(retraction, str) or retraction not in RETRACTIONS):
             _fail("controller.retraction", f"unknown retraction {retraction!r} (known: {', '.join(RETRACTIONS)})")
         object.__setattr__(self, "retraction", retraction)
+        if not isinstance(self.gains, (dict, list, tuple)) or not all(
+                isinstance(g, (list, tuple)) and len(g) == 2 for g in (self.gains.items() if isinstance(self.gains, dict) else self.gains)):
+            _fail("controller.gains", f"must be a table of gains by name, got {self.gains!r}")
         gains = dict(self.gains.items() if isinstance(self.gains, dict) else self.gains)
         for k, v in gains.items():
             if k not in GAIN_NAMES:
                 _fail(f"controller.gains.{k}", f"unknown gain (known: {', '.join(GAIN_NAMES)})")
             gains[k] = number(v, f"controller.gains.{k}") if not hasattr(v, "__len__") else vector(v, f"controller.gains.{k}")
         object.__setattr__(self, "gains", tuple(sorted(gains.items())))
-        estimate = (self.estimate,) if isinstance(self.estimate, str) else tuple(self.estimate)
+        estimate = (self.estimate,) if isinstance(self.estimate, str) else self.estimate
+        if not isinstance(estimate, (list, tuple)):
+            _fail("controller.estimate", f"must be a name or a list of names ({', '.join(ESTIMATES)}), got {estimate!r}")
         for e in estimate:
-            if e not in ESTIMATES:
+            if not isinstance(e, str) or e not in ESTIMATES:
                 _fail("controller.estimate", f"unknown disturbance {e!r} (known: {', '.join(ESTIMATES)})")
         object.__setattr__(self, "estimate", tuple(e for e in ESTIMATES if e in estimate))
 
@@ -200,8 +225,8 @@ class ReferenceSpec:
                 _fail("reference.joint_times" if self.joints is not None else "reference.yaw_times",
                       "cannot be given with tip tracking: the tip IK sets the joints and heading")
             for k in ("c2_sign", "elbow_sign"):
-                if getattr(self, k) not in (None, 1, -1):
-                    _fail(f"reference.{k}", f"must be 1, -1 or \"auto\", got {getattr(self, k)!r}")
+                if getattr(self, k) is not None:
+                    object.__setattr__(self, k, integer(getattr(self, k), f"reference.{k}", (1, -1), ' or "auto"'))
 
 
 @dataclass(frozen=True)
@@ -239,10 +264,10 @@ class RotorSpec:
     def checked(self, key: str) -> "RotorSpec":
         if (self.position is None) == (self.frame is None):
             _fail(key, "give frame or position, not both" if self.position is not None else "missing key position (or frame)")
-        if isinstance(self.spin, bool) or self.spin not in (1, -1):
-            _fail(f"{key}.spin", f"must be 1 or -1, got {self.spin!r}")
+        if self.frame is not None:
+            text(self.frame, f"{key}.frame")
         return RotorSpec(
-            int(self.spin), number(self.kt, f"{key}.kt", positive=True), number(self.km, f"{key}.km", minimum=0.0),
+            integer(self.spin, f"{key}.spin", (1, -1)), number(self.kt, f"{key}.kt", positive=True), number(self.km, f"{key}.km", minimum=0.0),
             number(self.min_speed, f"{key}.min_speed", minimum=0.0), number(self.max_speed, f"{key}.max_speed", positive=True),
             None if self.position is None else vector(self.position, f"{key}.position", 3), self.frame,
             None if self.axis is None else vector(self.axis, f"{key}.axis", 3), number(self.radius, f"{key}.radius", minimum=0.0),
@@ -304,7 +329,8 @@ class PlantSpec:
 class Scenario:
     """An experiment: ``duration`` and integration step ``dt`` (s; the duration a whole multiple of
     the control period), optional zero-order hold ``control_dt`` (a whole multiple of dt), the
-    model, the law, what to track, where to start, the actuators and the plant; ``source`` names it
+    interval ``record_dt`` of the recorded samples (a whole multiple of the control period that
+    divides the duration; default the period), the model, the law, what to track, where to start, the actuators and the plant; ``source`` names it
     in messages (the TOML file) and ``base_dir`` is where its relative paths start."""
 
     duration: float
@@ -314,6 +340,7 @@ class Scenario:
     controller: ControllerSpec = field(default_factory=ControllerSpec)
     initial: InitialSpec = field(default_factory=InitialSpec)
     control_dt: float | None = None
+    record_dt: float | None = None
     actuators: ActuatorSpec | None = None
     plant: PlantSpec = field(default_factory=PlantSpec)
     source: str = "<scenario>"
@@ -334,15 +361,22 @@ class Scenario:
         period = dt
         if self.control_dt is not None:
             period = number(self.control_dt, "control_dt", positive=True)
-            ratio = period / dt
-            if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            if not _multiple(period, dt):
                 _fail("control_dt", f"must be a whole multiple of dt = {dt:g}, got {period:g}")
             object.__setattr__(self, "control_dt", period)
-        steps = duration / period
-        if abs(steps - round(steps)) > 1e-9 * steps:
+        if not _multiple(duration, period):
             _fail("duration", f"{duration:g} s is not a whole multiple of the control period {period:g} s")
+        if self.record_dt is not None:
+            record_dt = number(self.record_dt, "record_dt", positive=True)
+            if not _multiple(record_dt, period):
+                _fail("record_dt", f"must be a whole multiple of the control period {period:g} s, got {record_dt:g}")
+            if not _multiple(duration, record_dt):
+                _fail("duration", f"{duration:g} s is not a whole multiple of record_dt = {record_dt:g} s")
+            object.__setattr__(self, "record_dt", record_dt)
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "dt", dt)
+        text(self.source, "source")
+        text(self.base_dir, "base_dir")
 
     @property
     def period(self) -> float:

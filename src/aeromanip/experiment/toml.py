@@ -15,7 +15,7 @@ from aeromanip.experiment.spec import (
     Scenario, ScenarioError, Waypoints,
 )
 
-_TOP = {"duration", "dt", "control_dt", "model", "controller", "reference", "initial", "actuators", "plant"}
+_TOP = {"duration", "dt", "control_dt", "record_dt", "model", "controller", "reference", "initial", "actuators", "plant"}
 _SECTIONS = {
     "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame"},
     "controller": {"kind", "retraction", "gains", "estimate"},
@@ -128,7 +128,7 @@ def scenario_from_toml(data: dict, source: str = "<toml>", base_dir: str = ".") 
             raise ScenarioError("controller.gains: must be a table")
         controller = ControllerSpec(**{**sec["controller"], "gains": tuple(gains.items())})
         return Scenario(
-            duration=data["duration"], dt=data["dt"], control_dt=data.get("control_dt"),
+            duration=data["duration"], dt=data["dt"], control_dt=data.get("control_dt"), record_dt=data.get("record_dt"),
             model=ModelSpec(**sec["model"]), controller=controller, reference=_reference(sec["reference"], Path(base_dir)),
             initial=InitialSpec(**sec["initial"]), actuators=_actuators(sec["actuators"]) if "actuators" in data else None,
             plant=PlantSpec(**sec["plant"]), source=source, base_dir=base_dir,

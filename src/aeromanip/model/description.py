@@ -202,6 +202,8 @@ def _decimals(x: float) -> int:
 
 def _cos_sin(angle: float, snap: bool) -> tuple[float, float]:
     """cos and sin of an angle; exact 0/+-1 for a snapped multiple of pi/2 (see SNAP_MIN_DECIMALS)."""
+    if not math.isfinite(angle):  # NaN entries: the callers' finiteness checks name the element
+        return math.nan, math.nan
     k = round(angle / (math.pi / 2))
     d = _decimals(angle)
     if snap and d >= SNAP_MIN_DECIMALS and abs(angle - k * math.pi / 2) <= 0.5 * 10.0**-d:
@@ -535,9 +537,13 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
 def read_text(path: Path) -> str:
     """A model file's text; ModelError naming the file if it cannot be read."""
     try:
-        return path.read_text()
+        return path.read_bytes().decode("utf-8")
     except FileNotFoundError:
         raise ModelError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise ModelError(f"{path}: is a folder, not a model file") from None
+    except UnicodeDecodeError as e:
+        raise ModelError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except OSError as e:
         raise ModelError(f"{path}: cannot read: {e.strerror}") from None
 

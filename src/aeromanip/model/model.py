@@ -20,6 +20,7 @@ from functools import cached_property
 import casadi as ca
 import numpy as np
 
+from aeromanip.errors import ArgumentError, UnknownName, numbers
 from aeromanip.model import rbd
 from aeromanip.model.description import ModelDescription, ModelError
 
@@ -123,25 +124,15 @@ class Model:
         try:
             return self._frame_fns[name]
         except KeyError:
-            raise KeyError(f"unknown frame '{name}'; frames: {', '.join(self.frame_names)}") from None
+            raise UnknownName(f"unknown frame '{name}'; frames: {', '.join(self.frame_names)}") from None
 
     # --- numeric API ---------------------------------------------------------------------------
 
     def _r(self, r) -> np.ndarray:
-        r = np.asarray(r, float).ravel()
-        if r.shape != (self.n,):
-            raise ValueError(f"r must have {self.n} entries ({', '.join(self.joint_names)}), got {r.size}")
-        if not np.all(np.isfinite(r)):
-            raise ValueError(f"r must be finite, got {r.tolist()}")
-        return r
+        return numbers(r, f"r ({', '.join(self.joint_names)})", self.n).ravel()
 
     def _vec(self, name: str, value, size: int) -> np.ndarray:
-        v = np.asarray(value, float).ravel()
-        if v.shape != (size,):
-            raise ValueError(f"{name} must have {size} entries, got {v.size}")
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"{name} must be finite, got {v.tolist()}")
-        return v
+        return numbers(value, name, size).ravel()
 
     def mass_matrix(self, r) -> np.ndarray:
         """M_s(r) of (27), (6+n)x(6+n), in the order xi = (omega0, v0, r_dot); kg, kg m, kg m^2."""
@@ -161,9 +152,9 @@ class Model:
 
     def forward_dynamics(self, R, r, xi, u, tau) -> np.ndarray:
         """d xi/dt for base attitude R (3x3), shape r, twist xi, lift u (N), tau = (tau_R, tau_r)."""
-        R = np.asarray(R, float)
-        if R.shape != (3, 3) or not np.all(np.isfinite(R)) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9):
-            raise ValueError(f"R must be a 3x3 rotation matrix, got {R.tolist()}")
+        R = numbers(R, "R")
+        if R.shape != (3, 3) or not np.allclose(R.T @ R, np.eye(3), atol=1e-9) or np.linalg.det(R) < 0:
+            raise ArgumentError(f"R must be a 3x3 rotation matrix (orthonormal, determinant +1), got {R.tolist()}")
         return _as_np(
             self.f_forward_dynamics(R, self._r(r), self._vec("xi", xi, self.nv), self._vec("u", u, 1)[0], self._vec("tau", tau, 3 + self.n))
         )

@@ -15,6 +15,8 @@ from math import factorial
 import casadi as ca
 import numpy as np
 
+from aeromanip.errors import ArgumentError
+
 _DEG = 9
 _NC = _DEG + 1
 _REST = 4  # derivatives 1.._REST vanish at both ends
@@ -43,14 +45,14 @@ class MinSnap:
         if points.ndim == 1:
             points = points[:, None]
         if len(times) < 2:
-            raise ValueError(f"{name}: needs at least two times, got {len(times)}")
+            raise ArgumentError(f"{name}: needs at least two times, got {len(times)}")
         if points.shape[0] != len(times):
-            raise ValueError(f"{name}: {len(times)} times but {points.shape[0]} points")
+            raise ArgumentError(f"{name}: {len(times)} times but {points.shape[0]} points")
         if np.any(np.diff(times) <= 0):
             k = int(np.argmax(np.diff(times) <= 0))
-            raise ValueError(f"{name}: times must increase (times[{k}] = {times[k]} >= times[{k + 1}] = {times[k + 1]})")
+            raise ArgumentError(f"{name}: times must increase (times[{k}] = {times[k]} >= times[{k + 1}] = {times[k + 1]})")
         if not np.all(np.isfinite(points)):
-            raise ValueError(f"{name}: points must be finite")
+            raise ArgumentError(f"{name}: points must be finite")
         self.times, self.points, self.name = times, points, name
         self.K = self._solve()  # (segments * 10) x m: coefficients in tau = (t - t_i)/h_i from the points
         self.coeffs = (self.K @ points).reshape(len(times) - 1, _NC, -1)
@@ -106,7 +108,7 @@ class MinSnap:
         S = len(self.times) - 1
         P = ca.DM(self.points) if points is None else points
         if P.shape != self.points.shape:
-            raise ValueError(f"{self.name}: points must be {self.points.shape}, got {P.shape}")
+            raise ArgumentError(f"{self.name}: points must be {self.points.shape}, got {P.shape}")
         if self.points.shape[1] == 0:
             return ca.DM.zeros(0, 1)
 

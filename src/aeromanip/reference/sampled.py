@@ -5,6 +5,8 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from aeromanip.errors import ArgumentError
+
 DEGREE = 7  # C^6: the CoM law differentiates p_d four times, and AD along the flow needs two more
 
 
@@ -25,15 +27,15 @@ class Sampled:
         if values.ndim == 1:
             values = values[:, None]
         if len(times) < DEGREE + 1:
-            raise ValueError(f"{name}: a sampled trajectory needs at least {DEGREE + 1} samples, got {len(times)}")
+            raise ArgumentError(f"{name}: a sampled trajectory needs at least {DEGREE + 1} samples, got {len(times)}")
         if values.shape[0] != len(times):
-            raise ValueError(f"{name}: {len(times)} times but {values.shape[0]} samples")
+            raise ArgumentError(f"{name}: {len(times)} times but {values.shape[0]} samples")
         if not (np.all(np.isfinite(times)) and np.all(np.isfinite(values))):
-            raise ValueError(f"{name}: times and samples must be finite")
+            raise ArgumentError(f"{name}: times and samples must be finite")
         bad = np.flatnonzero(np.diff(times) <= 0)
         if bad.size:
             k = int(bad[0])
-            raise ValueError(f"{name}: times must increase (times[{k}] = {times[k]} >= times[{k + 1}] = {times[k + 1]})")
+            raise ArgumentError(f"{name}: times must increase (times[{k}] = {times[k]} >= times[{k + 1}] = {times[k + 1]})")
         self.times, self.values, self.name = times, values, name
         self.points = np.zeros((0, values.shape[1]))
         self._spline = ca.interpolant(f"sampled_{name}", "bspline", [times], values.ravel(order="C"), {"degree": [DEGREE]})

@@ -33,12 +33,28 @@ import numpy as np
 
 import aeromanip.compiled as compiled
 from aeromanip.control import Controller
-from aeromanip.errors import SimulationError
+from aeromanip.errors import ArgumentError, ResourceError, SimulationError, numbers
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import Actuators
 from aeromanip.sim.plant import StateLayout, joint_friction, lift_wrench, plant_rates, rkmk4
 
-CHUNK = 500  # steps per call of the compiled loop
+CHUNK = 500  # records per call of the compiled loop
+
+
+def available_memory() -> int | None:
+    """Memory (bytes) the system can give a process now without swapping (Linux MemAvailable,
+    else the free physical pages), or None where neither is known."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
 
 
 @dataclass(frozen=True)
@@ -106,14 +122,20 @@ class ClosedLoop:
     ``dt`` (s) is the integration step; ``control_dt`` (a whole multiple of dt) holds the law's
     outputs; ``tip_frame`` adds the tool tip to the record; ``actuators`` put rotors between law
     and plant; ``joint_losses`` makes the plant apply the description's joint damping and Coulomb
-    friction, which the law does not know. ``channels`` lists what a run records.
+    friction, which the law does not know; ``record_dt`` (a whole multiple of the control period,
+    default the period) is the interval of the recorded samples. ``channels`` lists what a run
+    records.
     """
 
     def __init__(self, controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None,
-                 actuators: Actuators | None = None, joint_losses: bool = False):
+                 actuators: Actuators | None = None, joint_losses: bool = False, record_dt: float | None = None):
         self.controller, self.dt, self.control_dt = controller, float(dt), None if control_dt is None else float(control_dt)
         self.tip_frame, self.actuators, self.joint_losses = tip_frame, actuators, joint_losses
         self.period = self.control_dt or self.dt
+        self.record_every = 1 if record_dt is None else int(round(record_dt / self.period))
+        self.record_dt = self.record_every * self.period
+        if record_dt is not None and (self.record_every < 1 or abs(self.record_dt - record_dt) > 1e-9 * record_dt):
+            raise ArgumentError(f"record_dt = {record_dt} s must be a whole multiple of the control period {self.period} s")
         model = controller.model
         self.nx = StateLayout(model.n).size
         self.nv = actuators.k if actuators is not None and actuators.time_constant > 0 else 0
@@ -178,11 +200,7 @@ class ClosedLoop:
                 rotor = [actuators.names, X[nx + 2 : nx + 2 + nv] if lag else v_cmd, stage > 1]
                 if lag:
                     wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
-            held = rates_with(uddot, tau, wrench, v_cmd)
-            z = z0
-            steps = int(round(self.period / dt))
-            for k in range(steps):
-                z = after_step(rkmk4(z, t + k * dt, dt, held))
+            z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd)
             applied = ca.vertcat(wrench[:3], tau[3:])  # the torques the plant got, and below its lift
             z = ca.vertcat(z, obs + self.period * controller.observer_rate(x, wrench[5], applied, obs))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
@@ -192,6 +210,21 @@ class ClosedLoop:
         step = ca.Function("loop_step", [X, t], [X_next, rec], ["X", "t"], ["X_next", "rec"], {"cse": True})
         return step, [c for c, _ in rows]
 
+    def _hold(self, after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd):
+        """The state after one control period of dt steps with the law's outputs held: one dt step
+        as a function, folded over the period by a mapaccum kept as one call node, so the graph
+        (and its build time) does not grow with control_dt / dt."""
+        held = [uddot, tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd]
+        syms = [ca.SX.sym(f"h{i}", h.numel()) for i, h in enumerate(held)]
+        zs, ts = ca.SX.sym("z", z0.numel()), ca.SX.sym("t")
+        rates = rates_with(syms[0], syms[1], syms[2], syms[3] if v_cmd is not None else None)
+        one = ca.Function("hold_step", [zs, ts, *syms], [after_step(rkmk4(zs, ts, self.dt, rates))], {"cse": True})
+        steps = int(round(self.period / self.dt))
+        if steps == 1:
+            return one(z0, t, *held)
+        fold = one.mapaccum("hold_period", steps, {"never_inline": True})
+        return fold(z0, t + self.dt * ca.DM(range(steps)).T, *held)[:, -1]
+
     # --- running ---------------------------------------------------------------------------------
 
     def loop_state(self, x0, reference_values=None, lift=None) -> np.ndarray:
@@ -199,13 +232,9 @@ class ClosedLoop:
         ``u_dot = 0``, motors at the hover allocation, observers at zero estimates."""
         c = self.controller
         model = c.model
-        x0 = np.asarray(x0, float).ravel()
-        if x0.shape != (self.nx,) or not np.all(np.isfinite(x0)):
-            raise ValueError(f"x0 must be {self.nx} finite numbers (the plant state), got shape {x0.shape}")
-        u0 = model.total_mass * model.gravity if lift is None else float(lift)
-        ref = c.reference.values if reference_values is None else np.asarray(reference_values, float).ravel()
-        if ref.shape != (self.nref,):
-            raise ValueError(f"reference_values must be {self.nref} numbers, got {ref.size}")
+        x0 = numbers(x0, "x0 (the plant state)", self.nx).ravel()
+        u0 = model.total_mass * model.gravity if lift is None else numbers(lift, "lift", 1).item()
+        ref = c.reference.values if reference_values is None else numbers(reference_values, "reference_values", self.nref).ravel()
         parts = [x0, [u0, 0.0]]
         if self.nv:
             parts.append(self.actuators.hover(u0))
@@ -214,20 +243,51 @@ class ClosedLoop:
         return np.concatenate(parts + [[0.0], ref])
 
     def _steps(self, duration: float) -> int:
-        steps = duration / self.period
+        """The number of record intervals in ``duration`` s."""
+        steps = float(numbers(duration, "duration", 1)) / self.record_dt
         if not (np.isfinite(steps) and steps >= 1 and abs(steps - round(steps)) < 1e-9 * max(1.0, steps)):
-            raise ValueError(f"duration {duration} s must be a positive whole multiple of the control period {self.period} s")
+            raise ArgumentError(f"duration {duration} s must be a positive whole multiple of the record interval "
+                                f"{self.record_dt} s")
         return int(round(steps))
+
+    def record_bytes(self, duration: float, runs: int = 1) -> int:
+        """Memory (bytes) the records of ``runs`` runs of ``duration`` s take (whole chunks, doubles)."""
+        return runs * -(-(self._steps(duration) + 1) // CHUNK) * CHUNK * len(self.names) * 8
+
+    def check_memory(self, duration: float, runs: int = 1) -> None:
+        """Raise :class:`ResourceError` before a run whose records would not fit in the memory
+        available now."""
+        need, have = self.record_bytes(duration, runs), available_memory()
+        if have is not None and need > have:
+            samples = self._steps(duration) + 1
+            raise ResourceError(
+                f"record_dt: {runs} run(s) of {duration:g} s recorded every {self.record_dt:g} s keep {samples} samples of "
+                f"{len(self.names)} channels each, {need / 1e9:.2f} GB, more than the {have / 1e9:.2f} GB of memory "
+                f"available; record less often (a larger record_dt) or fly a shorter duration")
+
+    def _record_step(self) -> ca.Function:
+        """(X, t) -> (X after one record interval, the record at t): the loop step, then the other
+        steps of the interval folded by a mapaccum kept as one call node (no records inside)."""
+        k = self.record_every
+        if k == 1:
+            return self.step
+        X, t = ca.SX.sym("X", self.step.size1_in(0)), ca.SX.sym("t")
+        X1, rec = self.step(X, t)
+        advance = ca.Function("advance", [X, t], [self.step(X, t)[0]])
+        fold = advance.mapaccum("record_interval", k - 1, {"never_inline": True})
+        Xk = fold(X1, t + self.period * ca.DM(range(1, k)).T)[:, -1]
+        return ca.Function("record_step", [X, t], [Xk, rec], ["X", "t"], ["X_next", "rec"])
 
     def _chunk(self) -> ca.Function:
         key = compiled.settings()
         if key not in self._compiled:
-            self._compiled[key] = compiled.compile_function(self.step.mapaccum("closed_loop", CHUNK))
+            self._compiled[key] = compiled.compile_function(self._record_step().mapaccum("closed_loop", CHUNK))
         return self._compiled[key]
 
     def run(self, x0, duration: float, reference_values=None) -> Trajectory:
         """Simulate from plant state ``x0`` for ``duration`` s (see :meth:`loop_state`); samples at
-        every control period, t = 0 to duration. Raises :class:`SimulationError` naming the time and
+        every record interval, t = 0 to duration (a failed check shows at the first sample after
+        it). Refuses a run whose records would not fit in memory (:meth:`check_memory`). Raises :class:`SimulationError` naming the time and
         condition if a monitored check fails."""
         return self.run_loop_state(self.loop_state(x0, reference_values), duration)
 
@@ -235,6 +295,7 @@ class ClosedLoop:
         """As :meth:`run`, from a loop state (see :meth:`loop_state`)."""
         samples = self._steps(duration) + 1
         chunks = -(-samples // CHUNK)
+        self.check_memory(duration)
         # CasADi writes into numpy arrays through its buffer interface: no conversion per chunk
         buf, call = self._chunk().buffer()
         X, ts = np.array(X0, float), np.empty(CHUNK)
@@ -244,7 +305,7 @@ class ClosedLoop:
         buf.set_res(0, memoryview(X_all))
         halt = self.nx + 2 + self.nv + self.nobs
         for k in range(chunks):
-            ts[:] = (k * CHUNK + np.arange(CHUNK)) * self.period
+            ts[:] = (k * CHUNK + np.arange(CHUNK)) * self.record_dt
             buf.set_res(1, memoryview(rec[k * CHUNK : (k + 1) * CHUNK]))
             call()
             X[:] = X_all[-1]
@@ -261,12 +322,13 @@ class ClosedLoop:
         Failed checks are not raised; the margins are in the records."""
         X = np.asarray(X0s, float).T
         runs, samples = X.shape[1], self._steps(duration) + 1
+        self.check_memory(duration, 2 * runs)  # the chunks' records, then their concatenation
         key = (runs, threads, compiled.settings())
         if key not in self._maps:
             self._maps[key] = self._chunk().map("runs", "thread", runs, [1], [], {"max_num_threads": threads or os.cpu_count() or 1})
         mapped, parts, done = self._maps[key], [], 0
         while done < samples:
-            ts = (done + np.arange(CHUNK)) * self.period
+            ts = (done + np.arange(CHUNK)) * self.record_dt
             X_all, rec = mapped(X, ts.reshape(1, -1))
             parts.append(np.array(rec).reshape(len(self.names), runs, CHUNK)[:, :, : samples - done])
             X = np.array(X_all).reshape(X.shape[0], runs, CHUNK)[:, :, -1]

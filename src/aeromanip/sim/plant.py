@@ -16,6 +16,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
+from aeromanip.errors import ArgumentError
 from aeromanip.lie import so3
 from aeromanip.model import Model
 from aeromanip.model.state import StateLayout
@@ -113,7 +114,7 @@ def simulate_plant(model: Model, x0, inputs, dt: float) -> np.ndarray:
     """
     inputs = np.atleast_2d(np.asarray(inputs, float))
     if inputs.shape[1] != 4 + model.n:
-        raise ValueError(f"inputs must have {4 + model.n} columns (u, tau_R, tau_r), got {inputs.shape[1]}")
+        raise ArgumentError(f"inputs must have {4 + model.n} columns (u, tau_R, tau_r), got {inputs.shape[1]}")
     from aeromanip.compiled import compile_function
 
     loop = compile_function(_plant_loop(model, float(dt), inputs.shape[0]))
