@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aeromanip.errors import Error
+from aeromanip.errors import ArgumentError, Error, numbers
 from aeromanip.model import Model
 
 # Default closed-loop rates (1/s). The control laws cancel the model exactly, so the error
@@ -26,7 +26,10 @@ class GainError(Error, ValueError):
 
 
 def _vector(name: str, value, size: int) -> np.ndarray:
-    v = np.asarray(value, float)
+    try:
+        v = numbers(value, f"controller.gains.{name}")
+    except ArgumentError as e:
+        raise GainError(str(e)) from None
     if v.ndim == 0:
         v = np.full(size, float(v))
     if v.shape != (size,):
@@ -113,6 +116,18 @@ class Gains:
                     f"controller.gains.eps = {self.eps:g}: {name} is not positive definite (smallest eigenvalue "
                     f"{lo:.3g}); with these kp, kd eps must be below {min(bound_p, bound_q):.4g}"
                 )
+
+    def rates(self, estimate=()) -> dict[str, float]:
+        """The fastest rate (1/s) each gain sets in the closed loop's error dynamics, by gain name:
+        the position loop's |eigenvalues| of A_cl (kp, kd with the mass), eps, the largest k1, k2
+        and, for the observers in ``estimate``, ko ("force") and ki ("torque")."""
+        out = {"kp, kd": float(np.max(np.abs(np.linalg.eigvals(self.A_cl)))), "eps": self.eps,
+               "k1": float(self.k1.max()), "k2": float(self.k2.max())}
+        if "force" in estimate:
+            out["ko"] = float(self.ko.max())
+        if "torque" in estimate:
+            out["ki"] = float(self.ki.max())
+        return out
 
     def as_dict(self) -> dict:
         return {"kp": self.kp.tolist(), "kd": self.kd.tolist(), "eps": self.eps, "k1": self.k1.tolist(), "k2": self.k2.tolist(),

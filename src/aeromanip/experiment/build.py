@@ -22,7 +22,8 @@ from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.control.tipik import TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
-from aeromanip.errors import ArgumentError
+from aeromanip.errors import ArgumentError, SimulationError
+from aeromanip.experiment.checks import likely_cause, step_stability
 from aeromanip.experiment.spec import ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
 from aeromanip.model.presets import PRESETS
@@ -161,7 +162,10 @@ class Experiment:
         at the same times; raises :class:`aeromanip.SimulationError` on a failed check."""
         t0 = time.perf_counter()
         ref = self.reference.values if reference_values is None else np.asarray(reference_values, float)
-        traj = self.loop.run(self.initial_state(initial, ref), self.scenario.duration, ref)
+        try:
+            traj = self.loop.run(self.initial_state(initial, ref), self.scenario.duration, ref)
+        except SimulationError as e:
+            raise likely_cause(e, self.scenario.period, *self.offsets(initial or self.scenario.initial)[:2]) from None
         return Result.from_trajectory(traj, self.model.joints, time.perf_counter() - t0, self.meta, self.loop.channels)
 
     @property
@@ -244,6 +248,8 @@ def _build(sc: Scenario) -> Experiment:
             fail("reference.tip_points", str(e))
 
     actuators = _actuators(sc.actuators, model, fail) if sc.actuators is not None else None
+    held = sc.period if sc.control_dt is not None or actuators is not None else None  # else the law at every stage
+    step_stability(gains.rates(sc.controller.estimate), actuators.time_constant if actuators else 0.0, sc.dt, held, source)
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
                                  estimate=sc.controller.estimate)
     loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, sc.record_dt)

@@ -1,0 +1,73 @@
+"""Checks of a built experiment that need more than the scenario's own values: whether the
+closed loop is likely stable at its step and control period, and the likeliest cause of a
+run-time check that fires in the first steps."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from aeromanip.errors import SimulationError
+from aeromanip.experiment.spec import ScenarioError
+
+#: RK4's stability limit on the negative real axis: |lambda dt| < 2.785
+RK4_LIMIT = 2.785
+#: a feedback held over a period T is stable for real rates with |lambda T| < 2 (as forward Euler)
+HOLD_LIMIT = 2.0
+#: below the limit but past this fraction of it, the estimate warns: it ignores the loops' coupling
+MARGINAL = 0.25
+#: a check firing before this many control periods is "in the first steps"
+FIRST_STEPS = 10
+#: offsets beyond these are named as the likeliest cause of a check failing in the first steps
+LARGE_COM_OFFSET = 1.0  # m
+LARGE_RPY_OFFSET = 1.0  # rad
+
+
+class StabilityError(ScenarioError):
+    """The closed loop would be unstable at the scenario's step or control period (estimated
+    before the run); the message names the file and key and gives the rate, step and limit."""
+
+
+def step_stability(rates: dict[str, float], motor_time_constant: float, dt: float, control_dt: float | None,
+                   source: str) -> None:
+    """Refuse (:class:`StabilityError`) or warn when the fastest closed-loop rates (1/s, by gain
+    name, see :meth:`aeromanip.control.Gains.rates`) or the motor lag (s; 0 = none) come near
+    the stability limit of their integration: RK4 at ``dt`` for the law evaluated at every stage
+    and for the motors, a zero-order hold over ``control_dt`` (s) for a held law."""
+    law_key, law_step, law_limit = ("control_dt", control_dt, HOLD_LIMIT) if control_dt else ("dt", dt, RK4_LIMIT)
+    cases = [(law_key, law_step, law_limit, f"controller.gains.{name}", rate, f"smaller gains {name}")
+             for name, rate in rates.items()]
+    if motor_time_constant > 0:
+        cases.append(("dt", dt, RK4_LIMIT, f"actuators.time_constant = {motor_time_constant:g} s", 1 / motor_time_constant,
+                      "a longer motor time constant (or 0, ideal motors)"))
+    key, step, limit, name, rate, fix = max(cases, key=lambda c: c[4] * c[1] / c[2])
+    ratio = rate * step
+    what = (f"{source}: {key}: the closed loop's fastest rate, {rate:.4g} 1/s from {name}, gives rate x {key} = "
+            f"{ratio:.3g} at {key} = {step:g} s")
+    how = "RK4's stability limit on the real axis" if limit == RK4_LIMIT else "the limit of a feedback held over the period"
+    if ratio >= limit:
+        raise StabilityError(f"{what}, beyond {how} ({limit:g}): the integration would diverge; use {key} below "
+                             f"{limit / rate:.3g} s or {fix}")
+    if ratio >= MARGINAL * limit:
+        warnings.warn(f"{what}, {ratio / limit:.0%} of {how} ({limit:g}); with the loops' coupling the run may "
+                      f"diverge: {key} below {MARGINAL * limit / rate:.3g} s is safe", stacklevel=3)
+
+
+def likely_cause(error: SimulationError, period: float, com_offset, rpy_offset) -> SimulationError:
+    """``error`` with its likeliest cause added when it fired in the first steps (before
+    FIRST_STEPS control periods of ``period`` s) of a run started far from the reference by
+    ``com_offset`` (m) or ``rpy_offset`` (rad); ``error`` itself otherwise."""
+    if error.time is None or error.time >= FIRST_STEPS * period:
+        return error
+    com, rpy = np.linalg.norm(com_offset), np.linalg.norm(rpy_offset)
+    causes = []
+    if com > LARGE_COM_OFFSET:
+        causes.append(f"initial.com_offset = {list(map(float, com_offset))} ({com:.3g} m from the reference)")
+    if rpy > LARGE_RPY_OFFSET:
+        causes.append(f"initial.rpy_offset = {list(map(float, rpy_offset))} ({rpy:.3g} rad from the desired attitude)")
+    if not causes:
+        return error
+    why = (f"{error}; it fired in the first {FIRST_STEPS} steps, so the likeliest cause is the start, "
+           f"{' and '.join(causes)}: the law's first commands are far beyond hover; start nearer the reference")
+    return type(error)(why, error.time, error.check, error.value)
