@@ -23,7 +23,7 @@ from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.control.tipik import TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.errors import ArgumentError, SimulationError
-from aeromanip.experiment.checks import likely_cause, step_stability
+from aeromanip.experiment.checks import check_times, likely_cause, step_stability
 from aeromanip.experiment.spec import ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
 from aeromanip.model.presets import PRESETS
@@ -221,7 +221,7 @@ def _build(sc: Scenario) -> Experiment:
     joints = _spline(spec.joints, "joints") if spec.joints is not None else MinSnap.hold(np.zeros(n), "joints")
     tip = _spline(spec.tip, "tip") if spec.tip is not None else None
     reference = Reference(com, yaw, joints, tip)
-    ts = np.linspace(0.0, sc.duration, int(round(sc.duration / sc.dt)) + 1)
+    ts = check_times([p.times for p in (spec.com, spec.joints, spec.tip) if p is not None], sc.duration, sc.dt)
     if spec.joints is not None and n:
         _check_joint_limits(model, _sample(joints, ts), ts, fail)
 

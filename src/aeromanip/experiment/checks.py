@@ -17,11 +17,24 @@ RK4_LIMIT = 2.785
 HOLD_LIMIT = 2.0
 #: below the limit but past this fraction of it, the estimate warns: it ignores the loops' coupling
 MARGINAL = 0.25
+#: samples per interval between a reference's knots where it is checked before the run (fewer
+#: when the interval has fewer integration steps)
+CHECK_SAMPLES = 200
 #: a check firing before this many control periods is "in the first steps"
 FIRST_STEPS = 10
 #: offsets beyond these are named as the likeliest cause of a check failing in the first steps
 LARGE_COM_OFFSET = 1.0  # m
 LARGE_RPY_OFFSET = 1.0  # rad
+
+
+def check_times(knots, duration: float, dt: float) -> np.ndarray:
+    """Times (s) in [0, duration] at which to check references through ``knots`` (their waypoint
+    or sample times, s) before a run: every ``dt`` on each interval between consecutive knots, at
+    most CHECK_SAMPLES per interval, so the cost follows the references and not the duration
+    (between its first and last knot a reference holds still)."""
+    edges = np.unique(np.clip(np.concatenate([[0.0, duration], *knots]), 0.0, duration))
+    parts = [np.linspace(a, b, int(min(np.ceil((b - a) / dt), CHECK_SAMPLES)) + 1) for a, b in zip(edges[:-1], edges[1:])]
+    return np.unique(np.concatenate(parts))
 
 
 class StabilityError(ScenarioError):
