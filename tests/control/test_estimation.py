@@ -177,7 +177,7 @@ def test_observer_gains_are_validated_and_listed(hexrotor):
         Gains.build(hexrotor, ko=-1.0)
     with pytest.raises(GainError, match=r"controller.gains.ki: expected a number or a list of 5"):
         Gains.build(hexrotor, ki=[1.0, 2.0])
-    with pytest.raises(GainError, match=r"controller.gains.ki: every entry must be positive"):
+    with pytest.raises(GainError, match=r"controller.gains.ki must be finite, got \[nan\]"):
         Gains.build(hexrotor, ki=float("nan"))
     with pytest.raises(ValueError, match=r"controller.estimate: unknown estimate 'wind'"):
         make_controller(hexrotor, _reference(2), estimate=("force", "wind"))

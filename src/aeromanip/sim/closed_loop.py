@@ -216,14 +216,13 @@ class ClosedLoop:
         (and its build time) does not grow with control_dt / dt."""
         held = [uddot, tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd]
         syms = [ca.SX.sym(f"h{i}", h.numel()) for i, h in enumerate(held)]
-        zs, ts = ca.SX.sym("z", z0.numel()), ca.SX.sym("t")
+        zt = ca.SX.sym("zt", z0.numel() + 1)  # the state and its time, both accumulated
         rates = rates_with(syms[0], syms[1], syms[2], syms[3] if v_cmd is not None else None)
-        one = ca.Function("hold_step", [zs, ts, *syms], [after_step(rkmk4(zs, ts, self.dt, rates))], {"cse": True})
+        one = ca.Function("hold_step", [zt, *syms], [ca.vertcat(after_step(rkmk4(zt[:-1], zt[-1], self.dt, rates)),
+                                                                zt[-1] + self.dt)], {"cse": True})
         steps = int(round(self.period / self.dt))
-        if steps == 1:
-            return one(z0, t, *held)
-        fold = one.mapaccum("hold_period", steps, {"never_inline": True})
-        return fold(z0, t + self.dt * ca.DM(range(steps)).T, *held)[:, -1]
+        fold = one if steps == 1 else one.mapaccum("hold_period", steps, {"never_inline": True})
+        return fold(ca.vertcat(z0, t), *held)[:-1, -1]
 
     # --- running ---------------------------------------------------------------------------------
 
@@ -272,10 +271,10 @@ class ClosedLoop:
         if k == 1:
             return self.step
         X, t = ca.SX.sym("X", self.step.size1_in(0)), ca.SX.sym("t")
+        Xt = ca.SX.sym("Xt", X.numel() + 1)  # the loop state and its time, both accumulated
+        advance = ca.Function("advance", [Xt], [ca.vertcat(self.step(Xt[:-1], Xt[-1])[0], Xt[-1] + self.period)])
         X1, rec = self.step(X, t)
-        advance = ca.Function("advance", [X, t], [self.step(X, t)[0]])
-        fold = advance.mapaccum("record_interval", k - 1, {"never_inline": True})
-        Xk = fold(X1, t + self.period * ca.DM(range(1, k)).T)[:, -1]
+        Xk = advance.mapaccum("record_interval", k - 1, {"never_inline": True})(ca.vertcat(X1, t + self.period))[:-1, -1]
         return ca.Function("record_step", [X, t], [Xk, rec], ["X", "t"], ["X_next", "rec"])
 
     def _chunk(self) -> ca.Function:
