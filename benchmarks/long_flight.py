@@ -7,7 +7,7 @@ examples/track.toml's manoeuvre stretched to the duration (waypoint times scaled
 dt = 1 ms, recorded every ``record_dt``; a last case holds the law over control_dt = 0.1 s (its
 build is what is measured: the hold is too long for the default gains, and the run stops).
 Prints build + compile time (s), run time (s), recorded samples and the process's peak resident
-memory (GB), then the memory the 1 h flight would need recorded at every step, which the loop
+memory (GB), the median build + compile time of REPEATS fresh builds of each duration, then the memory the 1 h flight would need recorded at every step, which the loop
 refuses up front when it exceeds the memory available. Not part of the test suite.
 """
 
@@ -20,7 +20,10 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 EXAMPLE = Path(__file__).parents[1] / "examples" / "track.toml"
+REPEATS = 5  # builds per duration for the medians: single timings move by a factor 2 on a shared machine
 
 CASE = r"""
 import json, resource, sys, time
@@ -29,7 +32,7 @@ import aeromanip
 from aeromanip.experiment import build, scenario_from_toml
 import tomllib
 
-duration, record_dt, control_dt = float(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
+duration, record_dt, control_dt, run = float(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[5] == "run"
 data = tomllib.loads(Path(sys.argv[4]).read_text())
 scale = duration / data["duration"]
 data["duration"], data["record_dt"] = duration, record_dt
@@ -43,7 +46,7 @@ exp = build(sc)
 exp.loop._chunk()  # generate, compile and load the C of the loop
 t1 = time.perf_counter()
 try:
-    samples, stopped = len(exp.run().data["t"]), ""
+    samples, stopped = len(exp.run().data["t"]) if run else 0, ""
 except aeromanip.SimulationError as e:  # a hold too long for the gains: the build is what is measured
     samples, stopped = 0, str(e)
 t2 = time.perf_counter()
@@ -54,12 +57,13 @@ print(json.dumps({"build_s": t1 - t0, "run_s": t2 - t1, "samples": samples, "sto
 """
 
 
-def case(duration: float, record_dt: float, control_dt: float | None = None) -> dict:
-    """One flight in a fresh process with an empty compile cache; its measurements."""
+def case(duration: float, record_dt: float, control_dt: float | None = None, run: bool = True) -> dict:
+    """One flight (or only its build, without ``run``) in a fresh process with an empty compile
+    cache; its measurements."""
     with tempfile.TemporaryDirectory() as cache:
         env = {**os.environ, "AEROMANIP_CACHE_DIR": cache}
         out = subprocess.run([sys.executable, "-c", CASE, str(duration), str(record_dt), str(control_dt).lower(),
-                              str(EXAMPLE)], env=env, capture_output=True, text=True)
+                              str(EXAMPLE), "run" if run else "build"], env=env, capture_output=True, text=True)
     if out.returncode:
         raise SystemExit(f"case {duration} s failed:\n{out.stderr}")
     return json.loads(out.stdout.splitlines()[-1])
@@ -75,8 +79,9 @@ def main() -> None:
         rows.append((name, r := case(*args)))
         print(f"{name:28s} {r['build_s']:12.2f} s {r['run_s']:7.1f} s {r['samples']:9d} {r['peak_GB']:9.2f} GB"
               + (f"  (stopped: {r['stopped'][:60]}...)" if r["stopped"] else ""), flush=True)
-    ratio = rows[2][1]["build_s"] / rows[1][1]["build_s"]
-    print(f"build + compile, 1 h / 10 s (record_dt = 10 ms): {ratio:.2f}")
+    builds = {d: np.median([case(d, 0.01, run=False)["build_s"] for _ in range(REPEATS)]) for d in (10.0, 3600.0)}
+    print(f"build + compile, median of {REPEATS} fresh processes: 10 s {builds[10.0]:.2f} s, 1 h {builds[3600.0]:.2f} s, "
+          f"ratio {builds[3600.0] / builds[10.0]:.2f}")
     print(f"1 h recorded at every step: {rows[2][1]['every_step_GB']:.2f} GB of records "
           f"({rows[2][1]['channels']} channels)")
 
