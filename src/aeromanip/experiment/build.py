@@ -22,6 +22,8 @@ from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.control.tipik import TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
+from aeromanip.errors import ArgumentError, SimulationError
+from aeromanip.experiment.checks import check_times, likely_cause, step_stability
 from aeromanip.experiment.spec import SENSOR_KEYS, ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
 from aeromanip.model.variant import vary
@@ -164,10 +166,13 @@ class Experiment:
         t0 = time.perf_counter()
         ref = self.reference.values if reference_values is None else np.asarray(reference_values, float)
         x0, duration = self.initial_state(initial, ref), self.scenario.duration
-        if self.scenario.plant.engine == "mujoco":
-            traj = self.mujoco.run(self.loop, x0, duration, ref)
-        else:
-            traj = self.loop.run(x0, duration, ref)
+        try:
+            if self.scenario.plant.engine == "mujoco":
+                traj = self.mujoco.run(self.loop, x0, duration, ref)
+            else:
+                traj = self.loop.run(x0, duration, ref)
+        except SimulationError as e:
+            raise likely_cause(e, self.scenario.period, *self.offsets(initial or self.scenario.initial)[:2]) from None
         return Result.from_trajectory(traj, self.model.joints, time.perf_counter() - t0, self.meta, self.loop.channels)
 
     @property
@@ -183,8 +188,8 @@ class Experiment:
         meta = {
             "scenario": sc.source, "model": self.model_name, "controller": sc.controller.kind,
             "retraction": sc.controller.retraction, "estimate": list(sc.controller.estimate),
-            "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "gains": self.gains.as_dict(),
-            "joint_friction": sc.plant.joint_friction, "engine": sc.plant.engine,
+            "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "record_dt_s": sc.record_dt,
+            "gains": self.gains.as_dict(), "joint_friction": sc.plant.joint_friction, "engine": sc.plant.engine,
         }
         if sc.plant.mismatched or any(sc.plant.wind.force) or sc.plant.wind.turbulence:
             meta["plant"] = {k: v for k, v in asdict(sc.plant).items() if k not in ("engine", "joint_friction")}
@@ -201,7 +206,7 @@ def build(scenario: Scenario) -> Experiment:
     """The runnable pieces of ``scenario``, built once per content (initial offsets aside) and kept
     in process. Raises :class:`ScenarioError` naming the file and key before any long computation."""
     if not isinstance(scenario, Scenario):
-        raise TypeError(f"build: expected a Scenario, got {type(scenario).__name__}")
+        raise ArgumentError(f"build: expected a Scenario, got {type(scenario).__name__}")
     exp = replace(_build(replace(scenario, initial=InitialSpec())), scenario=scenario)
     exp.offsets(scenario.initial)  # the joint offsets fit the model
     return exp
@@ -233,7 +238,7 @@ def _build(sc: Scenario) -> Experiment:
     joints = _spline(spec.joints, "joints") if spec.joints is not None else MinSnap.hold(np.zeros(n), "joints")
     tip = _spline(spec.tip, "tip") if spec.tip is not None else None
     reference = Reference(com, yaw, joints, tip)
-    ts = np.linspace(0.0, sc.duration, int(round(sc.duration / sc.dt)) + 1)
+    ts = check_times([p.times for p in (spec.com, spec.joints, spec.tip) if p is not None], sc.duration, sc.dt)
     if spec.joints is not None and n:
         _check_joint_limits(model, _sample(joints, ts), ts, fail)
 
@@ -260,12 +265,14 @@ def _build(sc: Scenario) -> Experiment:
             fail("reference.tip_points", str(e))
 
     actuators = _actuators(sc.actuators, model, fail) if sc.actuators is not None else None
+    held = sc.period if sc.control_dt is not None or actuators is not None else None  # else the law at every stage
+    step_stability(gains.rates(sc.controller.estimate), actuators.time_constant if actuators else 0.0, sc.dt, held, source)
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
                                  estimate=sc.controller.estimate)
     plant = _plant(sc, model, fail)
     if sc.plant.engine == "mujoco" and actuators is not None:
         fail("plant.engine", "the MuJoCo engine applies the law's lift and torques; [actuators] are for the aeromanip engine")
-    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, plant)
+    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, plant, sc.record_dt)
     return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, plant, tip_ik, branch,
                       _initial_state_fn(model, reference, gains, targets))
 

@@ -37,12 +37,28 @@ import numpy as np
 
 import aeromanip.compiled as compiled
 from aeromanip.control import Controller
-from aeromanip.errors import SimulationError
+from aeromanip.errors import ArgumentError, ResourceError, SimulationError, numbers
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import Actuators
 from aeromanip.sim.plant import Plant, StateLayout, joint_friction, lift_wrench, measure, plant_rates, rkmk4
 
-CHUNK = 500  # steps per call of the compiled loop
+CHUNK = 500  # records per call of the compiled loop
+
+
+def available_memory() -> int | None:
+    """Memory (bytes) the system can give a process now without swapping (Linux MemAvailable,
+    else the free physical pages), or None where neither is known."""
+    try:
+        with open("/proc/meminfo") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
 
 
 @dataclass(frozen=True)
@@ -118,15 +134,24 @@ class ClosedLoop:
     friction, which the law does not know; ``plant`` (:class:`aeromanip.sim.plant.Plant`) is the
     true vehicle with its wind and the sensors' noise, when they differ from the controller's
     model (noise samples are then a per-step input of the step, drawn by :meth:`Plant.noise_samples`).
-    ``channels`` lists what a run records; ``record(X, t[, noise])`` computes them at a loop state.
+    ``record_dt`` (a whole multiple of the control period, default the period) is the interval of
+    the recorded samples (noise needs a record every period). ``channels`` lists what a run
+    records; ``record(X, t[, noise])`` computes them at a loop state.
     """
 
     def __init__(self, controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None,
-                 actuators: Actuators | None = None, joint_losses: bool = False, plant: Plant | None = None):
+                 actuators: Actuators | None = None, joint_losses: bool = False, plant: Plant | None = None,
+                 record_dt: float | None = None):
         self.controller, self.dt, self.control_dt = controller, float(dt), None if control_dt is None else float(control_dt)
         self.tip_frame, self.actuators, self.joint_losses, self.plant = tip_frame, actuators, joint_losses, plant
         self.nnoise = plant.noise.size if plant is not None and plant.noise is not None else 0
         self.period = self.control_dt or self.dt
+        self.record_every = 1 if record_dt is None else int(round(record_dt / self.period))
+        self.record_dt = self.record_every * self.period
+        if record_dt is not None and (self.record_every < 1 or abs(self.record_dt - record_dt) > 1e-9 * record_dt):
+            raise ArgumentError(f"record_dt = {record_dt} s must be a whole multiple of the control period {self.period} s")
+        if self.record_every > 1 and self.nnoise:
+            raise ArgumentError("record_dt: sensor noise is sampled every control period; record every period with noise")
         model = controller.model
         self.nx = StateLayout(model.n).size
         self.nv = actuators.k if actuators is not None and actuators.time_constant > 0 else 0
@@ -204,11 +229,7 @@ class ClosedLoop:
                 rotor = [actuators.names, X[nx + 2 : nx + 2 + nv] if lag else v_cmd, stage > 1]
                 if lag:
                     wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
-            held = rates_with(uddot, tau, wrench, v_cmd)
-            z = z0
-            steps = int(round(self.period / dt))
-            for k in range(steps):
-                z = after_step(rkmk4(z, t + k * dt, dt, held), t + k * dt)
+            z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd)
             applied = ca.vertcat(wrench[:3], tau[3:])  # the torques the plant got, and below its lift
             z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
@@ -220,6 +241,20 @@ class ClosedLoop:
         record = ca.Function("record", args, [rec], names, ["rec"], {"cse": True})
         return step, record, [c for c, _ in rows]
 
+    def _hold(self, after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd):
+        """The state after one control period of dt steps with the law's outputs held: one dt step
+        as a function, folded over the period by a mapaccum kept as one call node, so the graph
+        (and its build time) does not grow with control_dt / dt."""
+        held = [uddot, tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd]
+        syms = [ca.SX.sym(f"h{i}", h.numel()) for i, h in enumerate(held)]
+        zt = ca.SX.sym("zt", z0.numel() + 1)  # the state and its time, both accumulated
+        rates = rates_with(syms[0], syms[1], syms[2], syms[3] if v_cmd is not None else None)
+        one = ca.Function("hold_step", [zt, *syms], [ca.vertcat(after_step(rkmk4(zt[:-1], zt[-1], self.dt, rates), zt[-1]),
+                                                                zt[-1] + self.dt)], {"cse": True})
+        steps = int(round(self.period / self.dt))
+        fold = one if steps == 1 else one.mapaccum("hold_period", steps, {"never_inline": True})
+        return fold(ca.vertcat(z0, t), *held)[:-1, -1]
+
     # --- running ---------------------------------------------------------------------------------
 
     def loop_state(self, x0, reference_values=None, lift=None) -> np.ndarray:
@@ -227,13 +262,9 @@ class ClosedLoop:
         ``u_dot = 0``, motors at the hover allocation, observers at zero estimates."""
         c = self.controller
         model = c.model
-        x0 = np.asarray(x0, float).ravel()
-        if x0.shape != (self.nx,) or not np.all(np.isfinite(x0)):
-            raise ValueError(f"x0 must be {self.nx} finite numbers (the plant state), got shape {x0.shape}")
-        u0 = model.total_mass * model.gravity if lift is None else float(lift)
-        ref = c.reference.values if reference_values is None else np.asarray(reference_values, float).ravel()
-        if ref.shape != (self.nref,):
-            raise ValueError(f"reference_values must be {self.nref} numbers, got {ref.size}")
+        x0 = numbers(x0, "x0 (the plant state)", self.nx).ravel()
+        u0 = model.total_mass * model.gravity if lift is None else numbers(lift, "lift", 1).item()
+        ref = c.reference.values if reference_values is None else numbers(reference_values, "reference_values", self.nref).ravel()
         parts = [x0, [u0, 0.0]]
         if self.nv:
             parts.append(self.actuators.hover(u0))
@@ -242,27 +273,59 @@ class ClosedLoop:
         return np.concatenate(parts + [[0.0], ref])
 
     def _steps(self, duration: float) -> int:
-        steps = duration / self.period
+        """The number of record intervals in ``duration`` s."""
+        steps = float(numbers(duration, "duration", 1)) / self.record_dt
         if not (np.isfinite(steps) and steps >= 1 and abs(steps - round(steps)) < 1e-9 * max(1.0, steps)):
-            raise ValueError(f"duration {duration} s must be a positive whole multiple of the control period {self.period} s")
+            raise ArgumentError(f"duration {duration} s must be a positive whole multiple of the record interval "
+                                f"{self.record_dt} s")
         return int(round(steps))
+
+    def record_bytes(self, duration: float, runs: int = 1) -> int:
+        """Memory (bytes) the records of ``runs`` runs of ``duration`` s take (whole chunks, doubles)."""
+        return runs * -(-(self._steps(duration) + 1) // CHUNK) * CHUNK * len(self.names) * 8
+
+    def check_memory(self, duration: float, runs: int = 1) -> None:
+        """Raise :class:`ResourceError` before a run whose records would not fit in the memory
+        available now."""
+        need, have = self.record_bytes(duration, runs), available_memory()
+        if have is not None and need > have:
+            samples = self._steps(duration) + 1
+            raise ResourceError(
+                f"record_dt: {runs} run(s) of {duration:g} s recorded every {self.record_dt:g} s keep {samples} samples of "
+                f"{len(self.names)} channels each, {need / 1e9:.2f} GB, more than the {have / 1e9:.2f} GB of memory "
+                f"available; record less often (a larger record_dt) or fly a shorter duration")
+
+    def _record_step(self) -> ca.Function:
+        """(X, t) -> (X after one record interval, the record at t): the loop step, then the other
+        steps of the interval folded by a mapaccum kept as one call node (no records inside)."""
+        k = self.record_every
+        if k == 1:
+            return self.step
+        X, t = ca.SX.sym("X", self.step.size1_in(0)), ca.SX.sym("t")
+        Xt = ca.SX.sym("Xt", X.numel() + 1)  # the loop state and its time, both accumulated
+        advance = ca.Function("advance", [Xt], [ca.vertcat(self.step(Xt[:-1], Xt[-1])[0], Xt[-1] + self.period)])
+        X1, rec = self.step(X, t)
+        Xk = advance.mapaccum("record_interval", k - 1, {"never_inline": True})(ca.vertcat(X1, t + self.period))[:-1, -1]
+        return ca.Function("record_step", [X, t], [Xk, rec], ["X", "t"], ["X_next", "rec"])
 
     def _chunk(self) -> ca.Function:
         key = compiled.settings()
         if key not in self._compiled:
-            self._compiled[key] = compiled.compile_function(self.step.mapaccum("closed_loop", CHUNK))
+            self._compiled[key] = compiled.compile_function(self._record_step().mapaccum("closed_loop", CHUNK))
         return self._compiled[key]
 
     def run(self, x0, duration: float, reference_values=None) -> Trajectory:
         """Simulate from plant state ``x0`` for ``duration`` s (see :meth:`loop_state`); samples at
-        every control period, t = 0 to duration. Raises :class:`SimulationError` naming the time and
-        condition if a monitored check fails."""
+        every record interval, t = 0 to duration (a failed check shows at the first sample after
+        it). Refuses a run whose records would not fit in memory (:meth:`check_memory`). Raises
+        :class:`SimulationError` naming the time and condition if a monitored check fails."""
         return self.run_loop_state(self.loop_state(x0, reference_values), duration)
 
     def run_loop_state(self, X0, duration: float) -> Trajectory:
         """As :meth:`run`, from a loop state (see :meth:`loop_state`)."""
         samples = self._steps(duration) + 1
         chunks = -(-samples // CHUNK)
+        self.check_memory(duration)
         # CasADi writes into numpy arrays through its buffer interface: no conversion per chunk
         buf, call = self._chunk().buffer()
         X, ts = np.array(X0, float), np.empty(CHUNK)
@@ -273,7 +336,7 @@ class ClosedLoop:
         noise = self.plant.noise_samples(chunks * CHUNK) if self.nnoise else None
         halt = self.nx + 2 + self.nv + self.nobs
         for k in range(chunks):
-            ts[:] = (k * CHUNK + np.arange(CHUNK)) * self.period
+            ts[:] = (k * CHUNK + np.arange(CHUNK)) * self.record_dt
             if noise is not None:  # rows of the C-ordered array are the per-step columns of the input
                 buf.set_arg(2, memoryview(noise[k * CHUNK : (k + 1) * CHUNK]))
             buf.set_res(1, memoryview(rec[k * CHUNK : (k + 1) * CHUNK]))
@@ -292,6 +355,7 @@ class ClosedLoop:
         Failed checks are not raised; the margins are in the records."""
         X = np.asarray(X0s, float).T
         runs, samples = X.shape[1], self._steps(duration) + 1
+        self.check_memory(duration, 2 * runs)  # the chunks' records, then their concatenation
         key = (runs, threads, compiled.settings())
         if key not in self._maps:
             repeated = [1, 2] if self.nnoise else [1]  # every run sees the same time and noise samples
@@ -300,7 +364,7 @@ class ClosedLoop:
         mapped, parts, done = self._maps[key], [], 0
         noise = self.plant.noise_samples(-(-samples // CHUNK) * CHUNK) if self.nnoise else None
         while done < samples:
-            ts = (done + np.arange(CHUNK)) * self.period
+            ts = (done + np.arange(CHUNK)) * self.record_dt
             extra = [noise[done : done + CHUNK].T] if noise is not None else []
             X_all, rec = mapped(X, ts.reshape(1, -1), *extra)
             parts.append(np.array(rec).reshape(len(self.names), runs, CHUNK)[:, :, : samples - done])
