@@ -435,7 +435,7 @@ MJCF_CASES = {
                                      '<body name="arm" pos="0 0 -0.05"><freejoint/>'), r"free joint"),
     "spring": (MJCF.replace('axis="0 1 0"/>', 'axis="0 1 0" stiffness="3"/>'), r"joint 'j'.*joint stiffness \(a spring\) is not supported"),
     "armature": (MJCF.replace('axis="0 1 0"/>', 'axis="0 1 0" armature="0.1"/>'), r"joint 'j'.*armature is not supported"),
-    "nan_mass": (MJCF.replace('mass="0.1"', 'mass="nan"'), r"MuJoCo cannot"),
+    "nan_mass": (MJCF.replace('mass="0.1"', 'mass="nan"'), r"a number in the file is NaN"),
     "string_pos": (MJCF.replace('pos="0 0 -0.05"', 'pos="a 0 -0.05"'), r"MuJoCo cannot read it"),
     "not_mujoco": ("<robot name='r'/>", r"root element <robot> is not <mujoco>"),
     "no_free_joint": (MJCF.replace("<freejoint/>", ""), r"has no free joint .*give base_link"),

@@ -15,6 +15,8 @@ with a ``ctrlrange`` on thrust. They become thrust-parameterized rotors.
 
 from __future__ import annotations
 
+import contextlib
+
 import math
 from pathlib import Path
 
@@ -75,6 +77,19 @@ def _without_meshes(spec: mujoco.MjSpec, source: str, error: str) -> mujoco.MjSp
     return spec
 
 
+@contextlib.contextmanager
+def mujoco_warnings():
+    """Within the block MuJoCo's warnings are collected in the yielded list instead of written
+    to MUJOCO_LOG.TXT in the working folder."""
+    warned = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(warned.append)
+    try:
+        yield warned
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
 def _compile(path_or_text, source: str | None) -> tuple[mujoco.MjModel, str, str]:
     """(compiled model, model name, source) from a file path or MJCF text."""
     if isinstance(path_or_text, Path) or not str(path_or_text).lstrip().startswith("<"):
@@ -89,21 +104,24 @@ def _compile(path_or_text, source: str | None) -> tuple[mujoco.MjModel, str, str
     if tag != "mujoco":
         hint = "; this is a URDF file: use load_urdf or load_model" if tag == "robot" else ""
         raise ModelError(f"{source}: root element <{tag}> is not <mujoco>: not an MJCF file{hint}")
-    try:
-        spec = load()
-    except ValueError as e:
-        raise ModelError(f"{source}: MuJoCo cannot read it: {str(e).strip().replace(chr(10), '; ')}") from None
-    try:
-        return spec.compile(), spec.modelname, source
-    except ValueError as e:
-        error = str(e).strip().replace(chr(10), "; ")
-        if "Error opening file" not in error:
-            raise ModelError(f"{source}: MuJoCo cannot compile it: {error}") from None
-    spec = _without_meshes(load(), source, error)
-    try:
-        return spec.compile(), spec.modelname, source
-    except ValueError as e:
-        raise ModelError(f"{source}: MuJoCo cannot compile it: {str(e).strip().replace(chr(10), '; ')}") from None
+    with mujoco_warnings() as warned:
+        try:
+            spec = load()
+        except ValueError as e:
+            raise ModelError(f"{source}: MuJoCo cannot read it: {str(e).strip().replace(chr(10), '; ')}") from None
+        if any("NaN" in w for w in warned):
+            raise ModelError(f"{source}: a number in the file is NaN ({warned[0].strip()})")
+        try:
+            return spec.compile(), spec.modelname, source
+        except ValueError as e:
+            error = str(e).strip().replace(chr(10), "; ")
+            if "Error opening file" not in error:
+                raise ModelError(f"{source}: MuJoCo cannot compile it: {error}") from None
+        spec = _without_meshes(load(), source, error)
+        try:
+            return spec.compile(), spec.modelname, source
+        except ValueError as e:
+            raise ModelError(f"{source}: MuJoCo cannot compile it: {str(e).strip().replace(chr(10), '; ')}") from None
 
 
 def _force_range(m: mujoco.MjModel, a: int) -> tuple[float, float]:

@@ -29,7 +29,9 @@ import aeromanip.compiled as compiled
 from aeromanip.compiled import BufferedCall
 from aeromanip.control import Controller
 from aeromanip.control.flight import FlightController, State
+from aeromanip.errors import SimulationError
 from aeromanip.model.description import ModelDescription, ModelError, describe_file, read_text, root_tag
+from aeromanip.model.mjcf import mujoco_warnings
 from aeromanip.model.state import StateLayout
 from aeromanip.sim.closed_loop import ClosedLoop, Trajectory
 from aeromanip.sim.plant import Plant, measure
@@ -51,7 +53,8 @@ def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float,
     """MuJoCo's model of ``desc``'s file with a free base, the links where ``desc`` differs from
     ``file`` (the file as read) edited, RK4 at ``dt``; and the joints' qpos and dof addresses in
     the description's order."""
-    spec = mujoco.MjSpec.from_file(desc.source)
+    with mujoco_warnings():  # the file was read and checked already: nothing to add to the log
+        spec = mujoco.MjSpec.from_file(desc.source)
     base = spec.body(desc.base)
     if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in spec.joints):
         if base is None or base.parent.name != "world":
@@ -79,7 +82,8 @@ def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float,
             j.damping, j.frictionloss = np.zeros_like(j.damping), 0.0
     spec.option.timestep, spec.option.integrator = dt, mujoco.mjtIntegrator.mjINT_RK4
     spec.option.gravity = [0.0, 0.0, -gravity]
-    m = spec.compile()
+    with mujoco_warnings():
+        m = spec.compile()
     names = [j.name for j in desc.tree.joints]
     return m, np.array([m.jnt_qposadr[m.joint(n).id] for n in names], int), np.array([m.jnt_dofadr[m.joint(n).id] for n in names], int)
 
@@ -132,38 +136,42 @@ class MujocoPlant:
         d.qvel[:3], d.qvel[3:6], d.qvel[jv] = R @ xi[3:6], xi[0:3], xi[6:]
         flight.reset()
         Rm, force, wall = np.empty(9), np.zeros(m.nv), time.perf_counter()
-        for k in range(samples):
-            t = k * self.period
-            mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
-            Rk = Rm.reshape(3, 3)
-            x = layout.join(d.qpos[:3], Rk, d.qpos[jq], np.r_[d.qvel[3:6], Rk.T @ d.qvel[:3], d.qvel[jv]])
-            if loop.nnoise:
-                self._measure.inp[:] = np.r_[x, noise[k]]
-                self._measure.call()
-                state = State.from_vector(self._measure.out)
-            else:
-                state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
-            cmd = flight.step(t, state)
-            X[: loop.nx], X[loop.nx : nz + loop.nobs] = x, flight.last_state
-            rec_fn.inp[:] = np.r_[X, t, noise[k]]
-            rec_fn.call()
-            rec[k] = rec_fn.out
-            if k == samples - 1:
-                break
-            for s in range(sub):
-                ts = t + s * self.dt
-                while switch < len(self.models) and ts >= self.models[switch][0]:  # a payload is picked up
-                    m, jq, jv = self.models[switch][1:]
-                    d2 = mujoco.MjData(m)
-                    d2.qpos[:], d2.qvel[:], d2.time = d.qpos, d.qvel, d.time
-                    d, force, switch = d2, np.zeros(m.nv), switch + 1
+        with mujoco_warnings() as warned:
+            for k in range(samples):
+                t = k * self.period
                 mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
-                self._wind.inp[0] = ts
-                self._wind.call()
-                force[:3] = Rm.reshape(3, 3)[:, 2] * cmd.lift + self._wind.out  # world frame, at the base origin
-                force[3:6], force[jv] = cmd.torque, cmd.joint_torques  # base frame; joints
-                d.qfrc_applied[:] = force
-                mujoco.mj_step(m, d)
+                Rk = Rm.reshape(3, 3)
+                x = layout.join(d.qpos[:3], Rk, d.qpos[jq], np.r_[d.qvel[3:6], Rk.T @ d.qvel[:3], d.qvel[jv]])
+                if loop.nnoise:
+                    self._measure.inp[:] = np.r_[x, noise[k]]
+                    self._measure.call()
+                    state = State.from_vector(self._measure.out)
+                else:
+                    state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
+                cmd = flight.step(t, state)
+                X[: loop.nx], X[loop.nx : nz + loop.nobs] = x, flight.last_state
+                rec_fn.inp[:] = np.r_[X, t, noise[k]]
+                rec_fn.call()
+                rec[k] = rec_fn.out
+                if k == samples - 1:
+                    break
+                for s in range(sub):
+                    ts = t + s * self.dt
+                    while switch < len(self.models) and ts >= self.models[switch][0]:  # a payload is picked up
+                        m, jq, jv = self.models[switch][1:]
+                        d2 = mujoco.MjData(m)
+                        d2.qpos[:], d2.qvel[:], d2.time = d.qpos, d.qvel, d.time
+                        d, force, switch = d2, np.zeros(m.nv), switch + 1
+                    mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
+                    self._wind.inp[0] = ts
+                    self._wind.call()
+                    force[:3] = Rm.reshape(3, 3)[:, 2] * cmd.lift + self._wind.out  # world frame, at the base origin
+                    force[3:6], force[jv] = cmd.torque, cmd.joint_torques  # base frame; joints
+                    d.qfrc_applied[:] = force
+                    mujoco.mj_step(m, d)
+                    if warned:
+                        raise SimulationError(f"t = {ts:.4f} s: MuJoCo: {warned[0]}; the run was stopped there",
+                                              ts, "mujoco", float("nan"))
         self.wall_time_per_step = (time.perf_counter() - wall) / max(1, (samples - 1) * sub)
         data = {name: rec[:, i] for i, name in enumerate(loop.names)}
         loop.raise_on_failed_check(data)
