@@ -1,19 +1,31 @@
 """Monte-Carlo sweeps: many closed-loop runs of one scenario from different initial offsets.
 
-The scenario's compiled loop (see :mod:`aeromanip.compiled`) is mapped over the runs on all
-cores by CasADi; each run reports its errors, not its samples, so memory stays bounded.
+The scenario's compiled loop (see :mod:`aeromanip.compiled`) is mapped over batches of runs:
+in this process on all cores by CasADi, or on the workers of a Dask cluster, one batch per task.
+Each run reports its errors, not its samples, so memory stays bounded; a run's outcome does not
+depend on where or in which batch it ran.
 """
 
 from __future__ import annotations
 
 import csv
+import threading
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
+from aeromanip.errors import Error
 from aeromanip.experiment import Scenario, build
 from aeromanip.io import atomic_path
+
+#: default settling tolerances: attitude and joint errors (rad), CoM error (m)
+SETTLE = (0.01, 0.01)
+_BUILD_LOCK = threading.Lock()  # one build per worker process, whatever its thread count
+
+
+class SweepError(Error, ValueError):
+    """A sweep's argument is invalid or its scheduler cannot be used; the message names the argument."""
 
 
 @dataclass
@@ -23,10 +35,14 @@ class SweepResult:
     com_offsets: np.ndarray
     rpy_offsets: np.ndarray
     joint_offsets: np.ndarray
+    omega_offsets: np.ndarray  # initial base angular velocity, rad/s, base frame
     final_com_error_m: np.ndarray
     max_com_error_m: np.ndarray
     final_joint_error_rad: np.ndarray
     final_tip_error_m: np.ndarray | None
+    final_attitude_error_rad: np.ndarray  # angle of R_d^T R at the end
+    peak_torque_nm: np.ndarray  # largest |tau_R| (base torque) along the run, N m
+    settle_time_s: np.ndarray  # start of the final stretch within the settling tolerances; NaN if none or stopped
     stop_time_s: np.ndarray  # NaN where the run was not stopped by a run-time check
     stop_check: list  # name of the check that stopped each run, or ""
     wall_time_s: float
@@ -35,16 +51,23 @@ class SweepResult:
     def stopped(self) -> np.ndarray:
         return ~np.isnan(self.stop_time_s)
 
+    @property
+    def settled(self) -> np.ndarray:
+        """Runs that ended within the settling tolerances without a failed check."""
+        return ~np.isnan(self.settle_time_s)
+
     def to_csv(self, path) -> None:
-        """Write one row per run: offsets, errors, stop time (nan if not stopped) and check."""
+        """Write one row per run: offsets, errors, settling and stop time (nan if none) and check."""
         cols = {f"com_offset_{a}": self.com_offsets[:, i] for i, a in enumerate("xyz")}
         cols |= {f"rpy_offset_{a}": self.rpy_offsets[:, i] for i, a in enumerate("xyz")}
         cols |= {f"joint_offset_{i + 1}": self.joint_offsets[:, i] for i in range(self.joint_offsets.shape[1])}
+        cols |= {f"omega_offset_{a}": self.omega_offsets[:, i] for i, a in enumerate("xyz")}
         cols |= {"final_com_error_m": self.final_com_error_m, "max_com_error_m": self.max_com_error_m,
                  "final_joint_error_rad": self.final_joint_error_rad}
         if self.final_tip_error_m is not None:
             cols["final_tip_error_m"] = self.final_tip_error_m
-        cols["stop_time_s"] = self.stop_time_s
+        cols |= {"final_attitude_error_rad": self.final_attitude_error_rad, "peak_torque_nm": self.peak_torque_nm,
+                 "settle_time_s": self.settle_time_s, "stop_time_s": self.stop_time_s}
         with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow([*cols, "stop_check"])
@@ -59,44 +82,154 @@ def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
     if a.ndim == 1:
         a = np.tile(a, (runs, 1))
     if a.shape != (runs, width) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name}: expected {runs} rows of {width} finite numbers, got shape {a.shape}")
+        raise SweepError(f"{name}: expected {runs} rows of {width} finite numbers, got shape {a.shape}")
     return a
 
 
+def attitude_error(q, q_ref) -> np.ndarray:
+    """Angle (rad) of R_refᵀ R from unit quaternions (w, x, y, z) along the first axis; accurate near 0 and pi."""
+    w, v = q[0], q[1:]
+    w_ref, v_ref = q_ref[0], q_ref[1:]
+    dv = w_ref * v - w * v_ref - np.cross(v_ref, v, axis=0)  # vector part of conj(q_ref) q
+    return 2 * np.arctan2(np.linalg.norm(dv, axis=0), np.abs(np.sum(q * q_ref, axis=0)))
+
+
+def _outcomes(scenario: Scenario, X0s: np.ndarray, settle: tuple[float, float], threads: int | None) -> dict:
+    """Outcomes of the runs from loop states ``X0s`` (one compiled map call per chunk of samples):
+    arrays over runs keyed by SweepResult field, and the stop checks. Runs on a Dask worker as is."""
+    with _BUILD_LOCK:
+        exp = build(scenario)
+    loop, joints = exp.loop, exp.model.joint_names
+    rec = loop.run_batch(X0s, scenario.duration, threads)
+    with np.errstate(over="ignore", invalid="ignore"):  # a diverging run's samples may overflow
+        return _reduce(rec, loop, joints, settle)
+
+
+def _reduce(rec: np.ndarray, loop, joints, settle) -> dict:
+    """Per-run outcomes of records ``rec`` (runs, channels, samples) of ``loop``; see :func:`_outcomes`."""
+    col = {k: i for i, k in enumerate(loop.names)}
+
+    def ch(name):
+        return rec[:, col[name]]
+
+    def dist(a, b):
+        return np.sqrt(sum((ch(f"{a}{k}") - ch(f"{b}{k}")) ** 2 for k in "xyz"))
+
+    com_err = dist("com_", "com_ref_")
+    att_err = attitude_error(np.stack([ch(f"q{k}") for k in "wxyz"]), np.stack([ch(f"q_ref_{k}") for k in "wxyz"]))
+    joint_err = np.max([np.abs(ch(f"r_{j}") - ch(f"r_ref_{j}")) for j in joints], axis=0) if joints else np.zeros_like(com_err)
+    out = {"final_com_error_m": com_err[:, -1], "max_com_error_m": com_err.max(axis=1),
+           "final_joint_error_rad": joint_err[:, -1], "final_attitude_error_rad": att_err[:, -1],
+           "peak_torque_nm": np.sqrt(sum(ch(f"tau_{k}") ** 2 for k in "xyz")).max(axis=1),
+           "final_tip_error_m": dist("tip_", "tip_ref_")[:, -1] if "tip_ref_x" in col else None}
+    # within tolerance from the sample after the last one outside it (NaN where the end is outside)
+    inside = (att_err < settle[0]) & (joint_err < settle[0]) & (com_err < settle[1])
+    last_out = inside.shape[1] - 1 - np.argmax(~inside[:, ::-1], axis=1)
+    settle_k = np.where(inside.all(axis=1), 0, last_out + 1)
+    t = ch("t")
+    out["settle_time_s"] = np.where(inside[:, -1], t[0, np.minimum(settle_k, t.shape[1] - 1)], np.nan)
+    out["stop_time_s"], out["stop_check"] = np.full(len(rec), np.nan), []
+    for i in range(len(rec)):
+        first = loop.first_failed_check({k: rec[i, j] for k, j in col.items()})
+        out["stop_check"].append("" if first is None else first[1].name)
+        if first is not None:
+            out["stop_time_s"][i], out["settle_time_s"][i] = t[i, first[0]], np.nan
+    return out
+
+
+def _client(scheduler):
+    """(distributed.Client or None, whether we opened it) for ``scheduler``."""
+    if scheduler is None or scheduler == "threads":
+        return None, False
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SweepError("scheduler: Dask is not installed (pip install 'aeromanip[dask]')") from None
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    if not isinstance(scheduler, str):
+        raise SweepError(f"scheduler: expected None, 'threads', a scheduler address or a distributed.Client, "
+                         f"got {type(scheduler).__name__}")
+    try:
+        return Client(scheduler, timeout="10s"), True
+    except (OSError, TimeoutError, ValueError) as e:
+        raise SweepError(f"scheduler: cannot connect to the Dask scheduler at {scheduler!r} ({e})") from None
+
+
+def _run_batches(scenario: Scenario, X0s: np.ndarray, chunk: int, settle, scheduler, progress) -> list[dict]:
+    """Outcomes of the batches of ``chunk`` runs, in order: here (threads) or on a Dask cluster."""
+    batches = [X0s[a : a + chunk] for a in range(0, len(X0s), chunk)]
+    done = 0
+
+    def advance(part):
+        nonlocal done
+        done += len(part["stop_check"])
+        if progress is not None:
+            progress(done, len(X0s))
+
+    client, opened = _client(scheduler)
+    if client is None:
+        parts = [_outcomes(scenario, b, settle, None) for b in batches]
+        for p in parts:
+            advance(p)
+        return parts
+    try:
+        from distributed import as_completed
+
+        # the scheduler runs the tasks of a lost worker again on the others; pure=False keeps equal
+        # batches apart; threads=1: Dask runs one batch per worker thread
+        futures = [client.submit(_outcomes, scenario, b, settle, 1, pure=False) for b in batches]
+        index = {f.key: i for i, f in enumerate(futures)}
+        parts = [None] * len(batches)
+        for f in as_completed(futures):
+            parts[index[f.key]] = f.result()
+            advance(parts[index[f.key]])
+        return parts
+    finally:
+        if opened:
+            client.close()
+
+
 def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,
-          chunk: int = 64) -> SweepResult:
+          omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE) -> SweepResult:
     """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row
-    broadcasts; None keeps the scenario's [initial] offsets) and, optionally, with each row of
-    ``reference_values`` (P x len(reference.values), e.g. rows of
-    ``build(scenario).reference.values_with(tip=...)``: other waypoints at the same times); all
-    else as in the scenario. One compiled loop serves every run, mapped over all cores in batches
-    of ``chunk`` runs."""
+    broadcasts; None keeps the scenario's [initial] offsets), optionally with an initial base
+    angular velocity ``omega_offsets`` (P x 3, rad/s, base frame; the base origin then moves so
+    that the system CoM starts at rest) and with each row of ``reference_values``
+    (P x len(reference.values), e.g. rows of ``build(scenario).reference.values_with(tip=...)``:
+    other waypoints at the same times); all else as in the scenario.
+
+    One compiled loop serves every run, called once per batch of ``chunk`` runs: with
+    ``scheduler`` None or "threads" in this process on all cores; with a Dask scheduler address or
+    a ``distributed.Client`` one batch per task on the cluster's workers (each builds the loop once
+    and loads it from the compile cache), results gathered in order and identical to the local
+    ones; batches of a worker lost mid-sweep are run again elsewhere. ``progress(done, total)`` is
+    called as batches finish. ``settle`` = (attitude and joint tolerance in rad, CoM tolerance in
+    m) defines ``settle_time_s``."""
     t0 = time.perf_counter()
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise SweepError(f"chunk: expected a positive whole number of runs, got {chunk!r}")
+    if np.shape(settle) != (2,) or not all(np.isfinite(settle)) or min(settle) <= 0:
+        raise SweepError(f"settle: expected two positive tolerances (rad, m), got {settle!r}")
     exp = build(scenario)
     model, ref, loop = exp.model, exp.reference, exp.loop
-    given = [np.asarray(v) for v in (com_offsets, rpy_offsets, joint_offsets, reference_values) if v is not None and np.ndim(v) == 2]
+    given = [np.asarray(v) for v in (com_offsets, rpy_offsets, joint_offsets, reference_values, omega_offsets)
+             if v is not None and np.ndim(v) == 2]
     runs = given[0].shape[0] if given else 1
     own = exp.offsets(scenario.initial)
     dc = _offsets(own[0] if com_offsets is None else com_offsets, runs, 3, "com_offsets")
     drpy = _offsets(own[1] if rpy_offsets is None else rpy_offsets, runs, 3, "rpy_offsets")
     dr = _offsets(own[2] if joint_offsets is None else joint_offsets, runs, model.n, "joint_offsets")
+    omega = _offsets(omega_offsets, runs, 3, "omega_offsets")
     refs = _offsets(ref.values if reference_values is None else reference_values, runs, ref.values.size, "reference_values")
     x0 = np.array(exp.initial_state_fn.map(runs)(dc.T, drpy.T, dr.T, refs.T)).T
-    col = {k: i for i, k in enumerate(loop.names)}
-    out = {k: np.empty(runs) for k in ("fce", "mce", "fje", "fte", "stop")}
-    stop_check = [""] * runs
-    for a in range(0, runs, chunk):
-        b = min(runs, a + chunk)
-        rec = loop.run_batch([loop.loop_state(x0[i], refs[i]) for i in range(a, b)], scenario.duration)
-        com_err = np.sqrt(sum((rec[:, col[f"com_{k}"]] - rec[:, col[f"com_ref_{k}"]]) ** 2 for k in "xyz"))
-        out["fce"][a:b], out["mce"][a:b] = com_err[:, -1], com_err.max(axis=1)
-        jerr = [np.abs(rec[:, col[f"r_{j}"]] - rec[:, col[f"r_ref_{j}"]])[:, -1] for j in model.joint_names]
-        out["fje"][a:b] = np.max(jerr, axis=0) if jerr else 0.0
-        if "tip_ref_x" in col:
-            out["fte"][a:b] = np.sqrt(sum((rec[:, col[f"tip_{k}"]] - rec[:, col[f"tip_ref_{k}"]])[:, -1] ** 2 for k in "xyz"))
-        for i in range(b - a):
-            first = loop.first_failed_check({k: rec[i, j] for k, j in col.items()})
-            stop_check[a + i] = "" if first is None else first[1].name
-            out["stop"][a + i] = np.nan if first is None else rec[i, col["t"], first[0]]
-    return SweepResult(dc, drpy, dr, out["fce"], out["mce"], out["fje"], out["fte"] if "tip_ref_x" in col else None,
-                       out["stop"], stop_check, time.perf_counter() - t0)
+    if omega_offsets is not None:
+        n = model.n
+        c = np.array(model.f_com.map(runs)(x0[:, 12 : 12 + n].T)).T  # CoM in the base frame, m
+        x0[:, 12 + n : 15 + n], x0[:, 15 + n : 18 + n] = omega, -np.cross(omega, c)  # CoM velocity v0 + w x c = 0
+    X0s = np.array([loop.loop_state(x0[i], refs[i]) for i in range(runs)])
+    parts = _run_batches(scenario, X0s, int(chunk), tuple(float(s) for s in settle), scheduler, progress)
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k not in ("stop_check", "final_tip_error_m")}
+    tip = np.concatenate([p["final_tip_error_m"] for p in parts]) if parts[0]["final_tip_error_m"] is not None else None
+    return SweepResult(dc, drpy, dr, omega, final_tip_error_m=tip, stop_check=sum((p["stop_check"] for p in parts), []),
+                       wall_time_s=time.perf_counter() - t0, **out)
