@@ -19,6 +19,7 @@ LAYERS = [
     {"sim"},
     {"scenario", "sweep", "codegen", "experiment"},
     {"viz"},
+    {"study"},
     {"cli", "__main__"},
 ]
 LEVEL = {name: i for i, layer in enumerate(LAYERS) for name in layer}

@@ -41,6 +41,10 @@ _PUBLIC = {
     "SimulationError": "aeromanip.errors",
     "SweepResult": "aeromanip.sweep",
     "sweep": "aeromanip.sweep",
+    "SweepError": "aeromanip.sweep",
+    "RoaStudy": "aeromanip.study",
+    "StudyError": "aeromanip.study",
+    "study_roa": "aeromanip.study",
 }
 
 __all__ = sorted(_PUBLIC)

@@ -101,6 +101,7 @@ COMMANDS = {
     "track": lambda sc: ["track", str(sc)],
     "reach": lambda sc: ["reach"],
     "sweep": lambda sc: ["sweep", str(sc), "--runs", "2"],
+    "study": lambda sc: ["study", "roa", str(sc), "--runs", "2"],
     "codegen": lambda sc: ["codegen", str(sc)],
 }
 
@@ -133,7 +134,8 @@ def test_a_read_only_out_fails_before_the_run(tmp_path, no_work, short_track):
 
 
 @pytest.mark.parametrize("command, target", [("track", "history.png"), ("reach", "reach.gif"),
-                                             ("sweep", "sweep.csv"), ("codegen", "aeromanip_controller.h")])
+                                             ("sweep", "sweep.csv"), ("study", "roa.png"),
+                                             ("codegen", "aeromanip_controller.h")])
 def test_an_output_that_is_a_folder_fails_before_the_run(tmp_path, no_work, command, target, short_track):
     out = tmp_path / "results"
     (out / target).mkdir(parents=True)

@@ -62,9 +62,9 @@ def _insistent_interrupts():
         signal.signal(signal.SIGALRM, previous[1])
 
 
-def _command(fn):
-    """Register ``fn`` as a subcommand that answers Ctrl-C, within a second, with the line
-    ``interrupted`` and exit code 130."""
+def _command(fn, on: typer.Typer = app):
+    """Register ``fn`` as a subcommand of ``on`` that answers Ctrl-C, within a second, with the
+    line ``interrupted`` and exit code 130."""
 
     @functools.wraps(fn)
     def run(*args, **kwargs):
@@ -75,7 +75,7 @@ def _command(fn):
             typer.echo("interrupted", err=True)
             raise typer.Exit(130) from None
 
-    return app.command()(run)
+    return on.command()(run)
 
 
 def _fail(msg: str, code: int = 2):
@@ -170,6 +170,31 @@ def codegen(
                f"cc example.c aeromanip_controller.c -lm -o example")
 
 
+_SCHEDULER = typer.Option(None, "--scheduler", metavar="ADDRESS",
+                          help="Dask scheduler address (e.g. tcp://127.0.0.1:8786); default: this machine's threads")
+
+
+@contextlib.contextmanager
+def _failing_as(error, option: str, argument: str):
+    """Report ``error`` as ``error: OPTION: ...`` (the library names the argument, the CLI the option)."""
+    try:
+        yield
+    except error as e:
+        _fail(str(e).replace(f"{argument}:", f"{option}:", 1))
+
+
+@contextlib.contextmanager
+def _progress(runs: int, label: str = "runs"):
+    """A progress bar over ``runs`` on standard error; yields the sweeps' ``progress(done, total)``."""
+    import sys
+
+    with typer.progressbar(length=runs, label=label, file=sys.stderr) as bar:
+        def progress(done, total):
+            bar.update(done - bar.pos)
+
+        yield progress
+
+
 @_command
 def sweep(
     scenario: Path = typer.Argument(..., help="scenario TOML file"),
@@ -179,23 +204,27 @@ def sweep(
     joint_sigma: float = typer.Option(0.05, "--joint-sigma", min=0.0, help="std. dev. of the joint offsets, rad"),
     seed: int = typer.Option(0, "--seed", help="random seed"),
     out: Path = typer.Option(Path("aeromanip-out/sweep"), "--out", help="output folder"),
+    scheduler: str = _SCHEDULER,
 ):
     """Monte-Carlo sweep: RUNS closed loops from Gaussian offsets around the scenario's [initial].
 
     Writes sweep.csv (offsets and outcome of every run) and prints a summary.
     """
-    from aeromanip.sweep import sweep as run_sweep
+    from aeromanip.sweep import SweepError, sweep as run_sweep
 
     _check_out(out, ["sweep.csv"])
     sc, exp = _load(scenario)
     com, rpy, joint = exp.offsets(sc.initial)
     rng = np.random.default_rng(seed)
-    res = run_sweep(
-        sc,
-        com_offsets=com + com_sigma * rng.standard_normal((runs, 3)),
-        rpy_offsets=rpy + rpy_sigma * rng.standard_normal((runs, 3)),
-        joint_offsets=joint + joint_sigma * rng.standard_normal((runs, exp.model.n)),
-    )
+    with _failing_as(SweepError, "--scheduler", "scheduler"), _progress(runs) as progress:
+        res = run_sweep(
+            sc,
+            com_offsets=com + com_sigma * rng.standard_normal((runs, 3)),
+            rpy_offsets=rpy + rpy_sigma * rng.standard_normal((runs, 3)),
+            joint_offsets=joint + joint_sigma * rng.standard_normal((runs, exp.model.n)),
+            scheduler=scheduler,
+            progress=progress,
+        )
     res.to_csv(out / "sweep.csv")
     ok = ~res.stopped
     typer.echo(f"{runs} runs in {res.wall_time_s:.1f} s: {ok.sum()} completed, {res.stopped.sum()} stopped by a run-time check")
@@ -262,3 +291,34 @@ def reach(
         typer.echo(f"rotor speeds {s['min_rotor_speed_rad_s']:.0f}..{s['max_rotor_speed_rad_s']:.0f} rad/s; "
                    f"saturated in {100 * s['saturated_fraction']:.1f} % of samples")
     typer.echo(f"wrote {', '.join(names)} to {out}")
+
+
+study_app = typer.Typer(no_args_is_help=True, help="Studies built on sweeps: region of attraction.")
+app.add_typer(study_app, name="study")
+
+
+@functools.partial(_command, on=study_app)
+def roa(
+    scenario: Path = typer.Argument(..., help="scenario TOML file (the preset's: examples/roa.toml)"),
+    runs: int = typer.Option(2000, "--runs", min=1, help="initial conditions per law"),
+    bins: int = typer.Option(18, "--bins", min=1, help="initial-angle bins from 0 to 180 degrees"),
+    omega_max: float = typer.Option(0.0, "--omega-max", min=0.0, help="largest initial angular-velocity error, rad/s"),
+    seed: int = typer.Option(0, "--seed", min=0, help="random seed"),
+    out: Path = typer.Option(Path("aeromanip-out/roa"), "--out", help="output folder"),
+    scheduler: str = _SCHEDULER,
+):
+    """Region of attraction of the attitude: RUNS initial attitude errors uniform over SO(3) (by
+    angle bins up to 180 deg), flown by euler and geometric (exp, cay, rod2) with the scenario's gains.
+
+    Writes roa.csv (one row per law and run) and roa.png (converged fraction against the initial
+    angle, one curve per law) and prints the table.
+    """
+    from aeromanip.study import FILES, LAWS, study_roa
+    from aeromanip.sweep import SweepError
+
+    _check_out(out, FILES)
+    sc, _ = _load(scenario)
+    with _failing_as(SweepError, "--scheduler", "scheduler"), _progress(runs * len(LAWS)) as progress:
+        study = study_roa(sc, runs, out, bins, omega_max, seed, scheduler=scheduler, progress=progress)
+    typer.echo(study.table(), nl=False)
+    typer.echo(f"wrote {out}/{', '.join(FILES)}")
