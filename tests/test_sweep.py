@@ -14,8 +14,9 @@ def test_sweep_runs_match_single_simulations():
     rng = np.random.default_rng(0)
     dc = rng.normal(scale=0.05, size=(5, 3))
     drpy = rng.normal(scale=0.1, size=(5, 3))
-    res = sweep(sc, com_offsets=dc, rpy_offsets=drpy, chunk=2)  # several chunks
-    assert not res.stopped.any()
+    seen = []
+    res = sweep(sc, com_offsets=dc, rpy_offsets=drpy, chunk=2, progress=lambda *a: seen.append(a))  # several chunks
+    assert not res.stopped.any() and seen == [(2, 5), (4, 5), (5, 5)]
     for k in (0, 3):
         # joint offsets: the scenario's own, as in the sweep
         single = simulate(replace(sc, initial=replace(sc.initial, com_offset=dc[k], rpy_offset=drpy[k]))).summary

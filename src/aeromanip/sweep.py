@@ -169,9 +169,10 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, chunk: int, settle, schedu
 
     client, opened = _client(scheduler)
     if client is None:
-        parts = [_outcomes(scenario, b, settle, None) for b in batches]
-        for p in parts:
-            advance(p)
+        parts = []
+        for b in batches:
+            parts.append(_outcomes(scenario, b, settle, None))
+            advance(parts[-1])
         return parts
     try:
         from distributed import as_completed
