@@ -31,6 +31,7 @@ class StudyError(Error, ValueError):
 
 
 def law_label(kind: str, retraction: str | None) -> str:
+    """The law's name in tables and figures, e.g. ``geometric (cay)``."""
     return kind if retraction is None else f"{kind} ({retraction})"
 
 
