@@ -17,8 +17,9 @@ LAYERS = [
     {"dynamics"},
     {"control"},
     {"sim"},
-    {"scenario", "sweep", "codegen", "experiment"},
+    {"sweep", "codegen", "experiment"},
     {"viz"},
+    {"study"},
     {"cli", "__main__"},
 ]
 LEVEL = {name: i for i, layer in enumerate(LAYERS) for name in layer}
