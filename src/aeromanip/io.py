@@ -82,3 +82,18 @@ def atomic_path(path):
     :func:`atomic_paths`)."""
     with atomic_paths(path) as (tmp,):
         yield tmp
+
+
+def read_text(path: Path, error: type[Error], what: str) -> str:
+    """The UTF-8 text of the file ``path``; else ``error`` naming the file (``what`` says what it
+    should have been: "a model file", "a scenario file")."""
+    try:
+        return Path(path).read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise error(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, not {what}") from None
+    except UnicodeDecodeError as e:
+        raise error(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    except OSError as e:
+        raise error(f"{path}: cannot read: {e.strerror}") from None

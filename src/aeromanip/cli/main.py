@@ -139,6 +139,14 @@ def _load(scenario: Path, controller: str | None = None, retraction: str | None 
         _fail(str(e))
 
 
+_SEED = typer.Option(0, "--seed", min=0, help="random seed")
+
+
+def _out(command: str):
+    """The ``--out`` option of ``command``: its output folder, by default aeromanip-out/COMMAND."""
+    return typer.Option(Path(f"aeromanip-out/{command}"), "--out", help="output folder")
+
+
 _LAW = typer.Option(None, "--controller", help="geometric | euler (default: the scenario's)")
 _RETRACTION = typer.Option(None, "--retraction", help="exp | cay | rod2, geometric only (default: the scenario's, else cay)")
 
@@ -151,7 +159,7 @@ def _print_summary(summary: dict) -> None:
 @_command
 def track(
     scenario: Path = typer.Argument(..., help="scenario TOML file, or a shipped one by name: reach, touch"),
-    out: Path = typer.Option(Path("aeromanip-out/track"), "--out", help="output folder"),
+    out: Path = _out("track"),
     controller: str = _LAW,
     retraction: str = _RETRACTION,
 ):
@@ -183,7 +191,7 @@ def track(
 @_command
 def codegen(
     scenario: Path = typer.Argument(..., help="scenario TOML file"),
-    out: Path = typer.Option(Path("aeromanip-out/codegen"), "--out", help="output folder"),
+    out: Path = _out("codegen"),
 ):
     """Standalone C source of the scenario's controller (time and state in; u_ddot and tau out)."""
     from aeromanip.codegen import FILES, export_controller
@@ -227,8 +235,8 @@ def sweep(
     com_sigma: float = typer.Option(0.05, "--com-sigma", min=0.0, help="std. dev. of the CoM offset per axis, m"),
     rpy_sigma: float = typer.Option(0.1, "--rpy-sigma", min=0.0, help="std. dev. of the XYZ attitude offsets, rad"),
     joint_sigma: float = typer.Option(0.05, "--joint-sigma", min=0.0, help="std. dev. of the joint offsets, rad"),
-    seed: int = typer.Option(0, "--seed", help="random seed"),
-    out: Path = typer.Option(Path("aeromanip-out/sweep"), "--out", help="output folder"),
+    seed: int = _SEED,
+    out: Path = _out("sweep"),
     scheduler: str = _SCHEDULER,
 ):
     """Monte-Carlo sweep: RUNS closed loops from Gaussian offsets around the scenario's [initial].
@@ -265,7 +273,7 @@ def sweep(
 
 @_command
 def reach(
-    out: Path = typer.Option(Path("aeromanip-out/reach"), "--out", help="output folder"),
+    out: Path = _out("reach"),
     controller: str = _LAW,
     retraction: str = _RETRACTION,
     gif: bool = typer.Option(True, "--gif/--no-gif", help="write reach.gif"),
@@ -329,8 +337,8 @@ def roa(
     runs: int = typer.Option(2000, "--runs", min=1, help="initial conditions per law"),
     bins: int = typer.Option(18, "--bins", min=1, help="initial-angle bins from 0 to 180 degrees"),
     omega_max: float = typer.Option(0.0, "--omega-max", min=0.0, help="largest initial angular-velocity error, rad/s"),
-    seed: int = typer.Option(0, "--seed", min=0, help="random seed"),
-    out: Path = typer.Option(Path("aeromanip-out/roa"), "--out", help="output folder"),
+    seed: int = _SEED,
+    out: Path = _out("roa"),
     scheduler: str = _SCHEDULER,
 ):
     """Region of attraction of the attitude: RUNS initial attitude errors uniform over SO(3) (by

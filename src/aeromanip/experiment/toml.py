@@ -14,6 +14,7 @@ from aeromanip.experiment.spec import (
     REFERENCE_KEYS, SENSOR_KEYS, ActuatorSpec, ControllerSpec, InitialSpec, ModelSpec, PayloadSpec, PlantSpec,
     ReferenceSpec, RotorSpec, Samples, Scenario, ScenarioError, SensorSpec, WindSpec, Waypoints,
 )
+from aeromanip.io import read_text
 
 _TOP = {"duration", "dt", "control_dt", "record_dt", "model", "controller", "reference", "initial", "actuators", "plant",
         "sensors"}
@@ -94,22 +95,25 @@ def _reference(sec: dict, base: Path) -> ReferenceSpec:
     return ReferenceSpec(**paths, **signs)
 
 
+def _tables(value, key: str, known, required) -> list[dict]:
+    """An array of tables (``[[key]]``), each with only ``known`` keys and every ``required`` one."""
+    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
+        raise ScenarioError(f"{key}: must be an array of tables ([[{key}]])")
+    for i, t in enumerate(value, 1):
+        for k in t:
+            if k not in known:
+                raise ScenarioError(f"{key}[{i}].{k}: unknown key (known: {', '.join(sorted(known))})")
+        for k in required:
+            if k not in t:
+                raise ScenarioError(f"{key}[{i}].{k}: missing key")
+    return value
+
+
 def _actuators(sec: dict) -> ActuatorSpec:
     rotors = sec.get("rotors")
     if rotors is not None:
-        if not isinstance(rotors, list) or not all(isinstance(r, dict) for r in rotors):
-            raise ScenarioError("actuators.rotors: must be an array of tables ([[actuators.rotors]])")
-        specs = []
-        for i, r in enumerate(rotors, 1):
-            where = f"actuators.rotors[{i}]"
-            for k in r:
-                if k not in _ROTOR_KEYS:
-                    raise ScenarioError(f"{where}.{k}: unknown key (known: {', '.join(sorted(_ROTOR_KEYS))})")
-            for k in ("spin", "kt", "km", "min_speed", "max_speed"):
-                if k not in r:
-                    raise ScenarioError(f"{where}.{k}: missing key")
-            specs.append(RotorSpec(**r))
-        rotors = tuple(specs)
+        rotors = tuple(RotorSpec(**r) for r in _tables(rotors, "actuators.rotors", _ROTOR_KEYS,
+                                                        ("spin", "kt", "km", "min_speed", "max_speed")))
     return ActuatorSpec(**{**sec, "rotors": rotors})
 
 
@@ -122,18 +126,7 @@ def _plant(sec: dict) -> PlantSpec:
         if k not in _WIND_KEYS:
             raise ScenarioError(f"plant.wind.{k}: unknown key (known: {', '.join(sorted(_WIND_KEYS))})")
     payloads = sec.get("payload", [])
-    if not isinstance(payloads, list) or not all(isinstance(p, dict) for p in payloads):
-        raise ScenarioError("plant.payload: must be an array of tables ([[plant.payload]])")
-    specs = []
-    for i, p in enumerate(payloads, 1):
-        where = f"plant.payload[{i}]"
-        for k in p:
-            if k not in _PAYLOAD_KEYS:
-                raise ScenarioError(f"{where}.{k}: unknown key (known: {', '.join(sorted(_PAYLOAD_KEYS))})")
-        for k in sorted(_PAYLOAD_KEYS):
-            if k not in p:
-                raise ScenarioError(f"{where}.{k}: missing key")
-        specs.append(PayloadSpec(**p))
+    specs = [PayloadSpec(**p) for p in _tables(payloads, "plant.payload", _PAYLOAD_KEYS, sorted(_PAYLOAD_KEYS))]
     return PlantSpec(**{**sec, "wind": WindSpec(**wind), "payload": tuple(specs)})
 
 
@@ -168,16 +161,7 @@ def scenario_from_toml(data: dict, source: str = "<toml>", base_dir: str = ".") 
 def load_scenario(path) -> Scenario:
     """Read and check a scenario TOML file (see :class:`Scenario`). Raises :class:`ScenarioError`."""
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise ScenarioError(f"{path}: is a folder, not a scenario file") from None
-    except OSError as e:
-        raise ScenarioError(f"{path}: cannot read: {e.strerror}") from None
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    text = read_text(path, ScenarioError, "a scenario file")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:

@@ -24,6 +24,7 @@ import urdf_parser_py.urdf as urdf
 from urdf_parser_py.xml_reflection.core import ParseError
 
 from aeromanip.errors import Error
+from aeromanip.io import read_text as io_read_text
 
 MOVING_JOINTS = ("revolute", "continuous", "prismatic")
 SUPPORTED_JOINTS = (*MOVING_JOINTS, "fixed")
@@ -536,16 +537,7 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
 
 def read_text(path: Path) -> str:
     """A model file's text; ModelError naming the file if it cannot be read."""
-    try:
-        return path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ModelError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise ModelError(f"{path}: is a folder, not a model file") from None
-    except UnicodeDecodeError as e:
-        raise ModelError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
-    except OSError as e:
-        raise ModelError(f"{path}: cannot read: {e.strerror}") from None
+    return io_read_text(path, ModelError, "a model file")
 
 
 def describe_file(path, base_link: str | None = None) -> ModelDescription:
