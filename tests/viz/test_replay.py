@@ -16,6 +16,7 @@ import pytest
 from PIL import Image
 
 import aeromanip
+import aeromanip.experiment
 from aeromanip.sim.result import Result
 from aeromanip.viz.replay import read_stl, replay_data, write_replay
 
@@ -31,6 +32,13 @@ def track():
     """The README's track scenario, cut to 1 s: (model, result)."""
     sc = dataclasses.replace(aeromanip.load_scenario(ROOT / "examples" / "track.toml"), duration=1.0)
     exp = aeromanip.build(sc)
+    return exp.model, exp.run()
+
+
+@pytest.fixture(scope="module")
+def reach():
+    """The paper's reach manoeuvre (the shipped scenario): (model, result)."""
+    exp = aeromanip.build(aeromanip.load_scenario(aeromanip.experiment.shipped_scenario("reach")))
     return exp.model, exp.run()
 
 
@@ -70,6 +78,14 @@ def page_data(path) -> dict:
     text = path.read_text(encoding="utf-8")
     return json.loads(re.search(r'<script type="application/json" id="replay-data">(.*?)</script>', text, re.S)
                       .group(1).replace("<\\/", "</"))
+
+
+def test_the_reach_manoeuvres_page_holds_its_tip_paths(tmp_path, reach):
+    model, result = reach
+    path = tmp_path / "replay.html"
+    write_replay(model, result, path, title="reach")
+    data = page_data(path)
+    assert {"tip", "desired tip"} <= {p["name"] for p in data["paths"]} and not data["skipped"]
 
 
 def test_page_is_self_contained_and_holds_the_run(tmp_path, track):
