@@ -137,10 +137,10 @@ def still(model) -> Result:
     return result
 
 
-@pytest.mark.parametrize("vehicle", ["hexrotor", "cube_arm", "still"])
-def test_page_in_chromium_moves_the_vehicle(tmp_path, browser, track, vehicle):
-    if vehicle == "hexrotor":
-        model, result = track
+@pytest.mark.parametrize("vehicle", ["hexrotor", "reach", "cube_arm", "still"])
+def test_page_in_chromium_moves_the_vehicle(tmp_path, browser, track, reach, vehicle):
+    if vehicle in ("hexrotor", "reach"):
+        model, result = track if vehicle == "hexrotor" else reach
     else:
         model = aeromanip.load_urdf(CUBE_URDF)
         result = flight(model) if vehicle == "cube_arm" else still(model)
@@ -164,4 +164,6 @@ def test_page_in_chromium_moves_the_vehicle(tmp_path, browser, track, vehicle):
     if vehicle == "still":  # the check below cannot pass on a vehicle that stays put
         assert differing(at_start, at_end, top) < 0.001
     else:
-        assert differing(at_start, at_end, top) > 0.01, "the vehicle is drawn in the same place at 0 s and at the end"
+        # three times the bound on redrawing one time (above); the reach manoeuvre's 2 m flight
+        # draws the vehicle small (0.7 % of the pixels move), the others 2-3 %
+        assert differing(at_start, at_end, top) > 0.003, "the vehicle is drawn in the same place at 0 s and at the end"
