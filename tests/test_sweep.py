@@ -5,7 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from aeromanip.experiment import ControllerSpec, InitialSpec, Waypoints, build, load_scenario, shipped_scenario, simulate
+from aeromanip.experiment import ControllerSpec, Waypoints, build, load_scenario, shipped_scenario, simulate
 from aeromanip.sweep import sweep
 
 

@@ -9,7 +9,7 @@ from scipy.optimize import linprog, minimize
 
 from aeromanip.lie import rot_from_quat
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
-from aeromanip.experiment import ScenarioError, build, load_scenario, simulate
+from aeromanip.experiment import ScenarioError, build, load_scenario
 
 KT, KM, L, TILT = 1.2e-5, 1.5e-7, 0.25, np.radians(20.0)
 URDF = Path(__file__).parents[1] / "data" / "tilted_hex_arm.urdf"

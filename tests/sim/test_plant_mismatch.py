@@ -9,7 +9,6 @@ and the arm's links are light (c/I up to ~4000 /s), so the torque observer must 
 at 2 ms is well inside RK4's bound (2.8) and the explicit Euler step of the flight controller's (2).
 """
 
-import dataclasses
 from pathlib import Path
 
 import casadi as ca
