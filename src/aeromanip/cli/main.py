@@ -239,7 +239,7 @@ def sweep(
     out: Path = _out("sweep"),
     scheduler: str = _SCHEDULER,
 ):
-    """Monte-Carlo sweep: RUNS closed loops from Gaussian offsets around the scenario's [initial].
+    """Monte-Carlo sweep: RUNS closed loops from Gaussian offsets around the scenario's initial offsets.
 
     Writes sweep.csv (offsets and outcome of every run) and prints a summary.
     """
