@@ -9,6 +9,7 @@ and the arm's links are light (c/I up to ~4000 /s), so the torque observer must 
 at 2 ms is well inside RK4's bound (2.8) and the explicit Euler step of the flight controller's (2).
 """
 
+from dataclasses import replace
 from pathlib import Path
 
 import casadi as ca
@@ -95,9 +96,17 @@ def test_sensor_noise_keeps_the_run_bounded(engine):
 
 
 def test_a_plant_that_is_the_model_changes_nothing():
-    exp = build(scenario())
+    """No [plant]: the loop's plant is the law's model; a nominal [plant] (parametric) flies the same."""
+    exp = build(replace(scenario(), plant=None))
     assert exp.plant is None and "true_com_x" not in exp.loop.names
-    assert exp.run().summary["final_com_error_m"] < 1e-9
+    res = exp.run()
+    assert res.summary["final_com_error_m"] < 1e-9
+    nominal = build(scenario())
+    assert nominal.loop.nplant > 0
+    same = nominal.run().data
+    for name in res.columns:
+        np.testing.assert_allclose(same[name], res.data[name], rtol=0, atol=1e-9, err_msg=name)
+    np.testing.assert_allclose(same["true_com_x"], same["com_x"], rtol=0, atol=1e-12)
 
 
 def test_lyapunov_identity_along_a_run_with_wind():

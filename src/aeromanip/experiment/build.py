@@ -24,15 +24,18 @@ from aeromanip.control.tipik import TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.errors import ArgumentError, SimulationError
 from aeromanip.experiment.checks import check_times, likely_cause, step_stability
-from aeromanip.experiment.spec import SENSOR_KEYS, ActuatorSpec, InitialSpec, ModelSpec, Samples, Scenario, ScenarioError
+from aeromanip.experiment.spec import (
+    SENSOR_KEYS, ActuatorSpec, InitialSpec, ModelSpec, PlantSpec, Samples, Scenario, ScenarioError,
+)
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
+from aeromanip.model.description import ModelDescription
 from aeromanip.model.variant import vary
 from aeromanip.model.presets import PRESETS
 from aeromanip.model.state import StateLayout
 from aeromanip.reference import MinSnap, Sampled
 from aeromanip.rotors import Actuators, LayoutError, Rotor, RotorLayout
 from aeromanip.sim.closed_loop import ClosedLoop
-from aeromanip.sim.plant import Gust, Plant
+from aeromanip.sim.plant import Gust, Plant, plant_parameters
 from aeromanip.sim.result import Result
 
 
@@ -138,7 +141,7 @@ class Experiment:
         """One-line remarks on what the run leaves out."""
         notes = list(self.model.notes)
         lossy = [j.name for j in self.model.joints if j.damping > 0 or j.friction > 0]
-        if lossy and not self.scenario.plant.joint_friction:
+        if lossy and not _plant_spec(self.scenario).joint_friction:
             notes.append(f"{self.model_name} gives joint damping or friction ({', '.join(lossy)}); the plant leaves "
                          "them out (set [plant] joint_friction = true to apply them)")
         return notes
@@ -167,7 +170,7 @@ class Experiment:
         ref = self.reference.values if reference_values is None else np.asarray(reference_values, float)
         x0, duration = self.initial_state(initial, ref), self.scenario.duration
         try:
-            if self.scenario.plant.engine == "mujoco":
+            if _plant_spec(self.scenario).engine == "mujoco":
                 traj = self.mujoco.run(self.loop, x0, duration, ref)
             else:
                 traj = self.loop.run(x0, duration, ref)
@@ -182,6 +185,29 @@ class Experiment:
         return _mujoco(self.plant, self.controller, sc.dt, sc.period, sc.plant.joint_friction)
 
     @property
+    def plant_description(self) -> ModelDescription:
+        """The description the plant varies: the [plant]'s own file, else the model's."""
+        return _plant_description(self.scenario, self.model)
+
+    def plant_parameters(self, mass_scale=None, inertia_scale=None, com_shift=None, wind=None, turbulence=None) -> np.ndarray:
+        """The parameters of the scenario's parametric plant (see :func:`aeromanip.sim.plant.plant_parameters`)
+        with the given values in place of its [plant] ones (same forms: ``mass_scale`` and
+        ``inertia_scale`` a number or {link: factor}, ``com_shift`` {link: 3 numbers, m}, ``wind``
+        3 numbers, N, world frame, ``turbulence`` m/s); its payloads as in the scenario. The link
+        names are the description's (unchecked here: :func:`aeromanip.sweep.sweep` checks them)."""
+        spec = self.scenario.plant
+        if spec is None or self.plant is None or self.plant.parameters is None:
+            raise ArgumentError("plant_parameters: the scenario's plant is not parametric (give it a [plant] table on "
+                                "the aeromanip engine)")
+        given = {"mass_scale": mass_scale, "inertia_scale": inertia_scale, "com_shift": com_shift, "wind": wind,
+                 "turbulence": turbulence}
+        own = {"mass_scale": spec.mass_scale, "inertia_scale": spec.inertia_scale, "com_shift": spec.com_shift,
+               "wind": spec.wind.force, "turbulence": spec.wind.turbulence}
+        values = {k: own[k] if v is None else v for k, v in given.items()}
+        payloads = [(p.frame, p.mass) for p in sorted(spec.payload, key=lambda p: p.time)]
+        return plant_parameters(self.plant_description, payloads=payloads, **values)
+
+    @property
     def meta(self) -> dict:
         """What the run was, for summary.json."""
         sc = self.scenario
@@ -189,9 +215,9 @@ class Experiment:
             "scenario": sc.source, "model": self.model_name, "controller": sc.controller.kind,
             "retraction": sc.controller.retraction, "estimate": list(sc.controller.estimate),
             "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "record_dt_s": sc.record_dt,
-            "gains": self.gains.as_dict(), "joint_friction": sc.plant.joint_friction, "engine": sc.plant.engine,
+            "gains": self.gains.as_dict(), "joint_friction": _plant_spec(sc).joint_friction, "engine": _plant_spec(sc).engine,
         }
-        if sc.plant.mismatched or any(sc.plant.wind.force) or sc.plant.wind.turbulence:
+        if sc.plant is not None and (sc.plant.mismatched or any(sc.plant.wind.force) or sc.plant.wind.turbulence):
             meta["plant"] = {k: v for k, v in asdict(sc.plant).items() if k not in ("engine", "joint_friction")}
         if sc.sensors is not None:
             meta["sensors"] = asdict(sc.sensors)
@@ -270,9 +296,9 @@ def _build(sc: Scenario) -> Experiment:
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
                                  estimate=sc.controller.estimate)
     plant = _plant(sc, model, fail)
-    if sc.plant.engine == "mujoco" and actuators is not None:
+    if _plant_spec(sc).engine == "mujoco" and actuators is not None:
         fail("plant.engine", "the MuJoCo engine applies the law's lift and torques; [actuators] are for the aeromanip engine")
-    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, plant, sc.record_dt)
+    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, _plant_spec(sc).joint_friction, plant, sc.record_dt)
     return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, plant, tip_ik, branch,
                       _initial_state_fn(model, reference, gains, targets))
 
@@ -284,18 +310,31 @@ def _mujoco(plant: Plant, controller: Controller, dt: float, period: float, join
     return MujocoPlant(plant, controller, dt, period, joint_friction)
 
 
+def _plant_spec(sc: Scenario) -> PlantSpec:
+    """The scenario's [plant], or the defaults (the plant is the model) when it has none."""
+    return sc.plant or PlantSpec()
+
+
+def _plant_description(sc: Scenario, model: Model) -> ModelDescription:
+    """The description the plant varies: the [plant]'s own file (its joints must be the model's),
+    else the model's."""
+    spec = _plant_spec(sc)
+    if spec.urdf is None and spec.mjcf is None:
+        return model.description
+    key = "plant.urdf" if spec.urdf is not None else "plant.mjcf"
+    true, _ = _model(ModelSpec(urdf=spec.urdf, mjcf=spec.mjcf, base_link=sc.model.base_link), sc.base_dir, sc.source)
+    if true.joint_names != model.joint_names:
+        raise ScenarioError(f"{sc.source}: {key}: the plant's joints {true.joint_names} must be the model's {model.joint_names}")
+    return true.description
+
+
 def _plant(sc: Scenario, model: Model, fail) -> Plant | None:
     """[plant] and [sensors]: the true vehicle (its file, scaled and shifted links, the models after
-    each payload), the wind and the noise; None when the plant is the model (the MuJoCo engine
-    always gets one)."""
-    spec = sc.plant
-    true, key = model, "model"
-    if spec.urdf is not None or spec.mjcf is not None:
-        key = "plant.urdf" if spec.urdf is not None else "plant.mjcf"
-        true, _ = _model(ModelSpec(urdf=spec.urdf, mjcf=spec.mjcf, base_link=sc.model.base_link), sc.base_dir, sc.source)
-        if true.joint_names != model.joint_names:
-            fail(key, f"the plant's joints {true.joint_names} must be the model's {model.joint_names}")
-    desc = true.description
+    each payload), the wind and the noise; None when the plant is the model (no [plant] and no
+    noise; the MuJoCo engine always gets one). A [plant] on the aeromanip engine gives a
+    parametric plant, whose own parameters come from the same variants as its models."""
+    spec = _plant_spec(sc)
+    desc = _plant_description(sc, model)
     links = list(desc.bodies)
     for name in ("mass_scale", "inertia_scale", "com_shift"):
         value = getattr(spec, name)
@@ -310,8 +349,8 @@ def _plant(sc: Scenario, model: Model, fail) -> Plant | None:
         n, std = model.n, [getattr(sc.sensors, k) for k in SENSOR_KEYS]
         noise = np.repeat(std, [3, 3, 3, 3, n, n])[np.r_[0:6, 12:12 + n, 9:12, 6:9, 12 + n:12 + 2 * n]]
         noise = noise if noise.any() else None
-    wind = spec.wind
-    if not (spec.mismatched or any(wind.force) or wind.turbulence or noise is not None or spec.engine == "mujoco"):
+    wind, parametric = spec.wind, sc.plant is not None and spec.engine == "aeromanip"
+    if not (parametric or spec.mismatched or any(wind.force) or wind.turbulence or noise is not None or spec.engine == "mujoco"):
         return None
 
     def variant(payloads):
@@ -323,9 +362,12 @@ def _plant(sc: Scenario, model: Model, fail) -> Plant | None:
             fail("plant", str(e))
 
     order = sorted(spec.payload, key=lambda p: p.time)
-    picked = [(p.time, variant([(q.frame, q.mass) for q in order[: k + 1]])) for k, p in enumerate(order)]
+    points = [(p.frame, p.mass) for p in order]
+    picked = [(p.time, variant(points[: k + 1])) for k, p in enumerate(order)]
     gust = Gust(wind.turbulence, wind.drag, wind.seed) if wind.turbulence else None
-    return Plant(variant([]), tuple(picked), wind.force, gust, noise, 0 if sc.sensors is None else sc.sensors.seed)
+    theta = (plant_parameters(desc, spec.mass_scale, spec.inertia_scale, spec.com_shift, points, wind.force, wind.turbulence)
+             if parametric else None)
+    return Plant(variant([]), tuple(picked), wind.force, gust, noise, 0 if sc.sensors is None else sc.sensors.seed, theta)
 
 
 def _check_joint_limits(model: Model, r_d: np.ndarray, ts: np.ndarray, fail) -> None:

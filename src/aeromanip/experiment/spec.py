@@ -449,8 +449,10 @@ class Scenario:
     the control period), optional zero-order hold ``control_dt`` (a whole multiple of dt), the
     interval ``record_dt`` of the recorded samples (a whole multiple of the control period that
     divides the duration; default the period), the model, the law, what to track, where to start,
-    the actuators, the plant and the sensors' noise; ``source`` names it
-    in messages (the TOML file) and ``base_dir`` is where its relative paths start."""
+    the actuators, the plant (None: the law's own model, at the fastest; a :class:`PlantSpec`, even
+    a nominal one, makes the aeromanip engine's plant parametric, for sweeps over it) and the
+    sensors' noise; ``source`` names it in messages (the TOML file) and ``base_dir`` is where its
+    relative paths start."""
 
     duration: float
     dt: float
@@ -461,17 +463,18 @@ class Scenario:
     control_dt: float | None = None
     record_dt: float | None = None
     actuators: ActuatorSpec | None = None
-    plant: PlantSpec = field(default_factory=PlantSpec)
+    plant: PlantSpec | None = None
     sensors: SensorSpec | None = None
     source: str = "<scenario>"
     base_dir: str = "."
 
     def __post_init__(self):
         for f in fields(self):
-            kind = {"model": ModelSpec, "reference": ReferenceSpec, "controller": ControllerSpec, "initial": InitialSpec,
-                    "plant": PlantSpec}.get(f.name)
+            kind = {"model": ModelSpec, "reference": ReferenceSpec, "controller": ControllerSpec, "initial": InitialSpec}.get(f.name)
             if kind is not None and not isinstance(getattr(self, f.name), kind):
                 _fail(f.name, f"must be a {kind.__name__}, got {type(getattr(self, f.name)).__name__}")
+        if self.plant is not None and not isinstance(self.plant, PlantSpec):
+            _fail("plant", f"must be a PlantSpec, got {type(self.plant).__name__}")
         if self.sensors is not None and not isinstance(self.sensors, SensorSpec):
             _fail("sensors", f"must be a SensorSpec, got {type(self.sensors).__name__}")
         if self.actuators is not None and not isinstance(self.actuators, ActuatorSpec):

@@ -152,7 +152,7 @@ def scenario_from_toml(data: dict, source: str = "<toml>", base_dir: str = ".") 
             duration=data["duration"], dt=data["dt"], control_dt=data.get("control_dt"), record_dt=data.get("record_dt"),
             model=ModelSpec(**sec["model"]), controller=controller, reference=_reference(sec["reference"], Path(base_dir)),
             initial=InitialSpec(**sec["initial"]), actuators=_actuators(sec["actuators"]) if "actuators" in data else None,
-            plant=_plant(sec["plant"]), sensors=SensorSpec(**sec["sensors"]) if "sensors" in data else None, source=source, base_dir=base_dir,
+            plant=_plant(sec["plant"]) if "plant" in data else None, sensors=SensorSpec(**sec["sensors"]) if "sensors" in data else None, source=source, base_dir=base_dir,
         )
     except ScenarioError as e:
         raise ScenarioError(f"{source}: {e}") from None

@@ -119,6 +119,37 @@ class Model:
         return ca.Function("inverse_dynamics", [R, r, xi, xidot], [gen[:6], gen[6:]], ["R", "r", "xi", "xidot"],
                            ["wrench", "tau_r"])
 
+    @cached_property
+    def inertial_parameters(self) -> np.ndarray:
+        """The bodies' inertial parameters (10 per body of the lumped tree, body after body; see
+        :func:`aeromanip.model.rbd.inertial_parameters`): what the ``f_*_params`` functions take."""
+        return rbd.inertial_parameters(self.description.tree)
+
+    @cached_property
+    def f_forward_dynamics_params(self) -> ca.Function:
+        """As ``f_forward_dynamics_wrench`` with the bodies' inertial parameters an input ``params``
+        (:attr:`inertial_parameters`): one function for every variant of the bodies on this tree."""
+        R, r, xi = ca.SX.sym("R", 3, 3), ca.SX.sym("r", self.n), ca.SX.sym("xi", self.nv)
+        wrench, tau_r, params = ca.SX.sym("wrench", 6), ca.SX.sym("tau_r", self.n), ca.SX.sym("params", self.inertial_parameters.size)
+        xidot = rbd.forward_dynamics(self.description.tree, R, r, xi, wrench, tau_r, self.gravity, params)
+        return ca.Function("forward_dynamics_params", [R, r, xi, wrench, tau_r, params], [xidot],
+                           ["R", "r", "xi", "wrench", "tau_r", "params"], ["xidot"])
+
+    @cached_property
+    def f_mass_matrix_params(self) -> ca.Function:
+        """CasADi function (r, params) -> M_s(r) of the bodies with inertial parameters ``params``."""
+        r, params = ca.SX.sym("r", self.n), ca.SX.sym("params", self.inertial_parameters.size)
+        return ca.Function("mass_matrix_params", [r, params], [rbd.mass_matrix(self.description.tree, r, params)],
+                           ["r", "params"], ["Ms"])
+
+    @cached_property
+    def f_com_params(self) -> ca.Function:
+        """CasADi function (r, params) -> the system CoM (base frame, m) of the bodies with inertial
+        parameters ``params``."""
+        r, params = ca.SX.sym("r", self.n), ca.SX.sym("params", self.inertial_parameters.size)
+        return ca.Function("com_params", [r, params], [rbd.center_of_mass(self.description.tree, r, params)],
+                           ["r", "params"], ["c"])
+
     def f_frame_pose(self, name: str) -> ca.Function:
         """CasADi function r -> 4x4 pose of frame ``name`` in the base frame."""
         try:

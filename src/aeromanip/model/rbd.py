@@ -111,6 +111,31 @@ def spatial_inertia(mass: float, com, inertia) -> np.ndarray:
     return np.block([[np.asarray(inertia) + mass * C @ C.T, mass * C], [mass * C.T, mass * np.eye(3)]])
 
 
+#: entries of a body's inertial parameters, in order (Pinocchio's dynamic parameters): mass (kg),
+#: first moment of mass m c about the body origin (kg m), rotational inertia at the origin (kg m^2)
+INERTIAL_PARAMETERS = ("m", "hx", "hy", "hz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
+
+
+def inertial_parameters(tree: Tree) -> np.ndarray:
+    """The 10 inertial parameters (:data:`INERTIAL_PARAMETERS`) of each body of ``tree``, body after
+    body: the spatial inertia of a body at its origin is linear in them (:func:`parametric_inertia`)."""
+    out = []
+    for b in tree.bodies:
+        c = np.asarray(b.com, float)
+        I = np.asarray(b.inertia, float) + b.mass * (c @ c * np.eye(3) - np.outer(c, c))  # at the origin
+        out.append([b.mass, *(b.mass * c), I[0, 0], I[0, 1], I[1, 1], I[0, 2], I[1, 2], I[2, 2]])
+    return np.array(out, float).ravel()
+
+
+def parametric_inertia(pi):
+    """6x6 spatial inertia at the body origin from its 10 inertial parameters ``pi`` (SX or numbers,
+    :data:`INERTIAL_PARAMETERS`): ``[[I_o, skew(h)], [skew(h)^T, m 1]]``, linear in them."""
+    m, h = pi[0], pi[1:4]
+    I = ca.vertcat(ca.horzcat(pi[4], pi[5], pi[7]), ca.horzcat(pi[5], pi[6], pi[8]), ca.horzcat(pi[7], pi[8], pi[9]))
+    H = skew(h)
+    return ca.vertcat(ca.horzcat(I, H), ca.horzcat(H.T, m * ca.DM.eye(3)))
+
+
 def body_poses(tree: Tree, r) -> list:
     """(R, p) of every body in the base frame."""
     poses = [None] * (tree.n + 1)
@@ -130,11 +155,17 @@ def frame_pose(tree: Tree, name: str, r):
     return T @ ca.DM(f.pose)
 
 
-def center_of_mass(tree: Tree, r):
-    """System centre of mass (5) in the base frame, m."""
+def center_of_mass(tree: Tree, r, params=None):
+    """System centre of mass (5) in the base frame, m; of the bodies' inertial parameters
+    ``params`` (10 per body, see :func:`inertial_parameters`) if given, else of the tree's."""
+    poses = body_poses(tree, r)
+    if params is not None:
+        mass = [params[10 * k] for k in range(tree.n + 1)]
+        acc = sum((mass[k] * p + R @ params[10 * k + 1 : 10 * k + 4] for k, (R, p) in enumerate(poses)), ca.SX.zeros(3))
+        return acc / sum(mass, ca.SX(0))
     total = sum(b.mass for b in tree.bodies)
     acc = ca.DM.zeros(3)
-    for b, (R, p) in zip(tree.bodies, body_poses(tree, r)):
+    for b, (R, p) in zip(tree.bodies, poses):
         if b.mass > 0:
             acc = acc + b.mass * (p + R @ ca.DM(b.com))
     return acc / total
@@ -145,15 +176,20 @@ def _poses(tree: Tree, r) -> list:
     return [joint_transform(j, r[k]) for k, j in enumerate(tree.joints)]
 
 
-def _inertias(tree: Tree) -> list:
-    return [ca.DM(spatial_inertia(b.mass, b.com, b.inertia)) for b in tree.bodies]
+def _inertias(tree: Tree, params=None) -> list:
+    """Spatial inertias of the bodies: numeric from the tree (CasADi folds their zeros), or from
+    ``params``, the bodies' inertial parameters (10 per body, see :func:`inertial_parameters`)."""
+    if params is None:
+        return [ca.DM(spatial_inertia(b.mass, b.com, b.inertia)) for b in tree.bodies]
+    return [parametric_inertia(params[10 * k : 10 * k + 10]) for k in range(tree.n + 1)]
 
 
-def mass_matrix(tree: Tree, r):
-    """M_s(r) of (27) by the CRBA: (6+n)x(6+n) in the order (omega0, v0, r_dot)."""
+def mass_matrix(tree: Tree, r, params=None):
+    """M_s(r) of (27) by the CRBA: (6+n)x(6+n) in the order (omega0, v0, r_dot); ``params`` as in
+    :func:`_inertias`."""
     n = tree.n
     X, S = _poses(tree, r), [motion_subspace(j) for j in tree.joints]
-    Ic = _inertias(tree)
+    Ic = _inertias(tree, params)
     for k in reversed(tree.order):
         p = tree.parents[k]
         Ic[p] = Ic[p] + _congruence(*X[k], Ic[k + 1])
@@ -175,15 +211,15 @@ def mass_matrix(tree: Tree, r):
     return H
 
 
-def forward_dynamics(tree: Tree, R, r, xi, wrench, tau_r, gravity: float):
+def forward_dynamics(tree: Tree, R, r, xi, wrench, tau_r, gravity: float, params=None):
     """d xi/dt by the floating-base ABA, O(n).
 
     ``R`` base attitude, ``r`` joints, ``xi`` twist, ``wrench`` = (torque, force) on the base at its
     origin in base coordinates, ``tau_r`` joint torques (N m, or N for prismatic joints), gravity
-    ``-gravity e_z`` in the world.
+    ``-gravity e_z`` in the world; the bodies' inertias from ``params`` if given (see :func:`_inertias`).
     """
     n = tree.n
-    X, S, I = _poses(tree, r), [motion_subspace(j) for j in tree.joints], _inertias(tree)
+    X, S, I = _poses(tree, r), [motion_subspace(j) for j in tree.joints], _inertias(tree, params)
     v, c = [None] * (n + 1), [None] * n
     v[0] = xi[:6]
     IA = list(I)

@@ -1,11 +1,13 @@
 """The closed loop: plant (original coordinates, RKMK4) with the controller and its own states.
 
-Loop state ``X = (x, u, u_dot, [v], [obs], halted, ref)``: plant state, lift and its rate (the
-dynamic extension), the rotor variables when motors have a time constant (speeds, or thrusts for
-rotors known only by thrust), the observer states when the law estimates disturbances, a flag set
-when a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the
-Python layer reports the condition with its time and value), and the reference's waypoint values,
-carried along unchanged.
+Loop state ``X = (x, u, u_dot, [v], [obs], halted, ref, [theta])``: plant state, lift and its rate
+(the dynamic extension), the rotor variables when motors have a time constant (speeds, or thrusts
+for rotors known only by thrust), the observer states when the law estimates disturbances, a flag
+set when a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the
+Python layer reports the condition with its time and value), the reference's waypoint values and,
+with a parametric plant, its parameters (bodies, wind, turbulence, payloads; see
+:func:`aeromanip.sim.plant.plant_parameters`), both carried along unchanged: runs with other
+waypoints or another variant of the plant reuse the compiled loop.
 
 By default the law is evaluated at every integrator stage (the continuous-time closed loop, the
 observers integrated with the plant). With ``control_dt`` its outputs and the lift the plant
@@ -77,11 +79,11 @@ class Trajectory:
     data: dict[str, np.ndarray]
 
 
-def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: Plant | None = None):
+def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: Plant | None = None, theta=None):
     """(Channel, expression) pairs of everything a run records, in column order, at the plant
     state ``x`` (the law's outputs ``out`` may come from a measured one): ``com_*`` is the
     controller's model's CoM there, what the law tracks; ``true_com_*`` the plant's own, when its
-    bodies differ."""
+    bodies differ or may (a parametric plant of parameters ``theta``)."""
     model = controller.model
     p0, R, r, xi = StateLayout(model.n).split(x)
     o = dict(zip(controller.law.name_out(), out))
@@ -93,8 +95,8 @@ def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: 
 
     vector("com_", "m", p0 + R @ model.f_com(r))
     vector("com_ref_", "m", o["com_ref"])
-    if plant is not None and (plant.model is not model or plant.payloads):
-        vector("true_com_", "m", plant.model_at(t, lambda m: p0 + R @ m.f_com(r)))
+    if plant is not None and (plant.model is not model or plant.payloads or plant.parameters is not None):
+        vector("true_com_", "m", p0 + R @ plant.com(t, r, theta))
     vector("p0_", "m", p0)
     vector("q", "-", quat_from_rot(R), "wxyz")
     vector("q_ref_", "-", quat_from_rot(R_ref), "wxyz")
@@ -133,7 +135,8 @@ class ClosedLoop:
     and plant; ``joint_losses`` makes the plant apply the description's joint damping and Coulomb
     friction, which the law does not know; ``plant`` (:class:`aeromanip.sim.plant.Plant`) is the
     true vehicle with its wind and the sensors' noise, when they differ from the controller's
-    model (noise samples are then a per-step input of the step, drawn by :meth:`Plant.noise_samples`).
+    model (noise samples are then a per-step input of the step, drawn by :meth:`Plant.noise_samples`;
+    a parametric plant's parameters are part of the loop state, see :meth:`loop_state`).
     ``record_dt`` (a whole multiple of the control period, default the period) is the interval of
     the recorded samples (noise needs a record every period). ``channels`` lists what a run
     records; ``record(X, t[, noise])`` computes them at a loop state.
@@ -157,6 +160,7 @@ class ClosedLoop:
         self.nv = actuators.k if actuators is not None and actuators.time_constant > 0 else 0
         self.nobs = controller.law.nnz_in(5)
         self.nref = controller.reference.symbol.numel()
+        self.nplant = plant.nparameters if plant is not None else 0
         self.step, self.record, self.channels = self._build()
         self.names = [c.name for c in self.channels]
         self._compiled: dict[tuple, ca.Function] = {}  # by compile settings
@@ -166,13 +170,14 @@ class ClosedLoop:
 
     def _build(self):
         controller, model, law = self.controller, self.controller.model, self.controller.law
-        nx, nv, nobs, nref, dt = self.nx, self.nv, self.nobs, self.nref, self.dt
+        nx, nv, nobs, nref, nplant, dt = self.nx, self.nv, self.nobs, self.nref, self.nplant, self.dt
         actuators, losses = self.actuators, self.joint_losses
         lag = nv > 0
         nz = nx + 2 + nv
         live = actuators is None and self.control_dt is None
-        X, t = ca.SX.sym("X", nz + nobs + 1 + nref), ca.SX.sym("t")
-        z0, obs, halted, P = X[:nz], X[nz : nz + nobs], X[nz + nobs], X[nz + nobs + 1 :]
+        X, t = ca.SX.sym("X", nz + nobs + 1 + nref + nplant), ca.SX.sym("t")
+        z0, obs, halted = X[:nz], X[nz : nz + nobs], X[nz + nobs]
+        P, theta = X[nz + nobs + 1 : nz + nobs + 1 + nref], X[nz + nobs + 1 + nref :]
         x, u, udot = X[:nx], X[nx], X[nx + 1]
         plant, noise = self.plant, ca.SX.sym("noise", self.nnoise)
         noisy = self.nnoise > 0
@@ -180,12 +185,12 @@ class ClosedLoop:
         def sensed(xx, nn):
             return measure(xx, nn) if noisy else xx
 
-        def true_rates(tt, xx, wrench, tau_r):
+        def true_rates(tt, xx, wrench, tau_r, th):
             if plant is None:
                 return plant_rates(model, xx, wrench, tau_r, losses)
-            return plant.rates(tt, xx, wrench, tau_r, losses)
+            return plant.rates(tt, xx, wrench, tau_r, losses, th)
 
-        def rates_with(uddot, tau, wrench=None, v_cmd=None, obs_rate=None):
+        def rates_with(uddot, tau, th, wrench=None, v_cmd=None, obs_rate=None):
             def rates(tt, z):
                 dv = ca.DM.zeros(0, 1)
                 if wrench is None:  # the law at every stage: the plant gets the integrated lift
@@ -196,27 +201,29 @@ class ClosedLoop:
                     dv = (v_cmd - v) / actuators.time_constant
                 else:
                     wrench_now = wrench
-                xdot = true_rates(tt, z[:nx], wrench_now, tau[3:])
+                xdot = true_rates(tt, z[:nx], wrench_now, tau[3:], th)
                 return ca.vertcat(xdot, z[nx + 1], uddot, dv, ca.DM.zeros(0, 1) if obs_rate is None else obs_rate)
 
             return rates
 
-        def after_step(z, tt):
+        def after_step(z, tt, th):
             if not losses:
                 return z
-            stepped = plant.model_at(tt, lambda m: joint_friction(m, dt)(z[:nx])) if plant else joint_friction(model, dt)(z[:nx])
+            stepped = plant.friction(tt, z[:nx], dt, th) if plant else joint_friction(model, dt)(z[:nx])
             return ca.vertcat(stepped, z[nx:])
 
         rotor = []
         if live:
             tt, zz, PP, NN = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("ref", nref), ca.SX.sym("noise", self.nnoise)
+            TH = ca.SX.sym("theta", nplant)
             o = law(tt, sensed(zz[:nx], NN), zz[nx], zz[nx + 1], PP, zz[nz:])
             # one call node per stage: generated C holds the law once rather than four times
-            rates_fn = ca.Function("stage", [tt, zz, PP, NN], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o],
+            rates_fn = ca.Function("stage", [tt, zz, PP, NN, TH], [rates_with(o[0], o[1], TH, obs_rate=o[9])(tt, zz), *o],
                                    {"cse": True, "never_inline": True})
-            first = rates_fn(t, X[: nz + nobs], P, noise)  # the measurement held over the step
+            first = rates_fn(t, X[: nz + nobs], P, noise, theta)  # the measurement held over the step
             out0 = first[1:]
-            z = after_step(rkmk4(X[: nz + nobs], t, dt, lambda t_, z_: rates_fn(t_, z_, P, noise)[0], k1=first[0]), t)
+            z = after_step(rkmk4(X[: nz + nobs], t, dt, lambda t_, z_: rates_fn(t_, z_, P, noise, theta)[0], k1=first[0]),
+                           t, theta)
         else:
             x_seen = sensed(x, noise)
             out0 = law(t, x_seen, u, udot, P, obs)
@@ -229,48 +236,59 @@ class ClosedLoop:
                 rotor = [actuators.names, X[nx + 2 : nx + 2 + nv] if lag else v_cmd, stage > 1]
                 if lag:
                     wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
-            z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd)
+            z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta)
             applied = ca.vertcat(wrench[:3], tau[3:])  # the torques the plant got, and below its lift
             z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
-        X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, P)
-        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P, plant)
+        X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, P, theta)
+        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P, plant, theta)
         rec = ca.vertcat(*[e for _, e in rows])
         args, names = ([X, t, noise], ["X", "t", "noise"]) if noisy else ([X, t], ["X", "t"])
         step = ca.Function("loop_step", args, [X_next, rec], names, ["X_next", "rec"], {"cse": True})
         record = ca.Function("record", args, [rec], names, ["rec"], {"cse": True})
         return step, record, [c for c, _ in rows]
 
-    def _hold(self, after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd):
-        """The state after one control period of dt steps with the law's outputs held: one dt step
-        as a function, folded over the period by a mapaccum kept as one call node, so the graph
-        (and its build time) does not grow with control_dt / dt."""
-        held = [uddot, tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd]
+    def _hold(self, after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta):
+        """The state after one control period of dt steps with the law's outputs (and the plant's
+        parameters ``theta``) held: one dt step as a function, folded over the period by a mapaccum
+        kept as one call node, so the graph (and its build time) does not grow with control_dt / dt."""
+        held = [uddot, tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd, theta]
         syms = [ca.SX.sym(f"h{i}", h.numel()) for i, h in enumerate(held)]
         zt = ca.SX.sym("zt", z0.numel() + 1)  # the state and its time, both accumulated
-        rates = rates_with(syms[0], syms[1], syms[2], syms[3] if v_cmd is not None else None)
-        one = ca.Function("hold_step", [zt, *syms], [ca.vertcat(after_step(rkmk4(zt[:-1], zt[-1], self.dt, rates), zt[-1]),
-                                                                zt[-1] + self.dt)], {"cse": True})
+        rates = rates_with(syms[0], syms[1], syms[4], syms[2], syms[3] if v_cmd is not None else None)
+        one = ca.Function("hold_step", [zt, *syms], [ca.vertcat(after_step(rkmk4(zt[:-1], zt[-1], self.dt, rates), zt[-1],
+                                                                           syms[4]), zt[-1] + self.dt)], {"cse": True})
         steps = int(round(self.period / self.dt))
         fold = one if steps == 1 else one.mapaccum("hold_period", steps, {"never_inline": True})
         return fold(ca.vertcat(z0, t), *held)[:-1, -1]
 
     # --- running ---------------------------------------------------------------------------------
 
-    def loop_state(self, x0, reference_values=None, lift=None) -> np.ndarray:
+    def loop_state(self, x0, reference_values=None, lift=None, plant_parameters=None) -> np.ndarray:
         """Loop state at t = 0 from plant state ``x0``: hover lift ``u = m g`` (or ``lift``, N),
-        ``u_dot = 0``, motors at the hover allocation, observers at zero estimates."""
-        c = self.controller
+        ``u_dot = 0``, motors at the hover allocation, observers at zero estimates; a parametric
+        plant's parameters ``plant_parameters`` (default its own; see
+        :func:`aeromanip.sim.plant.plant_parameters`)."""
+        c, plant = self.controller, self.plant
         model = c.model
         x0 = numbers(x0, "x0 (the plant state)", self.nx).ravel()
         u0 = model.total_mass * model.gravity if lift is None else numbers(lift, "lift", 1).item()
         ref = c.reference.values if reference_values is None else numbers(reference_values, "reference_values", self.nref).ravel()
+        theta = np.zeros(0)
+        if plant_parameters is not None and not self.nplant:
+            raise ArgumentError("plant_parameters: this loop's plant is not parametric (a scenario's [plant] on the "
+                                "aeromanip engine makes one)")
+        if self.nplant:
+            theta = plant.parameters if plant_parameters is None else numbers(plant_parameters, "plant_parameters", self.nplant).ravel()
+            if plant.gust is None and plant.split(theta)[2] != 0:
+                raise ArgumentError("plant_parameters: a turbulence intensity for a plant without gusts (build the loop "
+                                    "with turbulence, any intensity, to vary it)")
         parts = [x0, [u0, 0.0]]
         if self.nv:
             parts.append(self.actuators.hover(u0))
         if self.nobs:
             parts.append(np.array(c.observer_start(x0)).ravel())
-        return np.concatenate(parts + [[0.0], ref])
+        return np.concatenate(parts + [[0.0], ref, theta])
 
     def _steps(self, duration: float) -> int:
         """The number of record intervals in ``duration`` s."""

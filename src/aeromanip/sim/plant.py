@@ -11,7 +11,7 @@ so R stays on SO(3) to round-off. A run of many steps is one ``mapaccum`` loop.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cache, cached_property
 
 import casadi as ca
@@ -20,7 +20,10 @@ import numpy as np
 from aeromanip.errors import ArgumentError
 from aeromanip.lie import so3
 from aeromanip.model import Model
+from aeromanip.model.description import ModelDescription
+from aeromanip.model.rbd import inertial_parameters
 from aeromanip.model.state import StateLayout
+from aeromanip.model.variant import vary
 
 
 def lift_wrench(u, tau_R):
@@ -28,19 +31,24 @@ def lift_wrench(u, tau_R):
     return ca.vertcat(tau_R, 0, 0, u)
 
 
-def plant_rates(model: Model, x, wrench, tau_r, joint_losses: bool = False):
+def plant_rates(model: Model, x, wrench, tau_r, joint_losses: bool = False, bodies=None):
     """Rates of the plant state in local form: (dp0/dt, omega0, dr/dt, dxi/dt) under a base wrench
     (torque N m, force N; base frame, at the base origin; see :func:`lift_wrench`) and joint torques
     tau_r (N m or N).
 
     The attitude entry is the body angular velocity; :func:`rkmk4` turns it into ``dR/dt = R hat(omega)``.
     With ``joint_losses`` the description's viscous joint damping acts too (Coulomb friction is
-    applied per step by :func:`joint_friction`).
+    applied per step by :func:`joint_friction`). ``bodies``, if given, are the inertial parameters
+    of the model's bodies (:attr:`Model.inertial_parameters`) in place of its own.
     """
     _, R, r, xi = StateLayout(model.n).split(x)
     if joint_losses and model.n:
         tau_r = tau_r - ca.DM([j.damping for j in model.joints]) * xi[6:]
-    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], model.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r))
+    if bodies is None:
+        xidot = model.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r)
+    else:
+        xidot = model.f_forward_dynamics_params(R, r, xi, wrench, tau_r, bodies)
+    return ca.vertcat(R @ xi[3:6], xi[0:3], xi[6:], xidot)
 
 
 GUST_TIME = 1.0  # s, correlation time L/V of the Dryden-like gusts (a few metres of scale at a few m/s)
@@ -79,6 +87,22 @@ class Gust:
         return self.drag * ca.sum2(a * ca.cos(w * t + phi))
 
 
+def plant_parameters(description: ModelDescription, mass_scale=1.0, inertia_scale=1.0, com_shift=(), payloads=(),
+                     wind=(0.0, 0.0, 0.0), turbulence: float = 0.0) -> np.ndarray:
+    """The parameter vector of a parametric :class:`Plant` for the variant ``vary(description,
+    mass_scale, inertia_scale, com_shift)`` (see :func:`aeromanip.model.variant.vary`), which picks
+    up the point masses ``payloads`` ((link, kg) pairs, in the order of their times), with a
+    constant ``wind`` force (N, world frame) and gusts of intensity ``turbulence`` (m/s).
+
+    Layout: the inertial parameters of the variant's lumped bodies (10 per body,
+    :func:`aeromanip.model.rbd.inertial_parameters`), the wind (3), the turbulence (1), then per
+    payload the change of the bodies' parameters when it is picked up (10 per body). Computed from
+    the same ``vary`` and lumping as the plant's own models, so the two cannot drift apart."""
+    stages = [inertial_parameters(vary(description, mass_scale, inertia_scale, com_shift, payloads[:k]).tree)
+              for k in range(len(payloads) + 1)]
+    return np.concatenate([stages[0], np.asarray(wind, float), [float(turbulence)], *np.diff(stages, axis=0)])
+
+
 @dataclass(frozen=True, eq=False)
 class Plant:
     """The simulated vehicle where it differs from the controller's model.
@@ -87,6 +111,12 @@ class Plant:
     (payloads picked up; times increasing); ``wind``: constant force (N, world frame) and ``gust``
     (:class:`Gust`) on the base at its origin; ``noise``: standard deviations of the measurement
     noise per entry of the local state (see :func:`measure`), or None; ``seed`` draws it.
+
+    ``parameters``, if given, makes the plant parametric: its bodies' inertial parameters, the wind
+    force, the gusts' intensity and the payloads' changes of the bodies are then an input ``theta``
+    of its functions, laid out as :func:`plant_parameters` gives them, and ``parameters`` is the
+    plant's own ``theta``. ``model`` then gives the tree's kinematics and joint losses only, the
+    payloads their times, and the gust (if any) its shape, scaled to the intensity in ``theta``.
     """
 
     model: Model
@@ -95,24 +125,55 @@ class Plant:
     gust: Gust | None = None
     noise: np.ndarray | None = None
     seed: int = 0
+    parameters: np.ndarray | None = None
 
-    def model_at(self, t, of):
-        """``of(model)`` for the model in effect at time ``t`` (an ``if_else`` chain over the payloads)."""
-        value = of(self.model)
+    @property
+    def nparameters(self) -> int:
+        """The size of ``theta``: 0 for a plant that is not parametric."""
+        return 0 if self.parameters is None else self.parameters.size
+
+    def split(self, theta):
+        """(bodies, wind, turbulence, [change of the bodies per payload]) of a parameter vector."""
+        nb = self.model.inertial_parameters.size
+        return (theta[:nb], theta[nb : nb + 3], theta[nb + 3],
+                [theta[nb + 4 + k * nb : nb + 4 + (k + 1) * nb] for k in range(len(self.payloads))])
+
+    def model_at(self, t, of, theta=None):
+        """``of(model, bodies)`` for the model in effect at time ``t`` (an ``if_else`` chain over the
+        payloads); ``bodies`` are its inertial parameters from ``theta`` when parametric, else None."""
+        if self.parameters is not None:
+            bodies, _, _, changes = self.split(theta)
+            for (time, _), change in zip(self.payloads, changes):
+                bodies = bodies + ca.if_else(t >= time, change, ca.DM.zeros(change.numel()))
+            return of(self.model, bodies)
+        value = of(self.model, None)
         for time, model in self.payloads:
-            value = ca.if_else(t >= time, of(model), value)
+            value = ca.if_else(t >= time, of(model, None), value)
         return value
 
-    def force(self, t):
+    def force(self, t, theta=None):
         """External force on the base origin at time ``t`` (N, world frame)."""
+        if self.parameters is not None:
+            _, wind, intensity, _ = self.split(theta)
+            return wind if self.gust is None else wind + intensity * replace(self.gust, intensity=1.0).force(t)
         f = ca.DM(self.wind)
         return f if self.gust is None else f + self.gust.force(t)
 
-    def rates(self, t, x, wrench, tau_r, joint_losses: bool = False):
+    def rates(self, t, x, wrench, tau_r, joint_losses: bool = False, theta=None):
         """:func:`plant_rates` of the true vehicle at time ``t`` under ``wrench`` plus the wind."""
         R = ca.reshape(x[3:12], 3, 3)
-        total = wrench + ca.vertcat(ca.DM.zeros(3), R.T @ self.force(t))  # the wind at the base origin, base frame
-        return self.model_at(t, lambda m: plant_rates(m, x, total, tau_r, joint_losses))
+        total = wrench + ca.vertcat(ca.DM.zeros(3), R.T @ self.force(t, theta))  # the wind at the base origin, base frame
+        return self.model_at(t, lambda m, bodies: plant_rates(m, x, total, tau_r, joint_losses, bodies), theta)
+
+    def friction(self, t, x, dt: float, theta=None):
+        """The state after the joints' Coulomb friction of the vehicle at time ``t`` acts for one
+        step of ``dt`` s (:func:`joint_friction`)."""
+        return self.model_at(t, lambda m, bodies: joint_friction(m, dt)(x) if bodies is None
+                             else joint_friction(m, dt, parametric=True)(x, bodies), theta)
+
+    def com(self, t, r, theta=None):
+        """The true vehicle's CoM at time ``t`` and joints ``r`` (base frame, m)."""
+        return self.model_at(t, lambda m, bodies: m.f_com(r) if bodies is None else m.f_com_params(r, bodies), theta)
 
     def noise_samples(self, count: int) -> np.ndarray:
         """``count`` measurement-noise vectors (rows), the same for every run of this plant."""
@@ -132,9 +193,10 @@ FRICTION_SWEEPS = 3  # Gauss-Seidel sweeps over the joints: exact for one joint,
 
 
 @cache
-def joint_friction(model: Model, dt: float) -> ca.Function:
+def joint_friction(model: Model, dt: float, parametric: bool = False) -> ca.Function:
     """CasADi function x -> the state after the description's Coulomb joint friction acts for one
-    step of ``dt`` s.
+    step of ``dt`` s; with ``parametric``, (x, bodies) -> that state for the model's tree with the
+    bodies' inertial parameters ``bodies`` (:attr:`Model.inertial_parameters`).
 
     Friction is an impulse per joint bounded by ``friction * dt`` that opposes the joint rate and
     at most stops it (stick), found by projected Gauss-Seidel in the metric of M_s at the state, as
@@ -142,10 +204,11 @@ def joint_friction(model: Model, dt: float) -> ca.Function:
     function would need a stiffness that explicit integration of light joints cannot follow.
     """
     layout = StateLayout(model.n)
-    x = ca.SX.sym("x", layout.size)
+    x, bodies = ca.SX.sym("x", layout.size), ca.SX.sym("bodies", model.inertial_parameters.size if parametric else 0)
     frictional = [k for k, j in enumerate(model.joints) if j.friction > 0]
     p0, R, r, xi = layout.split(x)
-    cols = ca.solve(model.f_mass_matrix(r), ca.DM.eye(model.nv)[:, [6 + k for k in frictional]]) if frictional else None
+    Ms = model.f_mass_matrix_params(r, bodies) if parametric else model.f_mass_matrix(r)
+    cols = ca.solve(Ms, ca.DM.eye(model.nv)[:, [6 + k for k in frictional]]) if frictional else None
     total = [0.0] * len(frictional)  # accumulated impulse per joint, clamped as a whole
     for _ in range(FRICTION_SWEEPS):
         for c, k in enumerate(frictional):
@@ -153,7 +216,8 @@ def joint_friction(model: Model, dt: float) -> ca.Function:
             new = ca.fmin(ca.fmax(total[c] - xi[6 + k] / cols[6 + k, c], -bound), bound)
             xi = xi + cols[:, c] * (new - total[c])
             total[c] = new
-    return ca.Function("joint_friction", [x], [layout.join(p0, R, r, xi)], ["x"], ["x_next"])
+    args, names = ([x, bodies], ["x", "bodies"]) if parametric else ([x], ["x"])
+    return ca.Function("joint_friction", args, [layout.join(p0, R, r, xi)], names, ["x_next"])
 
 
 def rkmk4(x, t, dt: float, rates, k1=None):
