@@ -1,4 +1,5 @@
-"""Monte-Carlo sweeps: many closed-loop runs of one scenario from different initial offsets.
+"""Monte-Carlo sweeps: many closed-loop runs of one scenario from different initial offsets,
+reference values and plant parameters.
 
 The scenario's compiled loop (see :mod:`aeromanip.compiled`) is mapped over batches of runs:
 in this process on all cores by CasADi, or on the workers of a Dask cluster, one batch per task.
@@ -11,7 +12,7 @@ from __future__ import annotations
 import csv
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -21,6 +22,8 @@ from aeromanip.io import atomic_path
 
 #: default settling tolerances: attitude and joint errors (rad), CoM error (m)
 SETTLE = (0.01, 0.01)
+#: what a sweep may sample of the plant (see :func:`sweep`)
+PLANT_KEYS = ("mass_scale", "inertia_scale", "com_shift", "wind", "turbulence")
 _BUILD_LOCK = threading.Lock()  # one build per worker process, whatever its thread count
 
 
@@ -42,6 +45,9 @@ class SweepResult:
     stop_time_s: np.ndarray  # NaN where the run was not stopped by a run-time check
     stop_check: list  # name of the check that stopped each run, or ""
     wall_time_s: float
+    #: the sampled plant values per run by CSV column (mass_scale[_<link>], inertia_scale[_<link>],
+    #: com_shift_<link>_x.., wind_x.. in N, turbulence in m/s); empty when the plant was not sampled
+    plant: dict = field(default_factory=dict)
 
     @property
     def stopped(self) -> np.ndarray:
@@ -53,11 +59,13 @@ class SweepResult:
         return ~np.isnan(self.settle_time_s)
 
     def to_csv(self, path) -> None:
-        """Write one row per run: offsets, errors, settling and stop time (nan if none) and check."""
+        """Write one row per run: offsets, sampled plant values, errors, settling and stop time (nan
+        if none) and check."""
         cols = {f"com_offset_{a}": self.com_offsets[:, i] for i, a in enumerate("xyz")}
         cols |= {f"rpy_offset_{a}": self.rpy_offsets[:, i] for i, a in enumerate("xyz")}
         cols |= {f"joint_offset_{i + 1}": self.joint_offsets[:, i] for i in range(self.joint_offsets.shape[1])}
         cols |= {f"omega_offset_{a}": self.omega_offsets[:, i] for i, a in enumerate("xyz")}
+        cols |= self.plant
         cols |= {"final_com_error_m": self.final_com_error_m, "max_com_error_m": self.max_com_error_m,
                  "final_joint_error_rad": self.final_joint_error_rad}
         if self.final_tip_error_m is not None:
@@ -80,6 +88,116 @@ def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
     if a.shape != (runs, width):
         raise ArgumentError(f"{name}: expected {runs} rows of {width} finite numbers, got shape {a.shape}")
     return a
+
+
+def _plant_runs(plant: dict) -> list[int]:
+    """The run counts that the per-run entries of ``plant`` (see :func:`sweep`) imply: 1-D factors
+    and intensities, 2-D factor tables, winds and shifts."""
+    counts = []
+    for key, value in plant.items():
+        per_run = 2 if key in ("wind", "com_shift") else 1  # the dimension from which an entry is per run
+        for v in value.values() if isinstance(value, dict) else [value]:
+            a = np.asarray(v, dtype=object)
+            if a.ndim >= per_run:
+                counts.append(a.shape[0])
+    return counts
+
+
+def _per_run(value, runs: int, width: int | None, key: str, what: str) -> np.ndarray:
+    """``value`` (one entry for all runs, or one per run) as ``runs`` rows (of ``width`` numbers,
+    or numbers if None); ArgumentError naming ``key`` and saying ``what`` is expected otherwise."""
+    a = numbers(value, key)
+    one = () if width is None else (width,)
+    if a.shape == one:
+        a = np.broadcast_to(a, (runs, *one))
+    if a.shape != (runs, *one):
+        raise ArgumentError(f"{key}: expected {what}, got shape {a.shape}")
+    return np.array(a, float)
+
+
+def _plant_samples(plant: dict, links: list[str], source: str, runs: int) -> tuple[dict, list[dict]]:
+    """Check ``plant`` (see :func:`sweep`) against the plant's ``links`` (named in messages with
+    the description's ``source``): (the sampled values by CSV column, per run the keyword
+    arguments of :meth:`aeromanip.experiment.Experiment.plant_parameters`)."""
+    columns, kwargs = {}, [{} for _ in range(runs)]
+
+    def table(key, value):
+        if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+            raise ArgumentError(f"plant.{key}: expected a table {{link: values}}, got {type(value).__name__}")
+        for link in value:
+            if link not in links:
+                raise ArgumentError(f"plant.{key}.{link}: no link {link!r} in {source} (links: {', '.join(links)})")
+        return value
+
+    def per_run(key, value_of):  # each run's argument ``key`` of Experiment.plant_parameters
+        for i in range(runs):
+            kwargs[i][key] = value_of(i)
+
+    for key, value in plant.items():
+        if key in ("mass_scale", "inertia_scale"):
+            if isinstance(value, dict):
+                names = list(table(key, value))
+                a = np.column_stack([_per_run(v, runs, None, f"plant.{key}.{link}", f"a number or {runs} numbers (one per run)")
+                                     for link, v in value.items()]) if names else np.ones((runs, 0))
+            elif np.ndim(value) == 2:
+                names = links
+                a = _per_run(value, runs, len(links), f"plant.{key}", f"{runs} rows (runs) of {len(links)} factors "
+                             f"(links {', '.join(links)})")
+            else:  # one factor for every link
+                names = None
+                a = _per_run(value, runs, None, f"plant.{key}", f"a number, {runs} numbers (one per run), a table "
+                             f"{{link: numbers}} or {runs} rows of {len(links)} (links {', '.join(links)})")[:, None]
+            bad = np.argwhere(~(a > 0))
+            if bad.size:
+                i, j = bad[0]
+                raise ArgumentError(f"plant.{key}{'' if names is None else '.' + names[j]}: run {i}: the factor must be "
+                                    f"positive, got {a[i, j]:g}")
+            if names is None:
+                columns[key] = a[:, 0]
+                per_run(key, lambda i: float(a[i, 0]))
+            else:
+                columns |= {f"{key}_{link}": a[:, j] for j, link in enumerate(names)}
+                per_run(key, lambda i: dict(zip(names, a[i].tolist())))
+        elif key == "com_shift":
+            shifts = {link: _per_run(v, runs, 3, f"plant.com_shift.{link}", f"3 numbers (m, link frame) or {runs} rows of 3")
+                      for link, v in table(key, value).items()}
+            columns |= {f"com_shift_{link}_{c}": a[:, j] for link, a in shifts.items() for j, c in enumerate("xyz")}
+            per_run(key, lambda i: {link: a[i] for link, a in shifts.items()})
+        elif key == "wind":
+            w = _per_run(value, runs, 3, "plant.wind", f"3 numbers (N, world frame) or {runs} rows of 3")
+            columns |= {f"wind_{c}": w[:, j] for j, c in enumerate("xyz")}
+            per_run(key, lambda i: w[i])
+        else:
+            g = _per_run(value, runs, None, "plant.turbulence", f"a number or {runs} numbers (m/s, one per run)")
+            if np.any(g < 0):
+                i = int(np.argmax(g < 0))
+                raise ArgumentError(f"plant.turbulence: run {i}: the intensity must not be negative, got {g[i]:g}")
+            columns[key] = g
+            per_run(key, lambda i: float(g[i]))
+    return columns, kwargs
+
+
+def _sampling_scenario(scenario: Scenario, plant) -> Scenario:
+    """The scenario whose loop serves a sweep over ``plant`` (see :func:`sweep`), after checking
+    that it has one that can: its [plant] on the aeromanip engine, with gusts to scale if the
+    turbulence is sampled (a scenario without gives the gust's shape at 1 m/s; each run's own
+    intensity replaces it)."""
+    if not isinstance(plant, dict):
+        raise ArgumentError(f"plant: expected a dict with keys among {', '.join(PLANT_KEYS)}, got {type(plant).__name__}")
+    for key in plant:
+        if key not in PLANT_KEYS:
+            raise ArgumentError(f"plant: unknown key {key!r} (known: {', '.join(PLANT_KEYS)})")
+    spec = scenario.plant
+    if spec is None:
+        raise ArgumentError(f"plant: {scenario.source} has no [plant] table, so the plant is the law's own model "
+                            "compiled with its numbers; add a [plant] table (an empty one will do; in code, "
+                            "Scenario(plant=PlantSpec())) to sample the plant's parameters")
+    if spec.engine != "aeromanip":
+        raise ArgumentError(f"plant: {scenario.source} flies on the {spec.engine} engine, stepped from Python one run at "
+                            "a time; sweeps sample the plant on the compiled loop: set [plant] engine = \"aeromanip\"")
+    if "turbulence" in plant and not spec.wind.turbulence:
+        return replace(scenario, plant=replace(spec, wind=replace(spec.wind, turbulence=1.0)))
+    return scenario
 
 
 def attitude_error(q, q_ref) -> np.ndarray:
@@ -188,13 +306,22 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, chunk: int, settle, schedu
 
 
 def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,
-          omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE) -> SweepResult:
+          omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE, plant=None) -> SweepResult:
     """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row
     broadcasts; None keeps the scenario's [initial] offsets), optionally with an initial base
     angular velocity ``omega_offsets`` (P x 3, rad/s, base frame; the base origin then moves so
     that the system CoM starts at rest) and with each row of ``reference_values``
     (P x len(reference.values), e.g. rows of ``build(scenario).reference.values_with(tip=...)``:
     other waypoints at the same times); all else as in the scenario.
+
+    ``plant`` samples the true vehicle per run (the scenario needs a [plant] table on the
+    aeromanip engine): a dict whose entries replace the scenario's [plant] ones of the same name,
+    each one value for all runs or one per run: ``mass_scale`` and ``inertia_scale`` (factors, > 0,
+    as in [plant]: a number or P numbers for every link, a table {link: number or P numbers} with
+    1 for the other links, or P x links in the order of ``build(scenario).plant_description.bodies``),
+    ``com_shift`` ({link: 3 or P x 3}, m, link frame), ``wind`` (3 or P x 3, N, world frame) and
+    ``turbulence`` (a number or P, m/s); the payloads stay the scenario's. Links are named as in
+    the description. The sampled values are in :attr:`SweepResult.plant` and the CSV.
 
     One compiled loop serves every run, called once per batch of ``chunk`` runs: with
     ``scheduler`` None or "threads" in this process on all cores; with a Dask scheduler address or
@@ -208,11 +335,18 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
         raise ArgumentError(f"chunk: expected a positive whole number of runs, got {chunk!r}")
     if np.shape(settle) != (2,) or not all(np.isfinite(settle)) or min(settle) <= 0:
         raise ArgumentError(f"settle: expected two positive tolerances (rad, m), got {settle!r}")
+    if plant is not None:
+        scenario = _sampling_scenario(scenario, plant)
     exp = build(scenario)
     model, ref, loop = exp.model, exp.reference, exp.loop
-    given = [np.asarray(v) for v in (com_offsets, rpy_offsets, joint_offsets, reference_values, omega_offsets)
-             if v is not None and np.ndim(v) == 2]
-    runs = given[0].shape[0] if given else 1
+    given = [np.asarray(v).shape[0] for v in (com_offsets, rpy_offsets, joint_offsets, reference_values, omega_offsets)
+             if v is not None and np.ndim(v) == 2] + ([] if plant is None else _plant_runs(plant))
+    runs = given[0] if given else 1
+    columns, thetas = {}, [None] * runs
+    if plant is not None:
+        desc = exp.plant_description
+        columns, kwargs = _plant_samples(plant, list(desc.bodies), desc.source, runs)
+        thetas = [exp.plant_parameters(**k) for k in kwargs]
     own = exp.offsets(scenario.initial)
     dc = _offsets(own[0] if com_offsets is None else com_offsets, runs, 3, "com_offsets")
     drpy = _offsets(own[1] if rpy_offsets is None else rpy_offsets, runs, 3, "rpy_offsets")
@@ -224,9 +358,9 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
         n = model.n
         c = np.array(model.f_com.map(runs)(x0[:, 12 : 12 + n].T)).T  # CoM in the base frame, m
         x0[:, 12 + n : 15 + n], x0[:, 15 + n : 18 + n] = omega, -np.cross(omega, c)  # CoM velocity v0 + w x c = 0
-    X0s = np.array([loop.loop_state(x0[i], refs[i]) for i in range(runs)])
+    X0s = np.array([loop.loop_state(x0[i], refs[i], plant_parameters=thetas[i]) for i in range(runs)])
     parts = _run_batches(scenario, X0s, int(chunk), tuple(float(s) for s in settle), scheduler, progress)
     out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k not in ("stop_check", "final_tip_error_m")}
     tip = np.concatenate([p["final_tip_error_m"] for p in parts]) if parts[0]["final_tip_error_m"] is not None else None
     return SweepResult(dc, drpy, dr, omega, final_tip_error_m=tip, stop_check=sum((p["stop_check"] for p in parts), []),
-                       wall_time_s=time.perf_counter() - t0, **out)
+                       wall_time_s=time.perf_counter() - t0, plant=columns, **out)
