@@ -559,6 +559,8 @@ def test_cli_user_mistake_is_one_error_line(tmp_path, case):
     (["sweep", "x.toml", "--runs", "1.5"], r"Invalid value for '--runs'"),
     (["sweep", "x.toml", "--runs", "0"], r"Invalid value for '--runs'"),
     (["sweep", "x.toml", "--com-sigma", "-1"], r"Invalid value for '--com-sigma'"),
+    (["sweep", "x.toml", "--mass-sigma", "-0.1"], r"Invalid value for '--mass-sigma'"),
+    (["sweep", "x.toml", "--wind-sigma", "nan"], r"Invalid value for '--wind-sigma'"),
     (["sweep", "x.toml", "--seed", "one"], r"Invalid value for '--seed'"),
     (["track"], r"Missing argument"),
     (["fly"], r"No such command 'fly'"),

@@ -208,12 +208,17 @@ _SCHEDULER = typer.Option(None, "--scheduler", metavar="ADDRESS",
 
 
 @contextlib.contextmanager
-def _failing_as(error, option: str, argument: str):
-    """Report ``error`` as ``error: OPTION: ...`` (the library names the argument, the CLI the option)."""
+def _failing_as(error, option: str, argument: str, *more: str):
+    """Report ``error`` as ``error: OPTION: ...`` (the library names the argument, the CLI the
+    option); ``more``: further (option, argument) pairs."""
     try:
         yield
     except error as e:
-        _fail(str(e).replace(f"{argument}:", f"{option}:", 1))
+        msg, pairs = str(e), [(option, argument), *zip(more[::2], more[1::2])]
+        for opt, arg in pairs:
+            if msg.startswith(f"{arg}:"):
+                msg = f"{opt}:{msg[len(arg) + 1:]}"
+        _fail(msg)
 
 
 @contextlib.contextmanager
@@ -235,30 +240,56 @@ def sweep(
     com_sigma: float = typer.Option(0.05, "--com-sigma", min=0.0, help="std. dev. of the CoM offset per axis, m"),
     rpy_sigma: float = typer.Option(0.1, "--rpy-sigma", min=0.0, help="std. dev. of the XYZ attitude offsets, rad"),
     joint_sigma: float = typer.Option(0.05, "--joint-sigma", min=0.0, help="std. dev. of the joint offsets, rad"),
+    mass_sigma: float = typer.Option(0.0, "--mass-sigma", min=0.0,
+                                     help="relative std. dev. of each link's mass scale (the plant's; needs a [plant] table)"),
+    inertia_sigma: float = typer.Option(0.0, "--inertia-sigma", min=0.0,
+                                        help="relative std. dev. of each link's inertia scale (needs a [plant] table)"),
+    com_shift_sigma: float = typer.Option(0.0, "--com-shift-sigma", min=0.0,
+                                          help="std. dev. of the base link's CoM shift per axis, m (needs a [plant] table)"),
+    wind_sigma: float = typer.Option(0.0, "--wind-sigma", min=0.0,
+                                     help="std. dev. of the wind force per axis, N, world frame (needs a [plant] table)"),
     seed: int = _SEED,
     out: Path = _out("sweep"),
     scheduler: str = _SCHEDULER,
 ):
-    """Monte-Carlo sweep: RUNS closed loops from Gaussian offsets around the scenario's [initial].
+    """Monte-Carlo sweep: RUNS closed loops from Gaussian offsets around the scenario's [initial]
+    and, with the plant options, Gaussian plant parameters around its [plant] values.
 
-    Writes sweep.csv (offsets and outcome of every run) and prints a summary.
+    Writes sweep.csv (offsets, sampled plant values and outcome of every run) and prints a summary.
     """
     from aeromanip.errors import ArgumentError
+    from aeromanip.experiment import PlantSpec
+    from aeromanip.model.variant import per_link
     from aeromanip.sweep import sweep as run_sweep
 
     _check_out(out, ["sweep.csv"])
     sc, exp = _load(scenario)
     com, rpy, joint = exp.offsets(sc.initial)
     rng = np.random.default_rng(seed)
-    with _failing_as(ArgumentError, "--scheduler", "scheduler"), _progress(runs) as progress:
-        res = run_sweep(
-            sc,
-            com_offsets=com + com_sigma * rng.standard_normal((runs, 3)),
-            rpy_offsets=rpy + rpy_sigma * rng.standard_normal((runs, 3)),
-            joint_offsets=joint + joint_sigma * rng.standard_normal((runs, exp.model.n)),
-            scheduler=scheduler,
-            progress=progress,
-        )
+    offsets = dict(com_offsets=com + com_sigma * rng.standard_normal((runs, 3)),
+                   rpy_offsets=rpy + rpy_sigma * rng.standard_normal((runs, 3)),
+                   joint_offsets=joint + joint_sigma * rng.standard_normal((runs, exp.model.n)))
+    spec, desc = sc.plant or PlantSpec(), exp.model.description if sc.plant is None else exp.plant_description
+    links, plant, options = list(desc.bodies), {}, []
+    for key, option, sigma in (("mass_scale", "--mass-sigma", mass_sigma), ("inertia_scale", "--inertia-sigma", inertia_sigma)):
+        if sigma > 0:
+            own = per_link(getattr(spec, key), links)
+            plant[key] = np.array([own[k] for k in links]) * (1 + sigma * rng.standard_normal((runs, len(links))))
+            options.append(option)
+            if np.any(plant[key] <= 0):
+                i, j = np.argwhere(plant[key] <= 0)[0]
+                _fail(f"{option}: {sigma:g} draws a non-positive factor (run {i}, link {links[j]!r}); it is a relative "
+                      "standard deviation: use a smaller one (e.g. 0.1)")
+    if com_shift_sigma > 0:
+        own = dict(spec.com_shift)
+        plant["com_shift"] = own | {desc.base: np.asarray(own.get(desc.base, np.zeros(3)))
+                                    + com_shift_sigma * rng.standard_normal((runs, 3))}
+        options.append("--com-shift-sigma")
+    if wind_sigma > 0:
+        plant["wind"] = np.asarray(spec.wind.force) + wind_sigma * rng.standard_normal((runs, 3))
+        options.append("--wind-sigma")
+    with _failing_as(ArgumentError, "--scheduler", "scheduler", ", ".join(options), "plant"), _progress(runs) as progress:
+        res = run_sweep(sc, **offsets, scheduler=scheduler, progress=progress, plant=plant or None)
     res.to_csv(out / "sweep.csv")
     ok = ~res.stopped
     typer.echo(f"{runs} runs in {res.wall_time_s:.1f} s: {ok.sum()} completed, {res.stopped.sum()} stopped by a run-time check")
