@@ -72,6 +72,18 @@ def test_the_plant_model_is_the_description_varied(tmp_path):
     assert exp.plant.noise.size == 22 and exp.plant.noise[3] == 0.0087 and exp.plant.noise[10] == 0.0
 
 
+def test_a_plant_table_even_empty_makes_the_plant_parametric(tmp_path):
+    """No [plant]: the law's model is the plant, numbers compiled in; [plant] on the aeromanip
+    engine: the plant's parameters are loop inputs; on MuJoCo: the models as built."""
+    assert load_scenario(write(tmp_path, "")).plant is None
+    assert build(load_scenario(write(tmp_path, ""))).plant is None
+    exp = build(load_scenario(write(tmp_path, "[plant]\n")))
+    assert exp.plant.parameters is not None and exp.loop.nplant == exp.plant.nparameters > 0
+    np.testing.assert_array_equal(exp.plant_parameters()[:-4], exp.model.inertial_parameters)
+    mujoco = build(load_scenario(write(tmp_path, '[plant]\nengine = "mujoco"\n')))
+    assert mujoco.plant.parameters is None and mujoco.loop.nplant == 0
+
+
 @pytest.mark.parametrize("text,message", [
     ('[plant]\nengine = "bullet"', r"plant.engine: unknown engine 'bullet' \(known: aeromanip, mujoco\)"),
     ("[plant]\nmass_scale = { wing = 1.1 }", r"plant.mass_scale.wing: no link 'wing' in .*\(links: hextilt__base_link, "),
