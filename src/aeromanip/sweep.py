@@ -115,18 +115,15 @@ def _per_run(value, runs: int, width: int | None, key: str, what: str) -> np.nda
     return np.array(a, float)
 
 
-def _plant_samples(plant: dict, links: list[str], source: str, runs: int) -> tuple[dict, list[dict]]:
-    """Check ``plant`` (see :func:`sweep`) against the plant's ``links`` (named in messages with
-    the description's ``source``): (the sampled values by CSV column, per run the keyword
-    arguments of :meth:`aeromanip.experiment.Experiment.plant_parameters`)."""
+def _plant_samples(plant: dict, links: list[str], runs: int) -> tuple[dict, list[dict]]:
+    """Check the shapes and signs of ``plant`` (see :func:`sweep`; ``links``: the plant's, in
+    order): (the sampled values by CSV column, per run the keyword arguments of
+    :meth:`aeromanip.experiment.Experiment.plant_parameters`, which checks the link names)."""
     columns, kwargs = {}, [{} for _ in range(runs)]
 
     def table(key, value):
         if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
             raise ArgumentError(f"plant.{key}: expected a table {{link: values}}, got {type(value).__name__}")
-        for link in value:
-            if link not in links:
-                raise ArgumentError(f"plant.{key}.{link}: no link {link!r} in {source} (links: {', '.join(links)})")
         return value
 
     def per_run(key, value_of):  # each run's argument ``key`` of Experiment.plant_parameters
@@ -344,8 +341,7 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     runs = given[0] if given else 1
     columns, thetas = {}, [None] * runs
     if plant is not None:
-        desc = exp.plant_description
-        columns, kwargs = _plant_samples(plant, list(desc.bodies), desc.source, runs)
+        columns, kwargs = _plant_samples(plant, list(exp.plant_description.bodies), runs)
         thetas = [exp.plant_parameters(**k) for k in kwargs]
     own = exp.offsets(scenario.initial)
     dc = _offsets(own[0] if com_offsets is None else com_offsets, runs, 3, "com_offsets")

@@ -193,14 +193,18 @@ class Experiment:
         """The parameters of the scenario's parametric plant (see :func:`aeromanip.sim.plant.plant_parameters`)
         with the given values in place of its [plant] ones (same forms: ``mass_scale`` and
         ``inertia_scale`` a number or {link: factor}, ``com_shift`` {link: 3 numbers, m}, ``wind``
-        3 numbers, N, world frame, ``turbulence`` m/s); its payloads as in the scenario. The link
-        names are the description's (unchecked here: :func:`aeromanip.sweep.sweep` checks them)."""
+        3 numbers, N, world frame, ``turbulence`` m/s); its payloads as in the scenario. Links are
+        named as in the description (an unknown one is an ArgumentError naming ``plant.<key>.<link>``)."""
         spec = self.scenario.plant
         if spec is None or self.plant is None or self.plant.parameters is None:
             raise ArgumentError("plant_parameters: the scenario's plant is not parametric (give it a [plant] table on "
                                 "the aeromanip engine)")
         given = {"mass_scale": mass_scale, "inertia_scale": inertia_scale, "com_shift": com_shift, "wind": wind,
                  "turbulence": turbulence}
+        for key in ("mass_scale", "inertia_scale", "com_shift"):
+            bad = _unknown_link(self.plant_description, given[key] if isinstance(given[key], dict) else ())
+            if bad:
+                raise ArgumentError(f"plant.{key}.{bad[0]}: {bad[1]}")
         own = {"mass_scale": spec.mass_scale, "inertia_scale": spec.inertia_scale, "com_shift": spec.com_shift,
                "wind": spec.wind.force, "turbulence": spec.wind.turbulence}
         values = {k: own[k] if v is None else v for k, v in given.items()}
@@ -328,6 +332,15 @@ def _plant_description(sc: Scenario, model: Model) -> ModelDescription:
     return true.description
 
 
+def _unknown_link(desc: ModelDescription, names) -> tuple[str, str] | None:
+    """(the first of ``names`` that is no link of ``desc``, a message saying so and listing the
+    links), or None."""
+    for name in names:
+        if name not in desc.bodies:
+            return name, f"no link {name!r} in {desc.source} (links: {', '.join(desc.bodies)})"
+    return None
+
+
 def _plant(sc: Scenario, model: Model, fail) -> Plant | None:
     """[plant] and [sensors]: the true vehicle (its file, scaled and shifted links, the models after
     each payload), the wind and the noise; None when the plant is the model (no [plant] and no
@@ -335,15 +348,15 @@ def _plant(sc: Scenario, model: Model, fail) -> Plant | None:
     parametric plant, whose own parameters come from the same variants as its models."""
     spec = _plant_spec(sc)
     desc = _plant_description(sc, model)
-    links = list(desc.bodies)
     for name in ("mass_scale", "inertia_scale", "com_shift"):
         value = getattr(spec, name)
-        for link, _ in () if isinstance(value, float) else value:
-            if link not in desc.bodies:
-                fail(f"plant.{name}.{link}", f"no link {link!r} in {desc.source} (links: {', '.join(links)})")
+        bad = _unknown_link(desc, () if isinstance(value, float) else dict(value))
+        if bad:
+            fail(f"plant.{name}.{bad[0]}", bad[1])
     for i, p in enumerate(spec.payload, 1):
-        if p.frame not in desc.bodies:
-            fail(f"plant.payload[{i}].frame", f"no link {p.frame!r} in {desc.source} (links: {', '.join(links)})")
+        bad = _unknown_link(desc, [p.frame])
+        if bad:
+            fail(f"plant.payload[{i}].frame", bad[1])
     noise = None
     if sc.sensors is not None:
         n, std = model.n, [getattr(sc.sensors, k) for k in SENSOR_KEYS]
