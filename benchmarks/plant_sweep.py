@@ -16,10 +16,10 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
+from robustness import scenario
 
 from aeromanip.experiment import build
 from aeromanip.sweep import sweep
-from robustness import scenario
 
 MASS_SIGMA, WIND_SIGMA = 0.1, 0.5  # relative; N per axis
 

@@ -16,7 +16,7 @@ from aeromanip.lie.so3 import rot_from_quat
 from aeromanip.sweep import sweep
 
 sys.path.insert(0, str(Path(__file__).parent / "sim"))
-from test_plant_mismatch import BASE, BOTH, scenario  # noqa: E402
+from test_plant_mismatch import BASE, scenario
 
 LINK2 = "flying_arm_5__link_2"
 

@@ -126,10 +126,6 @@ def _plant_samples(plant: dict, links: list[str], runs: int) -> tuple[dict, list
             raise ArgumentError(f"plant.{key}: expected a table {{link: values}}, got {type(value).__name__}")
         return value
 
-    def per_run(key, value_of):  # each run's argument ``key`` of Experiment.plant_parameters
-        for i in range(runs):
-            kwargs[i][key] = value_of(i)
-
     for key, value in plant.items():
         if key in ("mass_scale", "inertia_scale"):
             if isinstance(value, dict):
@@ -151,26 +147,28 @@ def _plant_samples(plant: dict, links: list[str], runs: int) -> tuple[dict, list
                                     f"positive, got {a[i, j]:g}")
             if names is None:
                 columns[key] = a[:, 0]
-                per_run(key, lambda i: float(a[i, 0]))
+                values = a[:, 0].tolist()
             else:
                 columns |= {f"{key}_{link}": a[:, j] for j, link in enumerate(names)}
-                per_run(key, lambda i: dict(zip(names, a[i].tolist())))
+                values = [dict(zip(names, row)) for row in a.tolist()]
         elif key == "com_shift":
             shifts = {link: _per_run(v, runs, 3, f"plant.com_shift.{link}", f"3 numbers (m, link frame) or {runs} rows of 3")
                       for link, v in table(key, value).items()}
             columns |= {f"com_shift_{link}_{c}": a[:, j] for link, a in shifts.items() for j, c in enumerate("xyz")}
-            per_run(key, lambda i: {link: a[i] for link, a in shifts.items()})
+            values = [{link: a[i] for link, a in shifts.items()} for i in range(runs)]
         elif key == "wind":
             w = _per_run(value, runs, 3, "plant.wind", f"3 numbers (N, world frame) or {runs} rows of 3")
             columns |= {f"wind_{c}": w[:, j] for j, c in enumerate("xyz")}
-            per_run(key, lambda i: w[i])
+            values = list(w)
         else:
             g = _per_run(value, runs, None, "plant.turbulence", f"a number or {runs} numbers (m/s, one per run)")
             if np.any(g < 0):
                 i = int(np.argmax(g < 0))
                 raise ArgumentError(f"plant.turbulence: run {i}: the intensity must not be negative, got {g[i]:g}")
             columns[key] = g
-            per_run(key, lambda i: float(g[i]))
+            values = g.tolist()
+        for kw, v in zip(kwargs, values):  # each run's argument ``key`` of Experiment.plant_parameters
+            kw[key] = v
     return columns, kwargs
 
 

@@ -64,5 +64,5 @@ def test_the_models_tree_with_a_variants_parameters_is_the_variant(hexrotor, var
 def test_the_mass_matrix_is_linear_in_the_parameters(hexrotor, varied):
     r = np.random.default_rng(6).uniform(-1, 1, hexrotor.n)
     p1, p2 = hexrotor.inertial_parameters, varied.inertial_parameters
-    M = lambda p: np.array(hexrotor.f_mass_matrix_params(r, p))  # noqa: E731
-    np.testing.assert_allclose(M(0.3 * p1 + 1.7 * p2), 0.3 * M(p1) + 1.7 * M(p2), rtol=0, atol=1e-13)
+    M1, M2, M = (np.array(hexrotor.f_mass_matrix_params(r, p)) for p in (p1, p2, 0.3 * p1 + 1.7 * p2))
+    np.testing.assert_allclose(M, 0.3 * M1 + 1.7 * M2, rtol=0, atol=1e-13)

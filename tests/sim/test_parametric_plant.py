@@ -6,21 +6,20 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from test_plant_mismatch import BASE, TIP, scenario
 
 from aeromanip.errors import ArgumentError
 from aeromanip.experiment import PayloadSpec, WindSpec, build
 from aeromanip.sim.closed_loop import ClosedLoop
 
-from test_plant_mismatch import BASE, TIP, scenario
-
 LINK1, LINK2, LINK3 = (f"flying_arm_5__link_{k}" for k in (1, 2, 3))
 PAYLOAD = (PayloadSpec(TIP, 0.05, 1.0),)
-COMMON = dict(duration=2.0, joint_friction=True, payload=PAYLOAD)  # the loop's structure: losses, pick-up time, gusts
+COMMON = {"duration": 2.0, "joint_friction": True, "payload": PAYLOAD}  # the loop's structure: losses, pick-up time, gusts
 VARIANTS = {
-    "heavier, stiffer, windy": dict(mass_scale=1.1, inertia_scale=0.8, wind=WindSpec(force=(1.0, 0.0, 0.0), turbulence=0.3)),
-    "per link": dict(mass_scale={BASE: 1.1, LINK3: 0.9}, inertia_scale={LINK2: 1.3},
-                     com_shift={BASE: (0.01, 0.0, -0.005), LINK1: (0.0, 0.02, 0.0)},
-                     wind=WindSpec(force=(0.0, -0.5, 0.3), turbulence=0.5)),
+    "heavier, stiffer, windy": {"mass_scale": 1.1, "inertia_scale": 0.8, "wind": WindSpec(force=(1.0, 0.0, 0.0), turbulence=0.3)},
+    "per link": {"mass_scale": {BASE: 1.1, LINK3: 0.9}, "inertia_scale": {LINK2: 1.3},
+                 "com_shift": {BASE: (0.01, 0.0, -0.005), LINK1: (0.0, 0.02, 0.0)},
+                 "wind": WindSpec(force=(0.0, -0.5, 0.3), turbulence=0.5)},
 }
 
 

@@ -266,9 +266,9 @@ def sweep(
     sc, exp = _load(scenario)
     com, rpy, joint = exp.offsets(sc.initial)
     rng = np.random.default_rng(seed)
-    offsets = dict(com_offsets=com + com_sigma * rng.standard_normal((runs, 3)),
-                   rpy_offsets=rpy + rpy_sigma * rng.standard_normal((runs, 3)),
-                   joint_offsets=joint + joint_sigma * rng.standard_normal((runs, exp.model.n)))
+    offsets = {"com_offsets": com + com_sigma * rng.standard_normal((runs, 3)),
+               "rpy_offsets": rpy + rpy_sigma * rng.standard_normal((runs, 3)),
+               "joint_offsets": joint + joint_sigma * rng.standard_normal((runs, exp.model.n))}
     spec, desc = sc.plant or PlantSpec(), exp.model.description if sc.plant is None else exp.plant_description
     links, plant, options = list(desc.bodies), {}, []
     for key, option, sigma in (("mass_scale", "--mass-sigma", mass_sigma), ("inertia_scale", "--inertia-sigma", inertia_sigma)):
