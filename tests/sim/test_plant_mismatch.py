@@ -74,12 +74,23 @@ def test_a_payload_picked_at_the_tip_is_rejected_within_two_seconds(engine):
     assert res.data["true_com_z"][-1] < res.data["com_z"][-1] - 1e-3  # the payload hangs below
 
 
-def test_joints_settle_against_their_own_damping_and_friction():
+RESOLVED_DT = 2.5e-4  # s: the step that resolves the light wrist's damping time constant I/c (~0.25 ms)
+
+
+def test_the_nominal_law_leaves_the_joints_stuck_in_their_friction():
     """The URDF's damping (0.1 N m s) and Coulomb friction (0.1 N m) on every joint, applied by the
-    plant: the nominal law leaves the joints stuck off their references; with estimation they settle."""
-    nominal = build(scenario(estimate=(), joint_friction=True)).run().summary
-    assert nominal["steady_joint_error_rad"] > 0.05
-    s = build(scenario(joint_friction=True)).run().summary
+    plant at a step that resolves them: the nominal law's restoring torques (proportional to the
+    light links' inertias) cannot overcome the friction."""
+    s = build(replace(scenario(estimate=(), joint_friction=True), dt=RESOLVED_DT)).run().summary
+    assert s["steady_joint_error_rad"] > 0.05
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11, open: the torque observer's lag on the viscous damping acts as an "
+                   "extra inertia c/ki (13x the wrist's at ki = 300 /s) and its integral action breaks the static "
+                   "friction only slowly; at dt = 2 ms the joints settled, an artifact of the unresolved damping")
+def test_with_estimation_the_joints_settle_against_their_own_damping_and_friction():
+    """As above, with the estimating law: the joints should settle within 1e-2 rad (issue 11)."""
+    s = build(replace(scenario(joint_friction=True), dt=RESOLVED_DT)).run().summary
     assert s["steady_joint_error_rad"] <= 1e-2
 
 
