@@ -11,7 +11,7 @@ positive = st.floats(0.5, 50.0)
 
 
 def gains(kp, kd, eps, m):
-    return Gains(np.full(3, kp), np.full(3, kd), eps, np.ones(6), np.ones(6), m, np.ones(3), np.ones(5))
+    return Gains(np.full(3, kp), np.full(3, kd), eps, np.ones(6), np.ones(6), m, np.ones(3), np.ones(5), np.ones(2))
 
 
 def eps_bound(kp, kd, m):

@@ -9,6 +9,7 @@ and the arm's links are light (c/I up to ~4000 /s), so the torque observer must 
 at 2 ms is well inside RK4's bound (2.8) and the explicit Euler step of the flight controller's (2).
 """
 
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,6 +17,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from aeromanip import Error
 from aeromanip.dynamics.com import com_map, reduced_mass_matrix
 from aeromanip.experiment import (
     ControllerSpec, ModelSpec, PayloadSpec, PlantSpec, ReferenceSpec, Scenario, SensorSpec, WindSpec, Waypoints, build,
@@ -85,13 +87,66 @@ def test_the_nominal_law_leaves_the_joints_stuck_in_their_friction():
     assert s["steady_joint_error_rad"] > 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11, open: the torque observer's lag on the viscous damping acts as an "
-                   "extra inertia c/ki (13x the wrist's at ki = 300 /s) and its integral action breaks the static "
-                   "friction only slowly; at dt = 2 ms the joints settled, an artifact of the unresolved damping")
-def test_with_estimation_the_joints_settle_against_their_own_damping_and_friction():
-    """As above, with the estimating law: the joints should settle within 1e-2 rad (issue 11)."""
-    s = build(replace(scenario(joint_friction=True), dt=RESOLVED_DT)).run().summary
-    assert s["steady_joint_error_rad"] <= 1e-2
+def compensating(sc):
+    """``sc`` with the law cancelling the description's joint losses, at the resolved step."""
+    return replace(sc, dt=RESOLVED_DT, controller=replace(sc.controller, joint_friction=True))
+
+
+def scaled_losses(tmp_path, factor):
+    """The Hextilt URDF with every joint's damping and friction multiplied by ``factor``."""
+    text = re.sub(r'(damping|friction)="([^"]+)"', lambda m: f'{m[1]}="{float(m[2]) * factor!r}"', URDF.read_text())
+    path = tmp_path / f"losses_x{factor}.urdf"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_law_that_cancels_the_descriptions_losses_lets_the_joints_settle(engine):
+    """[controller] joint_friction: damping cancelled, Coulomb friction pushed along the rates the
+    design asks for; the joints settle where the nominal law leaves them stuck."""
+    s = build(compensating(scenario(engine, estimate=(), joint_friction=True))).run().summary
+    assert s["steady_joint_error_rad"] <= 1e-2 and s["final_com_error_m"] <= 1e-3
+
+
+MUJOCO_STICTION = pytest.mark.xfail(strict=True, reason=(
+    "issue 11, open: on MuJoCo (soft frictionloss) the torque observer learns the static friction that holds a "
+    "joint against the compensation and undoes the push; its loss model would need the compensation's own term"))
+
+
+@pytest.mark.parametrize("engine,factor", [("aeromanip", 1.0), ("aeromanip", 1.5), ("mujoco", 1.5),
+                                           pytest.param("mujoco", 1.0, marks=MUJOCO_STICTION)])
+def test_with_estimation_the_joints_settle_against_larger_losses_than_described(tmp_path, engine, factor):
+    """The plant's damping and friction are ``factor`` times the description's: the compensation
+    falls short by the difference, which the torque observer estimates. (Without estimation the
+    joints stay stuck in the extra friction; above the plant's, the compensated damping of a light
+    link is a negative damping faster than any loop: docs/ESTIMATION.md §5.)"""
+    sc = scenario(engine, joint_friction=True)
+    sc = compensating(replace(sc, plant=replace(sc.plant, urdf=str(scaled_losses(tmp_path, factor)))))
+    s = build(sc).run().summary
+    assert s["steady_joint_error_rad"] <= 1e-2 and s["final_com_error_m"] <= 1e-3
+
+
+def test_cancelling_the_damping_is_exact(tmp_path):
+    """Damping alone (no Coulomb friction): the plant with its damping under the compensating law
+    flies the same run as the lossless plant under the nominal law."""
+    undamped = tmp_path / "damping_only.urdf"
+    undamped.write_text(re.sub(r'friction="[^"]+"', 'friction="0.0"', URDF.read_text()))
+    base = scenario(estimate=(), duration=2.0)
+    base = replace(base, dt=RESOLVED_DT, model=replace(base.model, urdf=str(undamped)))
+    lossless = build(base).run().data
+    damped = build(replace(base, plant=replace(base.plant, joint_friction=True),
+                           controller=replace(base.controller, joint_friction=True))).run().data
+    assert np.abs(damped["rdot_flying_arm_5__j_link_4_link_5"]).max() > 0.05  # the joints move: the damping acts
+    for name in ("com_x", "com_z", "qx", "r_flying_arm_5__j_base_link_link_1", "r_flying_arm_5__j_link_4_link_5", "rdot_flying_arm_5__j_link_2_link_3"):
+        np.testing.assert_allclose(damped[name], lossless[name], rtol=0, atol=1e-9, err_msg=name)
+
+
+def test_cancelling_losses_the_description_lacks_is_an_error():
+    sc = replace(scenario(estimate=()), model=ModelSpec(preset="hexrotor-arm"), plant=None,
+                 reference=ReferenceSpec(com=Waypoints((0.0, 2.0), ((0, 0, 0), (0.3, 0.1, 0.2)))),
+                 controller=ControllerSpec(joint_friction=True))
+    with pytest.raises(Error, match=r"controller\.joint_friction: .*no joint has damping or friction"):
+        build(sc)
 
 
 @pytest.mark.parametrize("engine", ENGINES)

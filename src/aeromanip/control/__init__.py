@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from aeromanip.control.core import ESTIMATES, Check, Reference, check_estimate, com_coordinates
+from aeromanip.control.core import ESTIMATES, Check, Reference, check_estimate, com_coordinates, has_joint_losses
 from aeromanip.control.gains import GainError, Gains
 from aeromanip.control.observer import momentum_observer
 from aeromanip.dynamics import euler as ed
@@ -103,12 +103,15 @@ def make_controller(
     targets=None,
     cross_sign: float = 1.0,
     estimate=(),
+    joint_losses: bool = False,
 ) -> Controller:
     """Build the ``kind`` controller for ``model`` tracking ``reference``.
 
     ``estimate``, a subset of ``("force", "torque")``, adds momentum-based observers of a constant
     external force on the CoM and constant generalized torques on (omega, r_dot), compensated by
     certainty equivalence (docs/ESTIMATION.md), with the rates ``gains.ko``, ``gains.ki``.
+    ``joint_losses`` cancels the description's joint damping and Coulomb friction in the torques
+    (docs/ESTIMATION.md §5; the torque observer then estimates what the compensation leaves).
     """
     from aeromanip.control.euler import euler_law
     from aeromanip.control.geometric import geometric_law
@@ -117,6 +120,9 @@ def make_controller(
         raise ArgumentError(f"controller.kind: unknown kind '{kind}' (known: {', '.join(KINDS)})")
     gains = gains or Gains.build(model)
     estimate = check_estimate(estimate)
+    if joint_losses and not has_joint_losses(model):
+        raise ArgumentError(f"controller.joint_friction: {model.description.source}: no joint has damping or friction "
+                            "to compensate")
     L = StateLayout(model.n)
     x = ca.SX.sym("x", L.size)
     t, u, udot = ca.SX.sym("t"), ca.SX.sym("u"), ca.SX.sym("udot")
@@ -126,14 +132,14 @@ def make_controller(
     if kind == "geometric":
         if retraction not in RETRACTION_NAMES:
             raise ArgumentError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
-        _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign, estimate)
+        _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign, estimate, joint_losses)
         args = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
     else:
         retraction = None
-        _, sym, law = euler_law(model, reference, gains, targets, estimate)
+        _, sym, law = euler_law(model, reference, gains, targets, estimate, joint_losses)
         eta = ed.euler_angles(R)
         args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
-    obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot)
+    obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot, joint_losses)
     args.update(dhat=obs.d_hat, dtauhat=obs.d_tau_hat)
     names = list(sym)
     outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]] + [ca.vec(law.attitude_ref)]

@@ -163,6 +163,35 @@ def estimate_symbols(n: int, estimate) -> tuple[dict, ca.SX | ca.DM, ca.SX | ca.
     return symbols, symbols.get("dhat", ca.DM.zeros(3)), symbols.get("dtauhat", ca.DM.zeros(3 + n))
 
 
+def _losses(model: Model) -> tuple[ca.DM, ca.DM]:
+    """(damping c, N m s/rad; Coulomb friction f, N m) of each joint, from the description."""
+    return tuple(ca.DM([getattr(j, k) for j in model.joints]) for k in ("damping", "friction"))
+
+
+def joint_loss_torques(model: Model, rdot, velocity) -> ca.SX:
+    """The description's joint losses as generalized torques on (omega, r_dot) (3 + n; N m, N for
+    prismatic joints): viscous damping ``-c r_dot`` and Coulomb friction ``-f tanh(r_dot / v)``
+    (smoothed over ``velocity`` v, rad/s); zeros, which CasADi folds, for joints without losses."""
+    c, f = _losses(model)
+    return ca.vertcat(ca.DM.zeros(3), -c * rdot - f * ca.tanh(rdot / ca.DM(velocity)))
+
+
+def loss_compensation(model: Model, rdot, rdot_wanted, velocity) -> ca.SX:
+    """Torques (3 + n) that cancel the description's joint losses (docs/ESTIMATION.md §5): the
+    damping ``c r_dot`` exactly, the Coulomb friction as ``f tanh(rdot_wanted / v)`` with
+    ``rdot_wanted`` the joint rates the design asks for (the joint rows of Y_d, (48) and (18)).
+    While the joint follows them this is the kinetic friction; a joint at rest off its reference
+    (``rdot_wanted = -k1 z1``) is pushed out of static friction, which the restoring torques of a
+    light link alone cannot do."""
+    c, f = _losses(model)
+    return ca.vertcat(ca.DM.zeros(3), c * rdot + f * ca.tanh(rdot_wanted / ca.DM(velocity)))
+
+
+def has_joint_losses(model: Model) -> bool:
+    """Whether any joint of ``model`` has damping or Coulomb friction."""
+    return any(j.damping > 0 or j.friction > 0 for j in model.joints)
+
+
 def position_stage(model: Model, gains: Gains, flow: Flow, p, pdot, p_d, d_hat=0):
     """z0 = x - x_d, b_d (13) and the pieces of V0 (14), V0_dot (15) for the CoM subsystem (11).
 

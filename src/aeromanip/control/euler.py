@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from aeromanip.control.core import E3, Check, Flow, Law, estimate_symbols, gather_checks, position_stage
+from aeromanip.control.core import E3, Check, Flow, Law, estimate_symbols, gather_checks, loss_compensation, position_stage
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import com
 from aeromanip.dynamics import euler as ed
@@ -28,10 +28,11 @@ MIN_LIFT_FRACTION = 1e-3  # of m g
 MIN_COS_BETA = 0.05  # stop when beta is within about 0.05 rad of +-pi/2
 
 
-def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=()):
+def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=(), joint_losses: bool = False):
     """Build Prop. 1 in the controller's coordinates; return ``(flow, symbols, Law)``.
 
-    ``estimate`` adds the symbols ``dhat``, ``dtauhat`` as in :func:`geometric_law`.
+    ``estimate`` adds the symbols ``dhat``, ``dtauhat`` and ``joint_losses`` the compensation of
+    the joints' damping and friction, as in :func:`geometric_law`.
 
     With ``targets(t, b_d, flow) -> (R_d, r_d, checks)`` (tip tracking) the heading gamma_d is the
     third XYZ angle of R_d: with b = b_d and gamma = gamma_d the attitude is R_d.
@@ -81,6 +82,8 @@ def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=()):
     omega = ed.euler_rate_map(eta) @ etadot
     omega_dot = ed.euler_rate_map(eta) @ Wsol[1:4] + ca.jtimes(omega, eta, etadot)
     tau = com.reduced_torque(model)(r, ca.vertcat(omega, rdot), ca.vertcat(omega_dot, Wsol[4:]), u) - d_tau_hat
+    if joint_losses:
+        tau = tau + loss_compensation(model, rdot, Y_d[4:], gains.friction_velocity)
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (17)

@@ -18,7 +18,10 @@ EPS_FRACTION = 0.7  # eps as a fraction of its bound; it also sets how hard atti
 # rejects sooner but passes more velocity noise (d_hat high-passes it by K_o m); RK4 at 1 ms is
 # stable up to about 2.7/dt.
 OBSERVER_RATE = 10.0
-KNOWN = ("kp", "kd", "eps", "k1", "k2", "ko", "ki")
+# Coulomb friction compensation (controller.joint_friction): the joint rate over which it turns
+# from one sign to the other; a joint at rest within k1 * r_d_error of this stays in static friction
+FRICTION_VELOCITY = 0.01  # rad/s (m/s for prismatic joints)
+KNOWN = ("kp", "kd", "eps", "k1", "k2", "ko", "ki", "friction_velocity")
 
 
 class GainError(Error, ValueError):
@@ -46,7 +49,9 @@ class Gains:
     ``kp`` (N/m) and ``kd`` (N s/m): K = [Kp, Kd] of (13); ``eps`` (1/s): the cross weight of P (14);
     ``k1``, ``k2`` (1/s): diagonals of K1 and K2, over the 4 + n entries of z1 and z2;
     ``ko`` (1/s): diagonal of K_o, the force observer's rate (3, world axes); ``ki`` (1/s): diagonal
-    of K_I, the torque observer's rate (3 + n, on (omega, r_dot)); see docs/ESTIMATION.md.
+    of K_I, the torque observer's rate (3 + n, on (omega, r_dot)); see docs/ESTIMATION.md;
+    ``friction_velocity`` (rad/s, m/s for prismatic joints; n): the joint rate scale of the Coulomb
+    friction compensation (:func:`aeromanip.control.core.joint_loss_torques`).
     """
 
     kp: np.ndarray
@@ -57,13 +62,15 @@ class Gains:
     mass: float
     ko: np.ndarray
     ki: np.ndarray
+    friction_velocity: np.ndarray
 
     @classmethod
     def build(cls, model: Model, **given) -> "Gains":
         """Gains from ``given`` (names as in the scenario's ``[controller.gains]``), defaults elsewhere.
 
         Defaults: ``kp = m w^2``, ``kd = 2 m w`` (w = POSITION_RATE), ``eps`` = EPS_FRACTION of its
-        largest value for which P, Q > 0, ``k1 = k2 = INNER_RATE`` and ``ko = ki = OBSERVER_RATE``.
+        largest value for which P, Q > 0, ``k1 = k2 = INNER_RATE``, ``ko = ki = OBSERVER_RATE`` and
+        ``friction_velocity = FRICTION_VELOCITY``.
         """
         unknown = sorted(set(given) - set(KNOWN))
         if unknown:
@@ -78,7 +85,8 @@ class Gains:
             eps = EPS_FRACTION * float(min(np.min(np.sqrt(kp / m)), np.min(4 * kp * kd / (kd**2 + 4 * kp * m))))
         k1, k2 = (_vector(k, given.get(k, INNER_RATE), nz) for k in ("k1", "k2"))
         ko, ki = _vector("ko", given.get("ko", OBSERVER_RATE), 3), _vector("ki", given.get("ki", OBSERVER_RATE), nz - 1)
-        g = cls(kp, kd, eps, k1, k2, m, ko, ki)
+        fv = _vector("friction_velocity", given.get("friction_velocity", FRICTION_VELOCITY), model.n)
+        g = cls(kp, kd, eps, k1, k2, m, ko, ki, fv)
         g.check()
         return g
 
@@ -131,4 +139,4 @@ class Gains:
 
     def as_dict(self) -> dict:
         return {"kp": self.kp.tolist(), "kd": self.kd.tolist(), "eps": self.eps, "k1": self.k1.tolist(), "k2": self.k2.tolist(),
-                "ko": self.ko.tolist(), "ki": self.ki.tolist()}
+                "ko": self.ko.tolist(), "ki": self.ki.tolist(), "friction_velocity": self.friction_velocity.tolist()}

@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import casadi as ca
 
-from aeromanip.control.core import E3, Check, Flow, Law, desired_attitude, estimate_symbols, gather_checks, position_stage
+from aeromanip.control.core import (
+    E3, Check, Flow, Law, desired_attitude, estimate_symbols, gather_checks, loss_compensation, position_stage,
+)
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import com
 from aeromanip.lie import RETRACTIONS, hat, vee
@@ -35,7 +37,7 @@ MIN_HEADING_SINE = 0.02  # |c3 x h|: about 1.1 degrees; large enough to stop bef
 
 
 def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay", targets=None, cross_sign: float = 1.0,
-                  estimate=()):
+                  estimate=(), joint_losses: bool = False):
     """Build Prop. 3 in the controller's coordinates; return ``(flow, symbols, Law)``.
 
     ``estimate`` (a subset of ``("force", "torque")``) adds the symbols ``dhat`` (N, world) and
@@ -90,6 +92,8 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
 
     # (53): M Z + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u, by Newton-Euler passes in O(n)
     tau = com.reduced_torque(model)(r, ca.vertcat(omega, rdot), Z_d[1:], u) - d_tau_hat
+    if joint_losses:  # the description's joint damping and friction, cancelled in (53) only
+        tau = tau + loss_compensation(model, rdot, Y_d[4:], gains.friction_velocity)
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (47)

@@ -218,6 +218,7 @@ class Experiment:
         meta = {
             "scenario": sc.source, "model": self.model_name, "controller": sc.controller.kind,
             "retraction": sc.controller.retraction, "estimate": list(sc.controller.estimate),
+            "compensates_joint_friction": sc.controller.joint_friction,
             "duration_s": sc.duration, "dt_s": sc.dt, "control_dt_s": sc.control_dt, "record_dt_s": sc.record_dt,
             "gains": self.gains.as_dict(), "joint_friction": _plant_spec(sc).joint_friction, "engine": _plant_spec(sc).engine,
         }
@@ -298,7 +299,7 @@ def _build(sc: Scenario) -> Experiment:
     held = sc.period if sc.control_dt is not None or actuators is not None else None  # else the law at every stage
     step_stability(gains.rates(sc.controller.estimate), actuators.time_constant if actuators else 0.0, sc.dt, held, source)
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
-                                 estimate=sc.controller.estimate)
+                                 estimate=sc.controller.estimate, joint_losses=sc.controller.joint_friction)
     plant = _plant(sc, model, fail)
     if _plant_spec(sc).engine == "mujoco" and actuators is not None:
         fail("plant.engine", "the MuJoCo engine applies the law's lift and torques; [actuators] are for the aeromanip engine")

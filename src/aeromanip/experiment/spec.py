@@ -23,7 +23,7 @@ Vec = tuple[float, ...]
 KINDS = ("euler", "geometric")
 RETRACTIONS = ("exp", "cay", "rod2")
 ESTIMATES = ("force", "torque")
-GAIN_NAMES = ("kp", "kd", "eps", "k1", "k2", "ko", "ki")
+GAIN_NAMES = ("kp", "kd", "eps", "k1", "k2", "ko", "ki", "friction_velocity")
 #: the references and their TOML keys (times, values)
 REFERENCE_KEYS = {"com": ("com_times", "com_points"), "yaw": ("yaw_times", "yaw_values"),
                   "joints": ("joint_times", "joint_values"), "tip": ("tip_times", "tip_points")}
@@ -161,14 +161,18 @@ class ModelSpec:
 @dataclass(frozen=True)
 class ControllerSpec:
     """The law: ``kind`` (euler | geometric), its ``retraction`` (geometric only; default cay),
-    gains by name (see :class:`aeromanip.control.Gains`) and the disturbances to ``estimate``."""
+    gains by name (see :class:`aeromanip.control.Gains`), the disturbances to ``estimate`` and
+    whether to cancel the description's joint damping and Coulomb friction (``joint_friction``)."""
 
     kind: str = "geometric"
     retraction: str | None = None
     gains: tuple[tuple[str, float | Vec], ...] = ()
     estimate: tuple[str, ...] = ()
+    joint_friction: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.joint_friction, bool):
+            _fail("controller.joint_friction", f"must be true or false, got {self.joint_friction!r}")
         if not isinstance(self.kind, str) or self.kind not in KINDS:
             _fail("controller.kind", f"unknown kind {self.kind!r} (known: {', '.join(KINDS)})")
         if self.kind == "euler" and self.retraction is not None:

@@ -20,7 +20,7 @@ _TOP = {"duration", "dt", "control_dt", "record_dt", "model", "controller", "ref
         "sensors"}
 _SECTIONS = {
     "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame"},
-    "controller": {"kind", "retraction", "gains", "estimate"},
+    "controller": {"kind", "retraction", "gains", "estimate", "joint_friction"},
     "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | {"c2_sign", "elbow_sign", "samples"},
     "initial": {"com_offset", "rpy_offset", "joint_offset"},
     "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
