@@ -31,3 +31,21 @@ def test_derivatives_of_desired_quantities_must_not_depend_on_the_inputs():
         flow.d(ud * p)  # d/dt(ud) = W
     assert ca.depends_on(flow.d(ud * p, allow_inputs=True), W)
     assert not ca.depends_on(flow.d(u * p), W)
+
+
+def test_frozen_values_are_constants_along_the_flow_until_bound():
+    """Flow.freeze: d treats the symbol as a constant; bind puts the value back (also a value
+    that holds an earlier frozen symbol), after which the expression is the unfrozen one."""
+    flow, (t, p, v, u, ud, W) = _flow()
+    a = flow.freeze(p * u)
+    b = flow.freeze(a + ca.sin(t))
+    expr = a * b * v
+    d, value = flow.bind(flow.d(expr), expr)
+    x = np.array([0.3, -0.2, 1.5, 0.7])
+    f = ca.Function("f", [t, flow.X], [d, value])
+    pu = x[0] * x[2]
+    dv = -x[0] + x[2]  # v' along the flow
+    got_d, got_value = (float(o) for o in f(0.4, x))
+    assert got_value == pytest.approx(pu * (pu + np.sin(0.4)) * x[1], rel=1e-14)
+    assert got_d == pytest.approx(pu * (pu + np.sin(0.4)) * dv, rel=1e-14)  # a, b held: only v moves
+    assert not ca.depends_on(ca.vertcat(d, value), ca.vertcat(a, b))

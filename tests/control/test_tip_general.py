@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from aeromanip.control import Reference, make_controller
-from aeromanip.control.core import target_fn
+from aeromanip.control.core import Flow, target_fn
 from aeromanip.control.gains import Gains
 from aeromanip.control.tip import TipError, tip_targets
-from aeromanip.control.tipik import LIMIT_BAND, TipIK, general_tip_targets
+from aeromanip.control.tipik import LIMIT_BAND, TipIK, general_tip_targets, task
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.model import load_urdf
 from aeromanip.model.state import StateLayout
@@ -47,32 +47,74 @@ def test_heading_is_free_exactly_for_planar_arms(arm, hexrotor):
     assert TipIK.from_model(hexrotor, "tip").free_heading
 
 
-def _targets_along(model, targets, ref):
-    """r_d(t) and vec(R_d)(t) along a smooth thrust b_d(t) = m (p_d'' + g e3) + a wobble (N)."""
-    t = ca.SX.sym("t")
+def _wobbled_thrust(model, ref, t):
+    """A smooth thrust b_d(t) = m (p_d'' + g e3) + a wobble (N) that leaves the planned one."""
     p_d = ref.com_expr(t)
     b_d = model.total_mass * (ca.jacobian(ca.jacobian(p_d, t), t) + ca.DM([0, 0, model.gravity]))
-    b_d += ca.vertcat(0.4 * ca.sin(3 * t), 0.3 * ca.cos(2 * t), 0.5 * ca.sin(t))
-    R_d, r_d, _ = targets(t, b_d, None)
+    return b_d + ca.vertcat(0.4 * ca.sin(3 * t), 0.3 * ca.cos(2 * t), 0.5 * ca.sin(t))
+
+
+def _targets_along(model, targets, ref):
+    """r_d(t) and vec(R_d)(t) along the wobbled thrust, with their first and second derivatives
+    along the flow of t alone (as the laws take them: Flow.d, frozen values bound afterwards)."""
+    t = ca.SX.sym("t")
+    flow = Flow(t, [], ca.SX.zeros(0, 1))
+    R_d, r_d, _ = targets(t, _wobbled_thrust(model, ref, t), flow)
     y = ca.vertcat(r_d, ca.vec(R_d))
-    dy = ca.jacobian(y, t)
-    return ca.Function("y", [t, ref.symbol], [y, dy, ca.jacobian(dy, t)])
+    dy = flow.d(y)
+    return ca.Function("y", [t, ref.symbol], flow.bind(y, dy, flow.d(dy)))
+
+
+def _derivative_errors(f, values, times):
+    """Largest errors of the derivatives ``f(t, values) -> (y, y', y'')`` against central
+    differences (step 1e-4 s): of y' against y's, of y'' against y's second and against y''s
+    first, each relative to 1 + max |y''|."""
+    h, errors = 1e-4, np.zeros(3)
+    for t in times:
+        y0, d1, d2 = (np.array(a).ravel() for a in f(t, values))
+        yp, ym = (np.array(f(t + s, values)[0]).ravel() for s in (h, -h))
+        dp, dm = (np.array(f(t + s, values)[1]).ravel() for s in (h, -h))
+        e = [np.abs(d1 - (yp - ym) / (2 * h)).max(), np.abs(d2 - (yp - 2 * y0 + ym) / h**2).max(),
+             np.abs(d2 - (dp - dm) / (2 * h)).max()]
+        errors = np.maximum(errors, np.array(e) / (1 + np.abs(d2).max()))
+    return errors
 
 
 def test_ik_derivatives_match_finite_differences(arm):
-    """First and second time derivatives of the IK solution (implicit-function theorem through the
-    rootfinder, by AD) against central differences of the solution itself, along a trajectory."""
+    """First and second time derivatives of the targets from the IK solution (chord steps on the
+    frozen root, by AD along the flow) against central differences of the targets themselves."""
     model, _, ref, targets = arm
-    f = _targets_along(model, targets, ref)
-    h = 1e-4
-    for t in np.linspace(0.3, 2.8, 11):
-        y0, d1, d2 = (np.array(a).ravel() for a in f(t, ref.values))
-        yp, ym = (np.array(f(t + s, ref.values)[0]).ravel() for s in (h, -h))
-        scale = 1 + np.abs(d2).max()
-        np.testing.assert_allclose(d1, (yp - ym) / (2 * h), atol=1e-6 * scale)
-        np.testing.assert_allclose(d2, (yp - 2 * y0 + ym) / h**2, atol=1e-4 * scale)
-        dp, dm = (np.array(f(t + s, ref.values)[1]).ravel() for s in (h, -h))
-        np.testing.assert_allclose(d2, (dp - dm) / (2 * h), atol=1e-6 * scale)
+    first, second, second_of_first = _derivative_errors(_targets_along(model, targets, ref), ref.values,
+                                                        np.linspace(0.3, 2.8, 11))
+    assert first <= 1e-6 and second <= 1e-4 and second_of_first <= 1e-6
+
+
+def test_chord_steps_have_the_roots_derivatives_to_their_order(arm):
+    """k chord steps from the frozen root agree with the root z*(v) to order k in v: their value is
+    the root, one step has its first derivative along the flow but not its second, two and three
+    steps have both (module docstring of control/tipik.py)."""
+    model, ik, ref, _ = arm
+    plan = ik.plan(ref, np.linspace(0.0, 3.0, 301))
+    t = ca.SX.sym("t")
+    _, v, _, _ = task(ref, t, _wobbled_thrust(model, ref, t))
+    root = ik.solver(plan.start(t, v), v)
+    exact = ca.Function("root", [t, ref.symbol], [root])
+    flow = Flow(t, [], ca.SX.zeros(0, 1))
+    frozen = flow.freeze(ca.vertcat(root, v))
+    k = root.numel()
+    times = np.linspace(0.3, 2.8, 6)
+    for steps in (1, 2, 3):
+        z = ik.chord(frozen[:k], frozen[k:], v, steps)
+        dz = flow.d(z)
+        f = ca.Function("z", [t, ref.symbol], flow.bind(z, dz, flow.d(dz)))
+        for ti in times:
+            np.testing.assert_allclose(np.array(f(ti, ref.values)[0]), np.array(exact(ti, ref.values)), atol=1e-12)
+        first, second, second_of_first = _derivative_errors(f, ref.values, times)
+        assert first <= 1e-6
+        if steps == 1:
+            assert second > 1e-2 and second_of_first > 1e-2
+        else:
+            assert second <= 1e-4 and second_of_first <= 1e-6
 
 
 def _rel_jacobian(model, frame, r, h=1e-6):

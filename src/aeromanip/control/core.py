@@ -22,13 +22,35 @@ E3 = ca.DM([0.0, 0.0, 1.0])
 
 
 class Flow:
-    """Symbolic state ``X``, its rate ``Xdot`` (with input symbols ``W``) and time ``t``."""
+    """Symbolic state ``X``, its rate ``Xdot`` (with input symbols ``W``) and time ``t``.
+
+    A quantity can be *frozen* (:meth:`freeze`): a symbol stands for its value and :meth:`d` treats
+    it as a constant; whoever built the law from this flow substitutes the values back with
+    :meth:`bind` once every derivative is taken. The general tip IK freezes its root and corrects
+    it by explicit steps, whose derivatives then come from AD of the explicit expression
+    (:mod:`aeromanip.control.tipik`).
+    """
 
     def __init__(self, t, pairs, inputs):
         self.t = t
         self.X = ca.vertcat(*[ca.vec(s) for s, _ in pairs])
         self.Xdot = ca.vertcat(*[ca.vec(r) for _, r in pairs])
         self.W = inputs
+        self._frozen = []  # (symbol, value), in order of creation
+
+    def freeze(self, expr):
+        """A symbol of ``expr``'s shape standing for its value, constant along the flow (its time
+        derivatives are zero); ``expr`` may depend on symbols frozen before it."""
+        s = ca.SX.sym(f"frozen{len(self._frozen)}", expr.shape[0], expr.shape[1])
+        self._frozen.append((s, expr))
+        return s
+
+    def bind(self, *exprs):
+        """``exprs`` (SX) with every frozen symbol replaced by its value, as a list."""
+        out = list(exprs)
+        for s, value in reversed(self._frozen):  # a value may hold symbols frozen before it
+            out = ca.substitute(out, [s], [value])
+        return out
 
     def d(self, expr, allow_inputs: bool = False):
         """Total time derivative of ``expr(t, X)`` along the flow (AD).
@@ -204,7 +226,7 @@ def target_fn(model: Model, reference: Reference, gains: Gains, targets=None) ->
         R_d, r_d = desired_attitude(b_d, reference.yaw_expr(t))[0], reference.joints_expr(t)
     else:
         R_d, r_d, _ = targets(t, b_d, flow)
-    return ca.Function("targets", [t, p, pdot, reference.symbol], [R_d, r_d])
+    return ca.Function("targets", [t, p, pdot, reference.symbol], flow.bind(R_d, r_d))
 
 
 def com_coordinates(model: Model, R, r, xi_s, p0):

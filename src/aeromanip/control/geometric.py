@@ -109,5 +109,6 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
                     heading_sine - MIN_HEADING_SINE, heading_sine))
     checks, margins, values = gather_checks(own, target_checks)
     symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot, **est)
-    law = Law(Z_d[0], tau, V, Vdot, p, p_d, r_d, margins, values, checks, R_d)
+    uddot, tau, V, Vdot, r_d, margins, values, R_d = flow.bind(Z_d[0], tau, V, Vdot, r_d, margins, values, R_d)
+    law = Law(uddot, tau, V, Vdot, p, p_d, r_d, margins, values, checks, R_d)
     return flow, symbols, law

@@ -22,18 +22,33 @@ The solution is the root ``z* = (y*, lambda*)`` of the optimality conditions (KK
 
     F(z, v) = (grad f(y) + J(y, v)^T lambda, e(y, v)) = 0,    J = de/dy (3 x dim y).
 
-For a square task (dim y = 3) ``f`` only fixes the multipliers and ``y*`` solves (61) exactly.
+A square task (dim y = 3: the planar arms with phi) has no redundancy: ``y*`` solves (61) exactly
+and the conditions are ``F = e`` with ``z = y``, no multipliers.
 
 Why a rootfinder (route A of the issue) and not the IK as a controller state (route B). ``z*`` is
-a CasADi ``rootfinder`` (``fast_newton``) called in the SX graph of the law. Its derivatives come
-from the implicit function theorem, ``dz*/ds = -F_z^{-1} F_v dv/ds``, exactly, at every order the
-laws take along the flow (Flow.d twice), and they depend on the state only, never on the inputs.
-Route B would add IK states that the closed loop, the FlightController and the exported C would
-all have to integrate, and its solution only converges to the IK, so neither the tip target nor
-the closed form of (57)-(61) on the preset would be met exactly; route A is exact to the Newton
-tolerance and leaves every caller of the law unchanged. Checked before choosing: the rootfinder
-works inside SX graphs, with nested forward derivatives (third order matches finite differences),
-and ``fast_newton`` generates C that compiles (``newton`` does not).
+a CasADi ``rootfinder`` (``fast_newton``) called in the SX graph of the law. Route B would add IK
+states that the closed loop, the FlightController and the exported C would all have to integrate,
+and its solution only converges to the IK, so neither the tip target nor the closed form of
+(57)-(61) on the preset would be met exactly; route A is exact to the Newton tolerance and leaves
+every caller of the law unchanged. ``fast_newton`` generates C that compiles (``newton`` does not).
+
+Derivatives along the flow: chord steps on the frozen root. The laws differentiate R_d, r_d twice
+along the flow (Y_d, then Z_d). Differentiating the rootfinder call itself would give the
+implicit-function derivatives ``dz*/ds = -F_z^{-1} F_v dv/ds`` exactly, but every derivative call
+re-evaluates F_z and refactors it (eleven calls in the geometric law on the preset, whose step
+then cost ten times the closed form's). Instead the law freezes the root ``z^ = z*(v)`` and the
+task ``v^ = v`` at the state (:meth:`aeromanip.control.core.Flow.freeze`: constants along the
+flow) and takes ``DERIVATIVE_ORDER`` chord steps with the frozen Newton matrix ``A = F_z(z^, v^)``:
+
+    z_0 = z^,    z_{k+1} = z_k - A^{-1} F(z_k, v),
+
+explicit in ``v``, so their derivatives come from AD of this expression, the factorization of A
+shared by every step and direction. The value is ``z*`` to round-off (F(z^, v^) = 0). The
+derivatives are exact: with ``d = v - v^`` and ``e_k = z_k - z*(v)``, ``e_0 = O(d)`` and
+``e_{k+1} = (I - A^{-1} F_z(z*(v), v)) e_k + O(e_k^2) = O(d) e_k + O(e_k^2)``, so
+``e_k = O(d^{k+1})``: ``z_k`` agrees with ``z*(v)`` to order k in ``v`` at the state, hence so do
+its time derivatives up to order k along the flow (tests: finite differences, the Lyapunov
+identity with the plant's flow differentiated through the rootfinder).
 
 Newton needs a start, and the law has no memory: the start is a table of solutions along the
 reference at the nominal thrust ``b_d = m (p_d'' + g e3)``, computed before flight by continuation
@@ -66,6 +81,7 @@ MAX_RESIDUAL = 1e-8  # |F|_inf above which the IK counts as failed (m, or rad fo
 MIN_SINGULAR = 0.01  # smallest singular value of J relative to the arm's reach (m/rad per m)
 MAX_STEP = 0.5  # rad: largest distance of a solution from its start (planned or predicted) before it counts as a jump
 PLAN_STEP = 0.01  # s: default spacing of the planning samples
+DERIVATIVE_ORDER = 2  # time derivatives the laws take of R_d, r_d: the chord steps on the frozen root
 
 
 def smallest_singular_value(J):
@@ -91,7 +107,7 @@ def task(reference, t, b_d):
 
 @dataclass(frozen=True, eq=False)
 class TipPlan:
-    """IK solutions ``z = (r, [phi], lambda)`` (rows) at ``times`` (s) along a reference at nominal
+    """IK solutions ``z = (r, [phi], [lambda])`` (rows) at ``times`` (s) along a reference at nominal
     thrust, with the task ``v`` (m) and the sensitivities ``dz*/dv`` there (one matrix per time)."""
 
     times: np.ndarray
@@ -115,10 +131,10 @@ class TipIK:
     """The IK of the tip about the system CoM for one model and tool frame (see the module docstring).
 
     ``solver`` is the rootfinder ``(z0, v) -> z*`` (angles within half a turn of the start ``z0``);
-    ``diagnostics`` gives ``(|F|_inf, sigma_min(J))`` at ``(z, v)``; ``sensitivity`` is the
-    implicit-function derivative ``dz*/dv = -F_z^{-1} F_v``; ``reach`` is the largest tip distance
-    from the system CoM (m) over sampled postures within the limits, for messages and to scale the
-    singularity margin.
+    ``conditions`` and ``conditions_jacobian`` are ``F(z, v)`` and ``F_z(z, v)``; ``diagnostics`` gives
+    ``(|F|_inf, sigma_min(J))`` at ``(z, v)``; ``sensitivity`` is the implicit-function derivative
+    ``dz*/dv = -F_z^{-1} F_v``; ``reach`` is the largest tip distance from the system CoM (m) over
+    sampled postures within the limits, for messages and to scale the singularity margin.
     """
 
     model: Model
@@ -129,6 +145,8 @@ class TipIK:
     upper: np.ndarray
     reach: float
     solver: ca.Function
+    conditions: ca.Function
+    conditions_jacobian: ca.Function
     diagnostics: ca.Function
     sensitivity: ca.Function
 
@@ -136,6 +154,11 @@ class TipIK:
     def n_unknowns(self) -> int:
         """dim y: the joints, and phi with a free heading."""
         return self.model.n + self.free_heading
+
+    @property
+    def n_multipliers(self) -> int:
+        """dim lambda: one per task equation, none for a square task."""
+        return self.conditions.nnz_in(0) - self.n_unknowns
 
     @classmethod
     def from_model(cls, model: Model, tip_frame: str, nominal=None, free_heading: bool | None = None) -> "TipIK":
@@ -182,22 +205,38 @@ class TipIK:
             f += LIMIT_WEIGHT * ca.fmax(lower[i] + LIMIT_BAND - r[i], 0) ** 4 / LIMIT_BAND**4
         for i in np.flatnonzero(np.isfinite(upper)):
             f += LIMIT_WEIGHT * ca.fmax(r[i] - (upper[i] - LIMIT_BAND), 0) ** 4 / LIMIT_BAND**4
-        lam = ca.SX.sym("lambda", 3)
-        z = ca.vertcat(y, lam)
-        F = ca.vertcat(ca.gradient(f, y) + J.T @ lam, e)
+        if y.numel() == e.numel():  # square: f plays no part
+            z, F = y, e
+        else:
+            lam = ca.SX.sym("lambda", e.numel())
+            z, F = ca.vertcat(y, lam), ca.vertcat(ca.gradient(f, y) + J.T @ lam, e)
         sigma = smallest_singular_value(J)
-        newton = ca.rootfinder("tip_newton", "fast_newton", ca.Function("tip_kkt", [z, v], [F]),
+        conditions = ca.Function("tip_conditions", [z, v], [F], ["z", "v"], ["F"])
+        conditions_jacobian = ca.Function("tip_conditions_jacobian", [z, v], [ca.jacobian(F, z)], ["z", "v"], ["F_z"])
+        newton = ca.rootfinder("tip_newton", "fast_newton", conditions,
                                {"abstol": NEWTON_TOL, "abstolStep": 0.0, "max_iter": NEWTON_MAX_ITER, "error_on_fail": False})
         # Newton may land on the same posture a turn away from its start: take the turn back
         # (a constant along the flow, so no derivative changes)
-        periodic = np.r_[[j.type in ("revolute", "continuous") for j in model.joints], [True] * int(free_heading), [False] * 3]
+        periodic = np.r_[[j.type in ("revolute", "continuous") for j in model.joints], [True] * int(free_heading),
+                         [False] * (z.numel() - y.numel())]
         z0 = ca.SX.sym("z0", z.numel())
         root = newton(z0, v)
         turns = ca.floor((root - z0) / (2 * np.pi) + 0.5)
         solver = ca.Function("tip_ik", [z0, v], [root - 2 * np.pi * ca.DM(periodic.astype(float)) * turns], ["z0", "v"], ["z"])
         diagnostics = ca.Function("tip_diagnostics", [z, v], [ca.norm_inf(F), sigma], ["z", "v"], ["residual", "sigma"])
         sensitivity = ca.Function("tip_sensitivity", [z, v], [-ca.solve(ca.jacobian(F, z), ca.jacobian(F, v))])
-        return cls(model, tip_frame, nominal, bool(free_heading), lower, upper, reach, solver, diagnostics, sensitivity)
+        return cls(model, tip_frame, nominal, bool(free_heading), lower, upper, reach, solver, conditions, conditions_jacobian,
+                   diagnostics, sensitivity)
+
+    def chord(self, z_root, v_root, v, steps: int = DERIVATIVE_ORDER):
+        """``steps`` chord steps ``z <- z - A^{-1} F(z, v)`` from ``z_root`` with the Newton matrix
+        ``A = F_z(z_root, v_root)`` (CasADi): with ``z_root = z*(v_root)`` frozen, the result equals
+        ``z*(v)`` to order ``steps`` in ``v - v_root`` (module docstring)."""
+        A = self.conditions_jacobian(z_root, v_root)
+        z = z_root
+        for _ in range(steps):
+            z = z - ca.solve(A, self.conditions(z, v))
+        return z
 
     def split(self, z):
         """(r, phi) of a solution ``z`` (phi = 0 without a free heading)."""
@@ -274,7 +313,7 @@ class TipIK:
         best, best_cost = None, np.inf
         for r0 in postures:
             for phi0 in headings:
-                seed = np.r_[r0, [] if phi0 is None else [phi0], np.zeros(3)]
+                seed = np.r_[r0, [] if phi0 is None else [phi0], np.zeros(self.n_multipliers)]
                 z, res, _ = newton(seed, v)
                 if not res <= MAX_RESIDUAL or np.any(z[:n] < self.lower) or np.any(z[:n] > self.upper):
                     continue
@@ -301,11 +340,14 @@ def general_tip_targets(ik: TipIK, reference, times=None):
     def targets(t, b_d, flow):
         R_h, v, w, heading_sine = task(reference, t, b_d)
         start = plan.start(t, v)
-        z = ik.solver(start, v)
-        step = ca.norm_inf(z[: ik.n_unknowns] - start[: ik.n_unknowns])
+        k = start.numel()
+        frozen = flow.freeze(ca.vertcat(ik.solver(start, v), v))
+        z_root, v_root = frozen[:k], frozen[k:]
+        z = ik.chord(z_root, v_root, v)
+        step = ca.norm_inf(z_root[: ik.n_unknowns] - start[: ik.n_unknowns])
         r_d, phi = ik.split(z)
         R_d = R_h @ rot_z(phi) if ik.free_heading else R_h
-        residual, sigma = ik.diagnostics(z, v)
+        residual, sigma = ik.diagnostics(z_root, v_root)
         checks = [
             (Check("tip_ik", "the tip IK found no solution (residual {value:.2e}): the tip target is out of reach "
                              "or the branch was lost"), MAX_RESIDUAL - residual, residual),
