@@ -1,6 +1,7 @@
 """The general tip task (control/tipik.py): IK derivatives, optimality, the closed form on the
 preset, feasibility errors, the Lyapunov identity and closed loops on published aerial manipulators."""
 
+import dataclasses
 from pathlib import Path
 
 import casadi as ca
@@ -284,4 +285,18 @@ def test_shipped_touch_scenario_tracks_tip_and_com():
     assert s["max_tip_error_m"] < 0.05
     tip_end = np.array([res.data[f"tip_{a}"][-1] - res.data[f"com_{a}"][-1] for a in "xyz"])
     np.testing.assert_allclose(tip_end, [-0.22, 0.0, -0.12], atol=1e-6)
+    assert lyapunov_rate_error(res).max() < 1e-3
+
+
+def test_touch_into_a_joint_limit_band_keeps_the_lyapunov_identity():
+    """The shipped touch turned towards +x, fast: the hextilt arm's first joint goes 0.1 rad into
+    the band of its upper limit, where the posture's limit penalty acts. The identity holds along
+    the run, also at the band's edge (where a C^3 penalty broke it: control/tipik.py)."""
+    sc = load_scenario(shipped_scenario("touch"))
+    tip = dataclasses.replace(sc.reference.tip, times=(0.5, 1.5), points=((0.0, 0.0, 0.76), (0.2, 0.0, 0.9)))
+    exp = build(dataclasses.replace(sc, duration=3.0, reference=dataclasses.replace(sc.reference, tip=tip)))
+    res = exp.run()
+    ik, first = exp.tip_ik, exp.model.joint_names[0]
+    depth = res.data[f"r_ref_{first}"].max() - (ik.upper[0] - LIMIT_BAND)
+    assert 0.05 < depth < LIMIT_BAND
     assert lyapunov_rate_error(res).max() < 1e-3

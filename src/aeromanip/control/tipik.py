@@ -14,10 +14,13 @@ the tip in three dimensions (a planar arm: the preset, Borinot's), ``phi`` is an
 (59)-(60) in general form; otherwise ``phi = 0`` and the attitude keeps the heading. Redundancy
 (more unknowns ``y`` than the three equations) is resolved by the posture objective
 
-    f(y) = 1/2 |r - r_nom|^2 + 1/2 phi^2 + sum_i k ((r_i - (hi_i - delta))_+^4 + ((lo_i + delta) - r_i)_+^4) / delta^4
+    f(y) = 1/2 |r - r_nom|^2 + 1/2 phi^2 + sum_i k ((r_i - (hi_i - delta))_+^8 + ((lo_i + delta) - r_i)_+^8) / delta^8
 
-(rad^2: nearest to the nominal posture and to the heading; the limit penalty is C^3, zero except
-within ``delta`` of a joint limit, so the second time derivatives the laws take stay continuous).
+(rad^2: nearest to the nominal posture and to the heading; the limit penalty is zero except within
+``delta`` of a joint limit, and C^7). Its smoothness is what the integrator needs: the laws' torques
+hold the second time derivatives of r_d, hence the penalty's third derivative, and RK4 keeps its
+order only if they are C^4 along the run. With a 4th power (C^3) the torques' rate jumped where a
+joint entered the band, and that step's integration error broke dV/dt = V_dot_design there.
 The solution is the root ``z* = (y*, lambda*)`` of the optimality conditions (KKT)
 
     F(z, v) = (grad f(y) + J(y, v)^T lambda, e(y, v)) = 0,    J = de/dy (3 x dim y).
@@ -75,6 +78,7 @@ from aeromanip.model import Model
 
 LIMIT_BAND = 0.2  # rad: the limit penalty acts within this distance of a joint limit
 LIMIT_WEIGHT = 10.0  # the penalty at the limit, in units of f (rad^2)
+LIMIT_POWER = 8  # of the depth into the band: C^7 (module docstring)
 NEWTON_TOL = 1e-13  # |F|_inf at which Newton stops
 NEWTON_MAX_ITER = 30
 MAX_RESIDUAL = 1e-8  # |F|_inf above which the IK counts as failed (m, or rad for the stationarity rows)
@@ -202,9 +206,9 @@ class TipIK:
         J = ca.jacobian(e, y)
         f = 0.5 * ca.sumsqr(r - nominal) + (0.5 * phi**2 if free_heading else 0)
         for i in np.flatnonzero(np.isfinite(lower)):
-            f += LIMIT_WEIGHT * ca.fmax(lower[i] + LIMIT_BAND - r[i], 0) ** 4 / LIMIT_BAND**4
+            f += LIMIT_WEIGHT * ca.fmax(lower[i] + LIMIT_BAND - r[i], 0) ** LIMIT_POWER / LIMIT_BAND**LIMIT_POWER
         for i in np.flatnonzero(np.isfinite(upper)):
-            f += LIMIT_WEIGHT * ca.fmax(r[i] - (upper[i] - LIMIT_BAND), 0) ** 4 / LIMIT_BAND**4
+            f += LIMIT_WEIGHT * ca.fmax(r[i] - (upper[i] - LIMIT_BAND), 0) ** LIMIT_POWER / LIMIT_BAND**LIMIT_POWER
         if y.numel() == e.numel():  # square: f plays no part
             z, F = y, e
         else:
