@@ -103,7 +103,7 @@ def _write_controller(scenario: Scenario, c_file: Path, h_file: Path, example: P
         "  arg[3] u_dot  lift rate, N/s",
         f"  arg[4] ref    waypoint values of the reference ({c.reference.values.size}): "
         + ", ".join(f"{k} points (column-major {getattr(c.reference, k).points.shape[0]} x {getattr(c.reference, k).points.shape[1]})"
-                    for k in ("com", "yaw", "joints", "tip") if getattr(c.reference, k) is not None)
+                    for k in ("com", "yaw", "joints", "tip", "tip_axis") if getattr(c.reference, k) is not None)
         + " at the scenario's times; example.c holds the scenario's own",
         f"  arg[5] obs    observer states ({f.nnz_in(5)}; docs/ESTIMATION.md): integrate obs_rate, start from"
         " the momenta of x(0) (example.c's)",

@@ -22,23 +22,32 @@ from aeromanip.sim.closed_loop import run
 from conftest import lyapunov_rate_at_states, lyapunov_rate_error, random_states
 
 ZOO = Path(__file__).parents[1] / "data" / "zoo" / "example-robot-data"
-# (file, base link, tool frame, tip waypoints (world, m) at 0.5 s and 2.5 s)
+# (file, base link, tool frame, tip waypoints (world, m) at 0.5 s and 2.5 s[, tool axis (tip frame), its
+# directions (world) at those times])
 ARMS = {
     "hextilt5": ("hextilt_flying_arm_5.urdf", "hextilt__base_link", "flying_arm_5__gripper",
                  [[0.15, 0.0, -0.2], [0.62, 0.28, 0.15]]),
     "borinot2": ("borinot_flying_arm_2.urdf", "borinot__base_link", "flying_arm_2__ee",
                  [[0.2, 0.0, -0.25], [0.7, 0.3, 0.1]]),
+    # the gripper's x axis pointed too: five equations for the five joints
+    "hextilt5_axis": ("hextilt_flying_arm_5.urdf", "hextilt__base_link", "flying_arm_5__gripper",
+                      [[-0.041, 0.04, -0.246], [0.52, 0.234, 0.042]],
+                      ([1.0, 0.0, 0.0], [[-0.813, -0.557, -0.168], [-0.83, -0.433, -0.35]])),
 }
+POSITION_ARMS = ["borinot2", "hextilt5"]
 COM = MinSnap([0.5, 2.5], [[0.0, 0.0, 0.0], [0.5, 0.2, 0.3]])
 
 
 @pytest.fixture(scope="module", params=sorted(ARMS))
 def arm(request):
-    """(model, ik, reference, targets) of a published arm with a 3-D tip path and a CoM path."""
-    file, base, tip, points = ARMS[request.param]
+    """(model, ik, reference, targets) of a published arm with a 3-D tip path (and a tool axis to
+    point) and a CoM path."""
+    file, base, tip, points, *axis = ARMS[request.param]
+    tool_axis, directions = axis[0] if axis else (None, None)
     model = load_urdf(ZOO / file, base_link=base)
-    ik = TipIK.from_model(model, tip)
-    ref = Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap([0.5, 2.5], points))
+    ik = TipIK.from_model(model, tip, tool_axis=tool_axis)
+    ref = Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap([0.5, 2.5], points),
+                    None if directions is None else MinSnap([0.5, 2.5], directions))
     return model, ik, ref, general_tip_targets(ik, ref)
 
 
@@ -97,7 +106,7 @@ def test_chord_steps_have_the_roots_derivatives_to_their_order(arm):
     model, ik, ref, _ = arm
     plan = ik.plan(ref, np.linspace(0.0, 3.0, 301))
     t = ca.SX.sym("t")
-    _, v, _, _ = task(ref, t, _wobbled_thrust(model, ref, t))
+    _, v, _, _ = task(ref, t, _wobbled_thrust(model, ref, t), plan.axis_basis)
     root = ik.solver(plan.start(t, v), v)
     exact = ca.Function("root", [t, ref.symbol], [root])
     flow = Flow(t, [], ca.SX.zeros(0, 1))
@@ -130,7 +139,7 @@ def test_redundancy_is_resolved_nearest_to_the_nominal_posture(arm):
     target, the gradient of 1/2 |r - r_nom|^2 is normal to the solution manifold (KKT: N^T (r - r_nom)
     = 0 for N spanning null(J)), and the posture is a local minimum there."""
     model, ik, ref, _ = arm
-    if ik.free_heading:
+    if not ik.n_multipliers:
         pytest.skip("square task: no redundancy")
     plan = ik.plan(ref, np.linspace(0.0, 3.0, 31))
     for z, v in zip(plan.solutions, plan.tasks):
@@ -220,8 +229,10 @@ def test_lyapunov_rate_with_general_tip_targets(arm, kind, retraction):
     np.testing.assert_allclose(dV, design, rtol=1e-8, atol=1e-8 * np.abs(design).max())
 
 
+@pytest.mark.parametrize("arm", POSITION_ARMS, indirect=True)
 def test_closed_loop_tracks_com_and_tip(arm):
-    """From initial offsets with default gains, a CoM path and a 3-D tip path: final errors <= 1e-6 m."""
+    """From initial offsets with default gains, a CoM path and a 3-D tip path: final errors <= 1e-6 m
+    (with the tool axis too: tests/control/test_tip_axis.py)."""
     model, ik, ref, targets = arm
     c = make_controller(model, ref, targets=targets)
     x0 = _start(model, ref, targets, [0.05, -0.04, 0.03], [0.1, -0.1, 0.1], 0.05)
@@ -236,6 +247,7 @@ def _reference(model, tip_points, times=(0.5, 2.5)):
     return Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap(list(times), tip_points))
 
 
+@pytest.mark.parametrize("arm", POSITION_ARMS, indirect=True)
 def test_bad_tasks_raise_named_errors(arm, hexrotor):
     model, ik, _, _ = arm
     start = ARMS["borinot2" if ik.free_heading else "hextilt5"][3][0]

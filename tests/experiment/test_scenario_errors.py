@@ -18,6 +18,10 @@ GOOD = {
 }
 
 
+TIP = GOOD["reference"] + "tip_times = [0.0, 2.0]\ntip_points = [[0.25, 0, -0.35], [0.75, 0.2, -0.05]]\n"
+HEXTILT = '[model]\npreset = "hextilt-arm5"\ntip_frame = "flying_arm_5__gripper"\n'
+
+
 def text(**replace):
     parts = dict(GOOD, **replace)
     return "".join(parts.values())
@@ -69,6 +73,20 @@ CASES = {
         r"reference.joint_values: t = 1.\d+ s: the reference of joint 'shoulder' is 1.60\d+, outside its limits \[-1.6, 1.6\]",
     ),
     "joint_friction_not_bool": (text(top=GOOD["top"] + "[plant]\njoint_friction = 1\n"), r"plant.joint_friction: must be true or false"),
+    "tip_axis_not_unit": (text(reference=TIP + "tip_axis = [[0, 0, 1], [1, 1, 0]]\n"),
+                          r"reference.tip_axis\[1\]: must be a unit vector, got norm 1.41421"),
+    "tip_axis_count": (text(reference=TIP + "tip_axis = [[0, 0, 1], [0, 0, 1], [1, 0, 0]]\n"),
+                       r"reference.tip_axis: has 3 axes but reference.tip_times has 2 \(or give one axis, held\)"),
+    "tip_axis_without_tip": (text(reference=GOOD["reference"] + "tip_axis = [0, 0, 1]\n"),
+                             r"reference.tip_axis: applies with tip_times and tip_points only"),
+    "tip_frame_axis_without_tip_axis": (text(model='[model]\npreset = "hexrotor-arm"\ntip_frame_axis = [1, 0, 0]\n',
+                                             reference=TIP), r"model.tip_frame_axis: applies with reference.tip_axis only"),
+    "tip_frame_axis_not_unit": (text(model='[model]\npreset = "hexrotor-arm"\ntip_frame_axis = [0, 0, 0.5]\n',
+                                     reference=TIP + "tip_axis = [0, 0, -1]\n"), r"model.tip_frame_axis: must be a unit vector"),
+    "tip_axis_planar_arm": (text(reference=TIP + "tip_axis = [0, 0, -1]\n"),
+                            r"reference.tip_axis: frame 'tip' cannot point its axis \[0.0, 0.0, 1.0\] .* give 3 of the 5"),
+    "tip_axis_turns_too_far": (text(model=HEXTILT, reference=TIP + "tip_axis = [[1, 0, 0], [-0.998, 0.0628, 0]]\n"),
+                               r"reference.tip_axis: t = 1.\d+ s: the axis interpolated between the given ones shrinks"),
 }
 
 

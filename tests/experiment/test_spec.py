@@ -48,6 +48,9 @@ def test_scenarios_are_frozen_and_compare_by_content():
     (lambda: ReferenceSpec(com=Waypoints([0.0, 1.0], [[0, 0, 0]])), r"reference.com_points: has 1 entries but reference.com_times has 2"),
     (lambda: ReferenceSpec(com=Samples(np.arange(5.0), np.zeros((5, 3)))), r"reference.com_times: a sampled trajectory needs at least 8"),
     (lambda: ReferenceSpec(com=REF.com, tip=REF.com, joints=Waypoints([0, 1], [[0], [0]])), r"cannot be given with tip tracking"),
+    (lambda: ReferenceSpec(com=REF.com, tip=Samples(np.arange(8.0), np.zeros((8, 3))), tip_axis=[[0, 0, 1]] * 8),
+     r"reference.tip_axis: one axis per tip time needs tip_times and tip_points; with samples give one axis, held"),
+    (lambda: ReferenceSpec(com=REF.com, tip=REF.com, tip_axis=[0, 0, 1, 0]), r"reference.tip_axis: must have 3 entries, got 4"),
     (lambda: ActuatorSpec(time_constant=-0.1), r"actuators.time_constant: must not be negative"),
     (lambda: ActuatorSpec(layout="hex", kt=1e-5), r"actuators.arm_length: missing key"),
 ])

@@ -67,21 +67,25 @@ class Flow:
 @dataclass(frozen=True, eq=False)
 class Reference:
     """Desired system CoM (world, m), heading (yaw of the base x axis, rad), joints (rad) and
-    optionally tool tip (world, m), as minimum-snap splines of t.
+    optionally tool tip (world, m) and the tool's axis (world; the spline is normalized where it
+    is used), as minimum-snap splines of t.
 
     Their waypoint values are parameters: ``symbol`` stands for them in every expression (so a
     compiled loop serves any waypoints at the same times) and ``values`` holds the given ones.
-    The layout of both is com, yaw, joints, tip, each spline's points column-major (m x d).
+    The layout of both is com, yaw, joints, tip, tip_axis, each spline's points column-major (m x d).
     """
 
     com: MinSnap
     yaw: MinSnap
     joints: MinSnap
     tip: MinSnap | None = None
+    tip_axis: MinSnap | None = None
 
     def __post_init__(self):
+        if self.tip_axis is not None and self.tip is None:
+            raise ArgumentError("Reference: a tip_axis needs a tip")
         offsets, k = {}, 0
-        for name in ("com", "yaw", "joints", "tip"):
+        for name in ("com", "yaw", "joints", "tip", "tip_axis"):
             spline = getattr(self, name)
             if spline is not None:
                 offsets[name] = (k, k + spline.points.size)
@@ -124,6 +128,9 @@ class Reference:
 
     def tip_expr(self, t):
         return self.tip.expr(t, self._points("tip"))
+
+    def tip_axis_expr(self, t):
+        return self.tip_axis.expr(t, self._points("tip_axis"))
 
 
 @dataclass(frozen=True)

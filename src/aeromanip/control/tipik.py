@@ -9,10 +9,24 @@ satisfy (61) about the system CoM (ERRATA §9):
 
     e(r, phi) = t(r) - c(r) - Rz(phi)^T v = 0,    v = R_h^T (y_d - x_d)  (m, heading frame),
 
-with ``t(r)`` the tip and ``c(r)`` the system CoM in the base frame. When the arm alone cannot move
-the tip in three dimensions (a planar arm: the preset, Borinot's), ``phi`` is an unknown, which is
-(59)-(60) in general form; otherwise ``phi = 0`` and the attitude keeps the heading. Redundancy
-(more unknowns ``y`` than the three equations) is resolved by the posture objective
+with ``t(r)`` the tip and ``c(r)`` the system CoM in the base frame.
+
+The tool's axis (optional). With a unit vector ``a_t`` in the tip frame and a desired direction
+``d(t)`` (world, the reference's spline normalized), the tool axis in the heading frame
+``a(r, phi) = Rz(phi) R_t(r) a_t`` must lie along ``d_h = R_h^T d``: two more equations
+
+    L a . u1 = 0,    L a . u2 = 0,    u1 = k x d_h,  u2 = d_h x u1,
+
+with ``k`` a fixed direction chosen before flight as far as possible from ``d_h`` along the path
+(at least 30 degrees; then u1, u2 span the plane normal to d_h) and the reach ``L`` (m) scaling the
+rows like the tip's; ``a . d_h > 0`` picks the tool pointing along d, not against it. The task
+vector is then ``v = (R_h^T (y_d - x_d), d_h, k)``.
+
+When the joints alone cannot serve the task (three equations, or five with the axis: a planar arm
+such as the preset's or Borinot's for the tip; the hextilt arm for its gripper's z axis, which its
+fifth joint only spins about), ``phi`` is an unknown, which is (59)-(60) in general form; otherwise
+``phi = 0`` and the attitude keeps the heading. Redundancy (more unknowns ``y`` than equations) is
+resolved by the posture objective
 
     f(y) = 1/2 |r - r_nom|^2 + 1/2 phi^2 + sum_i k ((r_i - (hi_i - delta))_+^8 + ((lo_i + delta) - r_i)_+^8) / delta^8
 
@@ -23,10 +37,11 @@ order only if they are C^4 along the run. With a 4th power (C^3) the torques' ra
 joint entered the band, and that step's integration error broke dV/dt = V_dot_design there.
 The solution is the root ``z* = (y*, lambda*)`` of the optimality conditions (KKT)
 
-    F(z, v) = (grad f(y) + J(y, v)^T lambda, e(y, v)) = 0,    J = de/dy (3 x dim y).
+    F(z, v) = (grad f(y) + J(y, v)^T lambda, e(y, v)) = 0,    J = de/dy (dim e x dim y).
 
-A square task (dim y = 3: the planar arms with phi) has no redundancy: ``y*`` solves (61) exactly
-and the conditions are ``F = e`` with ``z = y``, no multipliers.
+A square task (dim y = dim e: the planar arms with phi; the hextilt arm pointing its gripper's x
+axis) has no redundancy: ``y*`` solves e = 0 exactly and the conditions are ``F = e`` with
+``z = y``, no multipliers.
 
 Why a rootfinder (route A of the issue) and not the IK as a controller state (route B). ``z*`` is
 a CasADi ``rootfinder`` (``fast_newton``) called in the SX graph of the law. Route B would add IK
@@ -58,8 +73,9 @@ reference at the nominal thrust ``b_d = m (p_d'' + g e3)``, computed before flig
 (:meth:`TipIK.plan`) and interpolated in t. The start does not change the root Newton converges
 to, only which one; the root's derivatives do not depend on it. Planning is also the feasibility
 check: a tip path out of reach, through a singular arm configuration or beyond a joint limit
-raises :class:`TipError` with the time, the distance and the joint. During the run the law
-monitors the IK residual and the smallest singular value of J (checks ``tip_ik``,
+raises :class:`TipError` with the time, the distance and the joint (:class:`TipAxisError` for the
+axis). During the run the law monitors the IK residual and the smallest singular value of J (for
+five rows a lower bound within a factor sqrt(5): :func:`singular_margin`; checks ``tip_ik``,
 ``tip_singular``).
 """
 
@@ -85,13 +101,33 @@ MAX_RESIDUAL = 1e-8  # |F|_inf above which the IK counts as failed (m, or rad fo
 MIN_SINGULAR = 0.01  # smallest singular value of J relative to the arm's reach (m/rad per m)
 MAX_STEP = 0.5  # rad: largest distance of a solution from its start (planned or predicted) before it counts as a jump
 PLAN_STEP = 0.01  # s: default spacing of the planning samples
+UNIT_TOL = 1e-3  # |norm - 1| accepted for a given unit vector (0.7071 is one); it is normalized
+MIN_AXIS_NORM = 0.5  # of the tip axis spline between unit vectors (before it is normalized)
+MIN_AXIS_BASIS = 0.5  # |k x d| along the planned path: the axis equations' basis (module docstring)
+GENERIC_DIRECTION = np.array([0.3, -0.5, 0.81]) / np.linalg.norm([0.3, -0.5, 0.81])  # k for the rank test
 DERIVATIVE_ORDER = 2  # time derivatives the laws take of R_d, r_d: the chord steps on the frozen root
 
 
-def smallest_singular_value(J):
-    """Smallest singular value of a 3 x k CasADi matrix (k >= 3), from the eigenvalues of J J^T in
-    closed form (trigonometric solution of the characteristic cubic)."""
+class TipAxisError(TipError):
+    """Tracking the tool axis is impossible: no unit vector, or an arm without the joints for it."""
+
+
+def _axis_basis(directions):
+    """The direction ``k`` (unit, from the axes and the diagonals of a cube) farthest from every
+    row of ``directions`` (unit vectors), and its margin ``min |k x d|``."""
+    cube = np.array([[i, j, l] for i in (-1, 0, 1) for j in (-1, 0, 1) for l in (-1, 0, 1) if (i, j, l) > (0, 0, 0)], float)
+    cube /= np.linalg.norm(cube, axis=1, keepdims=True)
+    margins = np.linalg.norm(np.cross(cube[:, None, :], np.asarray(directions)[None, :, :]), axis=2).min(axis=1)
+    return cube[np.argmax(margins)], float(margins.max())
+
+
+def singular_margin(J):
+    """The smallest singular value of an m x k CasADi matrix (m <= k): for m = 3 exactly, from the
+    eigenvalues of J J^T in closed form (trigonometric solution of the characteristic cubic); for
+    other m the lower bound ``1/sqrt(tr((J J^T)^-1))``, within a factor sqrt(m) of it."""
     A = J @ J.T
+    if J.size1() != 3:
+        return 1 / ca.sqrt(ca.trace(ca.inv(A)))
     q = (A[0, 0] + A[1, 1] + A[2, 2]) / 3
     off = A[0, 1] ** 2 + A[0, 2] ** 2 + A[1, 2] ** 2
     p = ca.sqrt(((A[0, 0] - q) ** 2 + (A[1, 1] - q) ** 2 + (A[2, 2] - q) ** 2 + 2 * off) / 6)
@@ -101,12 +137,19 @@ def smallest_singular_value(J):
     return ca.sqrt(ca.fmax(q + 2 * p * ca.cos(angle + 2 * np.pi / 3), 0))
 
 
-def task(reference, t, b_d):
+def task(reference, t, b_d, axis_basis=None):
     """``(R_h, v, w, s)``: the heading attitude of (43) for thrust ``b_d`` (N), the tip offset
-    ``w = y_d - x_d`` (world, m), ``v = R_h^T w`` and ``s = |c3 x h|`` (the heading's margin)."""
+    ``w = y_d - x_d`` (world, m), the task ``v`` and ``s = |c3 x h|`` (the heading's margin).
+
+    ``v = R_h^T w``, and with a tool axis reference ``v = (R_h^T w, R_h^T d, k)``: ``d`` the desired
+    axis (world, normalized), ``k`` the direction ``axis_basis`` (heading frame) that spans the
+    plane normal to d with it (module docstring)."""
     R_h, _, s = desired_attitude(b_d, reference.yaw_expr(t))
     w = reference.tip_expr(t) - reference.com_expr(t)
-    return R_h, R_h.T @ w, w, s
+    if reference.tip_axis is None:
+        return R_h, R_h.T @ w, w, s
+    d = reference.tip_axis_expr(t)
+    return R_h, ca.vertcat(R_h.T @ w, R_h.T @ d / ca.norm_2(d), ca.DM(axis_basis)), w, s
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +161,7 @@ class TipPlan:
     solutions: np.ndarray
     tasks: np.ndarray
     sensitivities: np.ndarray
+    axis_basis: np.ndarray | None = None  # k of the task with a tool axis (heading frame)
 
     def start(self, t, v):
         """Newton's start for the task ``v`` at time ``t`` (CasADi): the solution interpolated in t
@@ -127,7 +171,8 @@ class TipPlan:
             return ca.DM(self.solutions[0]) + ca.DM(self.sensitivities[0]) @ (v - ca.DM(self.tasks[0]))
         table = np.hstack([self.solutions, self.tasks, self.sensitivities.reshape(self.times.size, -1, order="F")])
         row = ca.interpolant("tip_start", "linear", [self.times], table.ravel())(ca.fmin(ca.fmax(t, self.times[0]), self.times[-1]))
-        return row[:k] + ca.reshape(row[k + 3 :], k, 3) @ (v - row[k : k + 3])
+        m = self.tasks.shape[1]
+        return row[:k] + ca.reshape(row[k + m :], k, m) @ (v - row[k : k + m])
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,9 +181,10 @@ class TipIK:
 
     ``solver`` is the rootfinder ``(z0, v) -> z*`` (angles within half a turn of the start ``z0``);
     ``conditions`` and ``conditions_jacobian`` are ``F(z, v)`` and ``F_z(z, v)``; ``diagnostics`` gives
-    ``(|F|_inf, sigma_min(J))`` at ``(z, v)``; ``sensitivity`` is the implicit-function derivative
-    ``dz*/dv = -F_z^{-1} F_v``; ``reach`` is the largest tip distance from the system CoM (m) over
-    sampled postures within the limits, for messages and to scale the singularity margin.
+    ``(|F|_inf, singular_margin(J), a . d_h)`` at ``(z, v)`` (the last 1 without a tool axis);
+    ``sensitivity`` is the implicit-function derivative ``dz*/dv = -F_z^{-1} F_v``; ``reach`` is the
+    largest tip distance from the system CoM (m) over sampled postures within the limits, for
+    messages and to scale the singularity margin; ``tool_axis`` the pointed axis (tip frame) or None.
     """
 
     model: Model
@@ -148,6 +194,7 @@ class TipIK:
     lower: np.ndarray
     upper: np.ndarray
     reach: float
+    tool_axis: np.ndarray | None
     solver: ca.Function
     conditions: ca.Function
     conditions_jacobian: ca.Function
@@ -160,21 +207,37 @@ class TipIK:
         return self.model.n + self.free_heading
 
     @property
+    def singular_words(self) -> str:
+        """What :func:`singular_margin` of the task Jacobian is, for messages."""
+        exact = self.tool_axis is None
+        return (f"{'smallest singular value' if exact else 'lower bound of the smallest singular value'} of the tip"
+                f"{'' if exact else ' and axis'} Jacobian")
+
+    @property
     def n_multipliers(self) -> int:
         """dim lambda: one per task equation, none for a square task."""
         return self.conditions.nnz_in(0) - self.n_unknowns
 
     @classmethod
-    def from_model(cls, model: Model, tip_frame: str, nominal=None, free_heading: bool | None = None) -> "TipIK":
+    def from_model(cls, model: Model, tip_frame: str, nominal=None, free_heading: bool | None = None,
+                   tool_axis=None) -> "TipIK":
         """Build the IK for ``model``'s frame ``tip_frame``; ``nominal`` posture (rad; default the
-        middle of each joint's limits, 0 without limits). ``free_heading`` (default: exactly when
-        the joints alone cannot move the tip in three dimensions) lets the IK choose phi.
+        middle of each joint's limits, 0 without limits). ``tool_axis`` (a unit vector in the tip
+        frame) adds the pointing task: that axis along a desired direction (module docstring).
+        ``free_heading`` (default: exactly when the joints alone cannot serve the task) lets the IK
+        choose phi.
 
-        Raises :class:`TipError` if the frame is unknown or the arm cannot serve a 3-D tip task.
+        Raises :class:`TipError` if the frame is unknown or the arm cannot serve a 3-D tip task,
+        :class:`TipAxisError` if ``tool_axis`` is no unit vector or the arm cannot point it too.
         """
         n = model.n
         if tip_frame not in model.frame_names:
             raise TipError(f"no frame '{tip_frame}' in the model (frames: {', '.join(model.frame_names)})")
+        if tool_axis is not None:
+            tool_axis = np.asarray(tool_axis, float).ravel()
+            if tool_axis.shape != (3,) or not abs(np.linalg.norm(tool_axis) - 1) <= UNIT_TOL:
+                raise TipAxisError(f"the tool axis must be a unit vector of 3 numbers (tip frame), got {tool_axis}")
+            tool_axis = tool_axis / np.linalg.norm(tool_axis)
         lower = np.array([j.lower for j in model.joints], float)
         upper = np.array([j.upper for j in model.joints], float)
         finite = np.isfinite(lower) & np.isfinite(upper)
@@ -184,25 +247,41 @@ class TipIK:
         if nominal.shape != (n,):
             raise TipError(f"nominal posture: expected {n} angles ({', '.join(model.joint_names)}), got {nominal.size}")
 
-        r, phi, v = ca.SX.sym("r", n), ca.SX.sym("phi"), ca.SX.sym("v", 3)
-        rel = model.f_frame_pose(tip_frame)(r)[:3, 3] - model.f_com(r)
+        r, phi = ca.SX.sym("r", n), ca.SX.sym("phi")
+        pose = model.f_frame_pose(tip_frame)(r)
+        rel = pose[:3, 3] - model.f_com(r)
         rng = np.random.default_rng(0)
         lo, hi = np.where(np.isfinite(lower), lower, -np.pi), np.where(np.isfinite(upper), upper, np.pi)
         samples = rng.uniform(lo, hi, (200, n))
-        # rank of the tip's motion about the CoM at generic postures, without and with phi (at e = 0)
-        J_phi = ca.jacobian(rot_z(phi).T @ v, phi)
-        generic = ca.Function("generic", [r], [rel, ca.jacobian(rel, r), ca.substitute(J_phi, ca.vertcat(phi, v), ca.vertcat(0, rel))])
-        ranks = [(np.linalg.matrix_rank(np.array(Jr), tol=1e-9), np.linalg.matrix_rank(np.hstack([np.array(Jr), np.array(Jp)]), tol=1e-9))
-                 for _, Jr, Jp in (generic(s) for s in samples[:20])]
-        if max(b for _, b in ranks) < 3:
+        reach = max(float(a) for a in ca.Function("distance", [r], [ca.norm_2(rel)]).map(len(samples))(samples.T).full().ravel())
+
+        # the task e(r, phi, v) = 0 (module docstring), v = (R_h^T w [, d_h, k])
+        v = ca.SX.sym("v", 3 if tool_axis is None else 9)
+        e = rel - rot_z(phi).T @ v[:3]
+        if tool_axis is not None:
+            a = rot_z(phi) @ pose[:3, :3] @ ca.DM(tool_axis)  # the tool axis in the heading frame
+            d, k = v[3:6], v[6:9]
+            u1 = ca.cross(k, d)
+            e = ca.vertcat(e, reach * ca.dot(a, u1), reach * ca.dot(a, ca.cross(d, u1)))
+        # ranks of the task at generic postures (at e = 0), without and with phi: 3 rows for the tip, all
+        generic_v = ca.vertcat(rel, *([] if tool_axis is None else [pose[:3, :3] @ ca.DM(tool_axis), ca.DM(GENERIC_DIRECTION)]))
+        J_r, J_phi = (ca.substitute(ca.jacobian(e, x), ca.vertcat(phi, v), ca.vertcat(0, generic_v)) for x in (r, phi))
+        generic = ca.Function("generic", [r], [J_r, J_phi])
+        ranks = np.array([[np.linalg.matrix_rank(M[rows], tol=1e-9) for rows in (slice(0, 3), slice(None)) for M in (Jr, np.hstack([Jr, Jp]))]
+                          for Jr, Jp in ((np.array(A), np.array(B)) for A, B in (generic(s) for s in samples[:20]))]).max(axis=0)
+        if ranks[1] < 3:
             raise TipError(f"frame '{tip_frame}' cannot be moved in three dimensions about the system CoM by the joints "
                            f"({', '.join(model.joint_names) or 'none'}) and a rotation about the thrust axis")
+        if ranks[3] < e.numel():
+            raise TipAxisError(f"frame '{tip_frame}' cannot point its axis {tool_axis.tolist()} along a desired direction while "
+                               f"placing its origin: the joints ({', '.join(model.joint_names)}) and a rotation about the thrust "
+                               f"axis give {ranks[3]} of the {e.numel()} dimensions of the task")
         if free_heading is None:
-            free_heading = bool(max(a for a, _ in ranks) < 3)
-        reach = max(float(ca.norm_2(generic(s)[0])) for s in samples)
+            free_heading = bool(ranks[2] < e.numel())
+        if not free_heading:
+            e = ca.substitute(e, phi, 0)
 
         y = ca.vertcat(r, phi) if free_heading else r
-        e = rel - (rot_z(phi).T @ v if free_heading else v)
         J = ca.jacobian(e, y)
         f = 0.5 * ca.sumsqr(r - nominal) + (0.5 * phi**2 if free_heading else 0)
         for i in np.flatnonzero(np.isfinite(lower)):
@@ -214,7 +293,9 @@ class TipIK:
         else:
             lam = ca.SX.sym("lambda", e.numel())
             z, F = ca.vertcat(y, lam), ca.vertcat(ca.gradient(f, y) + J.T @ lam, e)
-        sigma = smallest_singular_value(J)
+        alignment = ca.dot(a, v[3:6]) if tool_axis is not None else ca.DM(1)
+        if not free_heading:
+            alignment = ca.substitute(alignment, phi, 0)
         conditions = ca.Function("tip_conditions", [z, v], [F], ["z", "v"], ["F"])
         conditions_jacobian = ca.Function("tip_conditions_jacobian", [z, v], [ca.jacobian(F, z)], ["z", "v"], ["F_z"])
         newton = ca.rootfinder("tip_newton", "fast_newton", conditions,
@@ -227,10 +308,11 @@ class TipIK:
         root = newton(z0, v)
         turns = ca.floor((root - z0) / (2 * np.pi) + 0.5)
         solver = ca.Function("tip_ik", [z0, v], [root - 2 * np.pi * ca.DM(periodic.astype(float)) * turns], ["z0", "v"], ["z"])
-        diagnostics = ca.Function("tip_diagnostics", [z, v], [ca.norm_inf(F), sigma], ["z", "v"], ["residual", "sigma"])
+        diagnostics = ca.Function("tip_diagnostics", [z, v], [ca.norm_inf(F), singular_margin(J), alignment], ["z", "v"],
+                                  ["residual", "sigma", "alignment"])
         sensitivity = ca.Function("tip_sensitivity", [z, v], [-ca.solve(ca.jacobian(F, z), ca.jacobian(F, v))])
-        return cls(model, tip_frame, nominal, bool(free_heading), lower, upper, reach, solver, conditions, conditions_jacobian,
-                   diagnostics, sensitivity)
+        return cls(model, tip_frame, nominal, bool(free_heading), lower, upper, reach, tool_axis, solver, conditions,
+                   conditions_jacobian, diagnostics, sensitivity)
 
     def chord(self, z_root, v_root, v, steps: int = DERIVATIVE_ORDER):
         """``steps`` chord steps ``z <- z - A^{-1} F(z, v)`` from ``z_root`` with the Newton matrix
@@ -252,6 +334,10 @@ class TipIK:
         ``b_d = m (p_d'' + g e3)``, by continuation from the solution nearest to the heading
         attitude and the nominal posture at ``times[0]``.
 
+        With a tool axis it also chooses the direction ``k`` (``axis_basis``) farthest from the
+        desired axis along the path, and raises :class:`TipAxisError` if the axis turns too far for
+        one (or the reference has no axis, or the IK none), or a solution points the tool against it.
+
         Raises :class:`TipError` at the first time where the target is out of reach (Newton finds
         no root near the previous one), the arm is near a singular configuration (sigma_min(J) <
         MIN_SINGULAR reach) or a joint leaves its limits; the message names the time, the tip's
@@ -260,36 +346,55 @@ class TipIK:
         times = np.asarray(times, float).ravel()
         if times.size < 1 or np.any(np.diff(times) <= 0):
             raise TipError("planning times must be increasing")
+        if (reference.tip_axis is None) != (self.tool_axis is None):
+            raise TipAxisError("the reference has a tip axis but the IK no tool axis" if self.tool_axis is None else
+                               "the IK points a tool axis but the reference has no tip axis")
         m, g = self.model.total_mass, self.model.gravity
         t = ca.SX.sym("t")
         p_d = reference.com_expr(t)
         b_d = m * (ca.jacobian(ca.jacobian(p_d, t), t) + ca.DM([0, 0, g]))
-        _, v, w, _ = task(reference, t, b_d)
-        tv = ca.Function("task", [t, reference.symbol], [v, ca.norm_2(w)])
-        vs, dists = (np.array(a) for a in tv.map(times.size)(times.reshape(1, -1), reference.values))
+        _, v, w, _ = task(reference, t, b_d, np.zeros(3))
+        spline = ca.norm_2(reference.tip_axis_expr(t)) if reference.tip_axis is not None else 1
+        tv = ca.Function("task", [t, reference.symbol], [v, ca.norm_2(w), spline])
+        vs, dists, norms = (np.array(a) for a in tv.map(times.size)(times.reshape(1, -1), reference.values))
         dists = dists.ravel()
+        basis = None
+        if self.tool_axis is not None:
+            norms = norms.ravel()
+            if not norms.min() >= MIN_AXIS_NORM:
+                i = int(np.argmin(norms))
+                raise TipAxisError(f"t = {times[i]:.4f} s: the axis interpolated between the given ones shrinks to "
+                                   f"{norms[i]:.3f}: consecutive axes are too far apart (about 120 degrees or more)")
+            basis, margin = _axis_basis(vs[3:6].T)
+            if margin < MIN_AXIS_BASIS:
+                raise TipAxisError(f"the desired tool axis turns too far over the path: every direction comes within "
+                                   f"{np.degrees(np.arcsin(margin)):.1f} degrees of it (at least "
+                                   f"{np.degrees(np.arcsin(MIN_AXIS_BASIS)):.0f} needed for the axis equations)")
+            vs[6:9] = basis[:, None]
         solve, diag = self.solver, self.diagnostics
         n, k = self.model.n, self.n_unknowns
 
         def newton(seed, vk):
             z = np.array(solve(seed, vk)).ravel()
-            res, sig = (float(a) for a in diag(z, vk))
-            return z, res, sig
+            res, sig, alignment = (float(a) for a in diag(z, vk))
+            return z, res, sig, alignment
 
         z = self._start(vs[:, 0], newton)
         if z is None:
             raise TipError(self._out_of_reach(times[0], dists[0]))
         solutions = []
         for i, ti in enumerate(times):
-            z_new, res, sig = newton(z, vs[:, i])
+            z_new, res, sig, alignment = newton(z, vs[:, i])
             if not res <= MAX_RESIDUAL:
                 raise TipError(self._out_of_reach(ti, dists[i]))
             if i and (jump := np.abs(z_new[:k] - z[:k]).max()) > MAX_STEP:
                 raise TipError(f"t = {ti:.4f} s: the tip target is {dists[i]:.4f} m from the CoM target and the IK solution "
                                f"jumps by {jump:.3f} rad since t = {times[i - 1]:.4f} s: a singular configuration lies between")
-            if sig < MIN_SINGULAR * self.reach:
+            if not alignment > 0:
+                raise TipAxisError(f"t = {ti:.4f} s: the IK points the tool axis against the desired one")
+            if not sig >= MIN_SINGULAR * self.reach:
                 raise TipError(f"t = {ti:.4f} s: the tip target is {dists[i]:.4f} m from the CoM target and puts the arm "
-                               f"near a singular configuration (smallest singular value of the tip Jacobian {sig:.2e} m/rad)")
+                               f"near a singular configuration ({self.singular_words} {sig:.2e} m/rad)")
             bad = np.flatnonzero((z_new[:n] < self.lower) | (z_new[:n] > self.upper))
             if bad.size:
                 j = bad[0]
@@ -299,16 +404,18 @@ class TipIK:
             z = z_new
             solutions.append(z)
         sens = np.array([np.array(self.sensitivity(zi, vs[:, i])) for i, zi in enumerate(solutions)])
-        return TipPlan(times, np.array(solutions), vs.T, sens)
+        return TipPlan(times, np.array(solutions), vs.T, sens, basis)
 
     def _out_of_reach(self, t, dist) -> str:
-        return (f"t = {t:.4f} s: the tip target is {dist:.4f} m from the CoM target, out of the arm's reach "
+        what = "the tip and its axis" if self.tool_axis is not None else "the tip"
+        return (f"t = {t:.4f} s: the tip target is {dist:.4f} m from the CoM target, out of the arm's reach for {what} "
                 f"(at most about {self.reach:.4f} m; no IK solution continues the previous one)")
 
     def _start(self, v, newton):
-        """The converged root within the limits nearest to the heading attitude and the nominal
-        posture (|phi| + |r - r_nom|, angles wrapped), from seeds at the nominal posture and random
-        ones within the limits; None if none converges."""
+        """The converged root within the limits (the tool along its desired axis, not against it)
+        nearest to the heading attitude and the nominal posture (|phi| + |r - r_nom|, angles
+        wrapped), from seeds at the nominal posture and random ones within the limits; None if none
+        converges."""
         n, k = self.model.n, self.n_unknowns
         rng = np.random.default_rng(1)
         lo, hi = np.where(np.isfinite(self.lower), self.lower, -np.pi), np.where(np.isfinite(self.upper), self.upper, np.pi)
@@ -318,8 +425,8 @@ class TipIK:
         for r0 in postures:
             for phi0 in headings:
                 seed = np.r_[r0, [] if phi0 is None else [phi0], np.zeros(self.n_multipliers)]
-                z, res, _ = newton(seed, v)
-                if not res <= MAX_RESIDUAL or np.any(z[:n] < self.lower) or np.any(z[:n] > self.upper):
+                z, res, _, alignment = newton(seed, v)
+                if not (res <= MAX_RESIDUAL and alignment > 0) or np.any(z[:n] < self.lower) or np.any(z[:n] > self.upper):
                     continue
                 cost = np.linalg.norm(np.angle(np.exp(1j * (z[:n] - self.nominal)))) + abs(np.angle(np.exp(1j * z[n:k]))).sum()
                 if cost < best_cost - 1e-9:
@@ -329,20 +436,21 @@ class TipIK:
 
 def general_tip_targets(ik: TipIK, reference, times=None):
     """``targets(t, b_d, flow) -> (R_d, r_d, checks)`` for both laws: ``R_d = R_h Rz(phi*)``,
-    ``r_d = r*`` from the IK root (module docstring), its start interpolated from ``ik.plan``.
+    ``r_d = r*`` from the IK root, frozen along ``flow`` and refined by chord steps (module
+    docstring), its start interpolated from ``ik.plan``.
 
     ``times`` (s) are the planning samples; default every PLAN_STEP over the span of the
     reference's splines (outside it the reference holds). Raises :class:`TipError` if the tip path
     is infeasible (see :meth:`TipIK.plan`).
     """
     if times is None:
-        splines = [reference.com, reference.yaw, reference.tip]
+        splines = [s for s in (reference.com, reference.yaw, reference.tip, reference.tip_axis) if s is not None]
         t0, t1 = min(s.times[0] for s in splines), max(s.times[-1] for s in splines)
         times = np.linspace(t0, t1, int(np.ceil((t1 - t0) / PLAN_STEP)) + 1)
     plan = ik.plan(reference, times)
 
     def targets(t, b_d, flow):
-        R_h, v, w, heading_sine = task(reference, t, b_d)
+        R_h, v, w, heading_sine = task(reference, t, b_d, plan.axis_basis)
         start = plan.start(t, v)
         k = start.numel()
         frozen = flow.freeze(ca.vertcat(ik.solver(start, v), v))
@@ -351,12 +459,12 @@ def general_tip_targets(ik: TipIK, reference, times=None):
         step = ca.norm_inf(z_root[: ik.n_unknowns] - start[: ik.n_unknowns])
         r_d, phi = ik.split(z)
         R_d = R_h @ rot_z(phi) if ik.free_heading else R_h
-        residual, sigma = ik.diagnostics(z_root, v_root)
+        residual, sigma, _ = ik.diagnostics(z_root, v_root)
         checks = [
             (Check("tip_ik", "the tip IK found no solution (residual {value:.2e}): the tip target is out of reach "
                              "or the branch was lost"), MAX_RESIDUAL - residual, residual),
-            (Check("tip_singular", "the arm is near a singular configuration (smallest singular value of the tip "
-                                   "Jacobian {value:.2e} m/rad)"), sigma - MIN_SINGULAR * ik.reach, sigma),
+            (Check("tip_singular", f"the arm is near a singular configuration ({ik.singular_words} {{value:.2e}} m/rad)"),
+             sigma - MIN_SINGULAR * ik.reach, sigma),
             (Check("tip_branch", "the tip IK left the planned branch (its solution is {value:.3f} rad from the planned "
                                  "one): the attitude is too far from the plan's"), MAX_STEP - step, step),
             (Check("heading", "desired thrust axis is parallel to the heading direction (|c3 x h| = {value:.2e})"),

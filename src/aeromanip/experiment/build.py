@@ -20,7 +20,7 @@ import numpy as np
 from aeromanip.control import Controller, GainError, Gains, Reference, make_controller
 from aeromanip.control.core import target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
-from aeromanip.control.tipik import TipIK, general_tip_targets
+from aeromanip.control.tipik import TipAxisError, TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.errors import ArgumentError, SimulationError
 from aeromanip.experiment.checks import check_times, likely_cause, step_stability
@@ -237,19 +237,26 @@ def _build(sc: Scenario) -> Experiment:
     yaw = _spline(spec.yaw, "yaw") if spec.yaw is not None else MinSnap.hold([0.0], "yaw")
     joints = _spline(spec.joints, "joints") if spec.joints is not None else MinSnap.hold(np.zeros(n), "joints")
     tip = _spline(spec.tip, "tip") if spec.tip is not None else None
-    reference = Reference(com, yaw, joints, tip)
+    tip_axis = None
+    if spec.tip_axis is not None:
+        axes = np.array(spec.tip_axis) / np.linalg.norm(spec.tip_axis, axis=1, keepdims=True)
+        tip_axis = MinSnap.hold(axes[0], "tip_axis") if len(axes) == 1 else MinSnap(spec.tip.times, axes, "tip_axis")
+    reference = Reference(com, yaw, joints, tip, tip_axis)
     ts = check_times([p.times for p in (spec.com, spec.joints, spec.tip) if p is not None], sc.duration, sc.dt)
     if spec.joints is not None and n:
         _check_joint_limits(model, _sample(joints, ts), ts, fail)
 
-    tip_ik = branch = targets = None
+    tip_ik = branch = targets = tool_axis = None
     if tip is not None:
         if tip_frame is None:
             fail("model.tip_frame", "tip tracking needs a tip frame")
-        try:
-            tip_ik = PlanarTwoLinkIK.from_model(model, tip_frame)
-        except TipError:  # not the paper's planar arm through the base CoM: the general solver
-            tip_ik = None
+        if tip_axis is not None:  # the closed form places the tip only
+            tool_axis = sc.model.tip_frame_axis or (0.0, 0.0, 1.0)
+        else:
+            try:
+                tip_ik = PlanarTwoLinkIK.from_model(model, tip_frame)
+            except TipError:  # not the paper's planar arm through the base CoM: the general solver
+                pass
         try:
             if tip_ik is not None:  # the closed form (57)-(61)
                 tip_ik.check_reach(ts, np.linalg.norm(_sample(tip, ts) - _sample(com, ts), axis=1))
@@ -259,8 +266,10 @@ def _build(sc: Scenario) -> Experiment:
                 for k in ("c2_sign", "elbow_sign"):
                     if getattr(spec, k) is not None:
                         fail(f"reference.{k}", "applies to the closed form of the planar two-link arm only")
-                tip_ik = TipIK.from_model(model, tip_frame)
+                tip_ik = TipIK.from_model(model, tip_frame, tool_axis=tool_axis)
                 targets = general_tip_targets(tip_ik, reference)  # plans the path: reach, singularities, limits
+        except TipAxisError as e:
+            fail("reference.tip_axis", str(e))
         except TipError as e:
             fail("reference.tip_points", str(e))
 
@@ -272,7 +281,8 @@ def _build(sc: Scenario) -> Experiment:
     plant = _plant(sc, model, fail)
     if sc.plant.engine == "mujoco" and actuators is not None:
         fail("plant.engine", "the MuJoCo engine applies the law's lift and torques; [actuators] are for the aeromanip engine")
-    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, plant, sc.record_dt)
+    loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, sc.plant.joint_friction, plant, sc.record_dt,
+                      tool_axis)
     return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, plant, tip_ik, branch,
                       _initial_state_fn(model, reference, gains, targets))
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from aeromanip.control.tipik import UNIT_TOL
 from aeromanip.errors import Error
 from aeromanip.rotors import RotorLayout
 
@@ -74,6 +75,15 @@ def vector(value, key: str, size: int | None = None) -> Vec:
     if size is not None and len(out) != size:
         _fail(key, f"must have {size} entries, got {len(out)}")
     return out
+
+
+def unit_vector(value, key: str) -> Vec:
+    """``value`` as a tuple of 3 finite numbers of norm 1 (to UNIT_TOL; use it normalized)."""
+    v = vector(value, key, 3)
+    norm = math.sqrt(sum(a * a for a in v))
+    if not abs(norm - 1) <= UNIT_TOL:
+        _fail(key, f"must be a unit vector, got norm {norm:.6g}")
+    return v
 
 
 def _matrix(value, key: str, width: int | None) -> tuple[Vec, ...]:
@@ -139,13 +149,15 @@ class Samples:
 @dataclass(frozen=True)
 class ModelSpec:
     """The vehicle: exactly one of a ``preset`` name, a ``urdf`` or an ``mjcf`` file; optionally the
-    base link (the body whose frame is the base) and the tool frame."""
+    base link (the body whose frame is the base), the tool frame and the tool's axis in it (a unit
+    vector; default z), which ``reference.tip_axis`` points."""
 
     preset: str | None = None
     urdf: str | None = None
     mjcf: str | None = None
     base_link: str | None = None
     tip_frame: str | None = None
+    tip_frame_axis: Vec | None = None
 
     def __post_init__(self):
         given = [k for k in ("preset", "urdf", "mjcf") if getattr(self, k) is not None]
@@ -156,6 +168,8 @@ class ModelSpec:
                 text(getattr(self, k), f"model.{k}")
         if self.preset is not None and self.base_link is not None:
             _fail("model.base_link", "applies to model.urdf and model.mjcf only")
+        if self.tip_frame_axis is not None:
+            object.__setattr__(self, "tip_frame_axis", unit_vector(self.tip_frame_axis, "model.tip_frame_axis"))
 
 
 @dataclass(frozen=True)
@@ -199,7 +213,9 @@ class ControllerSpec:
 class ReferenceSpec:
     """What to track, in the world frame: the system CoM (m), optionally the heading (yaw of the
     base x axis, rad; default 0) and the joints (rad; default: hold zero), or instead of those two
-    the tool tip (m) with the IK branch signs (``c2_sign``, ``elbow_sign``: 1, -1 or None = auto)."""
+    the tool tip (m) with the IK branch signs (``c2_sign``, ``elbow_sign``: 1, -1 or None = auto),
+    and optionally the direction of the tool's axis ``tip_axis``: unit vectors, one per tip time
+    (minimum-snap between them, normalized) or one held throughout."""
 
     com: Waypoints | Samples
     yaw: Waypoints | Samples | None = None
@@ -207,6 +223,7 @@ class ReferenceSpec:
     tip: Waypoints | Samples | None = None
     c2_sign: int | None = None
     elbow_sign: int | None = None
+    tip_axis: Vec | tuple[Vec, ...] | None = None
 
     def __post_init__(self):
         for key, (tk, vk), width in zip(REFERENCE_KEYS, REFERENCE_KEYS.values(), (3, 1, None, 3)):
@@ -216,7 +233,7 @@ class ReferenceSpec:
                     _fail(f"reference.{key}", f"must be Waypoints or Samples, got {type(path).__name__}")
                 object.__setattr__(self, key, path.checked(f"reference.{tk}", f"reference.{vk}", width))
         if self.tip is None:
-            for k in ("c2_sign", "elbow_sign"):
+            for k in ("c2_sign", "elbow_sign", "tip_axis"):
                 if getattr(self, k) is not None:
                     _fail(f"reference.{k}", "applies with tip_times and tip_points only")
         else:
@@ -226,6 +243,22 @@ class ReferenceSpec:
             for k in ("c2_sign", "elbow_sign"):
                 if getattr(self, k) is not None:
                     object.__setattr__(self, k, integer(getattr(self, k), f"reference.{k}", (1, -1), ' or "auto"'))
+            if self.tip_axis is not None:
+                object.__setattr__(self, "tip_axis", self._tip_axis())
+
+    def _tip_axis(self) -> tuple[Vec, ...]:
+        """The checked axes: one row held, or one per tip time."""
+        axes, key = self.tip_axis, "reference.tip_axis"
+        if isinstance(axes, np.ndarray):
+            axes = axes.tolist()
+        if isinstance(axes, (list, tuple)) and axes and not isinstance(axes[0], (list, tuple)):
+            return (unit_vector(axes, key),)
+        rows = tuple(unit_vector(row, f"{key}[{i}]") for i, row in enumerate(_matrix(axes, key, 3)))
+        if not isinstance(self.tip, Waypoints):
+            _fail(key, "one axis per tip time needs tip_times and tip_points; with samples give one axis, held")
+        if len(rows) != len(self.tip.times):
+            _fail(key, f"has {len(rows)} axes but reference.tip_times has {len(self.tip.times)} (or give one axis, held)")
+        return rows
 
 
 @dataclass(frozen=True)
@@ -476,6 +509,8 @@ class Scenario:
             _fail("sensors", f"must be a SensorSpec, got {type(self.sensors).__name__}")
         if self.actuators is not None and not isinstance(self.actuators, ActuatorSpec):
             _fail("actuators", f"must be an ActuatorSpec, got {type(self.actuators).__name__}")
+        if self.model.tip_frame_axis is not None and self.reference.tip_axis is None:
+            _fail("model.tip_frame_axis", "applies with reference.tip_axis only")
         duration = number(self.duration, "duration", positive=True)
         dt = number(self.dt, "dt", positive=True)
         if dt > duration:

@@ -19,9 +19,9 @@ from aeromanip.io import read_text
 _TOP = {"duration", "dt", "control_dt", "record_dt", "model", "controller", "reference", "initial", "actuators", "plant",
         "sensors"}
 _SECTIONS = {
-    "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame"},
+    "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame", "tip_frame_axis"},
     "controller": {"kind", "retraction", "gains", "estimate"},
-    "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | {"c2_sign", "elbow_sign", "samples"},
+    "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | {"c2_sign", "elbow_sign", "samples", "tip_axis"},
     "initial": {"com_offset", "rpy_offset", "joint_offset"},
     "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
     "plant": {"engine", "urdf", "mjcf", "mass_scale", "inertia_scale", "com_shift", "joint_friction", "wind", "payload"},
@@ -92,7 +92,7 @@ def _reference(sec: dict, base: Path) -> ReferenceSpec:
     if "com" not in paths:
         raise ScenarioError("reference.com_points: missing key")
     signs = {k: (None if sec.get(k, "auto") == "auto" else sec[k]) for k in ("c2_sign", "elbow_sign")}
-    return ReferenceSpec(**paths, **signs)
+    return ReferenceSpec(**paths, **signs, tip_axis=sec.get("tip_axis"))
 
 
 def _tables(value, key: str, known, required) -> list[dict]:

@@ -77,11 +77,13 @@ class Trajectory:
     data: dict[str, np.ndarray]
 
 
-def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: Plant | None = None):
+def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: Plant | None = None, tool_axis=None):
     """(Channel, expression) pairs of everything a run records, in column order, at the plant
     state ``x`` (the law's outputs ``out`` may come from a measured one): ``com_*`` is the
     controller's model's CoM there, what the law tracks; ``true_com_*`` the plant's own, when its
-    bodies differ."""
+    bodies differ; with a tip axis reference and ``tool_axis`` (tip frame), the tool's axis
+    ``tip_axis_*`` (world), its reference ``tip_axis_ref_*`` and the angle ``tip_axis_error`` (rad)
+    between them."""
     model = controller.model
     p0, R, r, xi = StateLayout(model.n).split(x)
     o = dict(zip(controller.law.name_out(), out))
@@ -113,6 +115,13 @@ def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: 
     if ref.tip is not None:
         tt = ca.SX.sym("t")
         vector("tip_ref_", "m", ca.Function("tip_ref", [tt, ref.symbol], [ref.tip_expr(tt)])(t, P))
+    if tip_frame and tool_axis is not None and ref.tip_axis is not None:
+        axis = R @ model.f_frame_pose(tip_frame)(r)[:3, :3] @ ca.DM(tool_axis)
+        d = ca.Function("tip_axis_ref", [tt, ref.symbol], [ref.tip_axis_expr(tt)])(t, P)
+        d = d / ca.norm_2(d)
+        vector("tip_axis_", "-", axis)
+        vector("tip_axis_ref_", "-", d)
+        rows.append((Channel("tip_axis_error", "rad"), ca.atan2(ca.norm_2(ca.cross(axis, d)), ca.dot(axis, d))))
     for name, value in zip(controller.estimate_names, ca.vertsplit(o["estimates"])):
         rows.append((Channel(name, "N" if name.startswith("d_") else "N m"), value))
     if rotor:
@@ -135,15 +144,17 @@ class ClosedLoop:
     true vehicle with its wind and the sensors' noise, when they differ from the controller's
     model (noise samples are then a per-step input of the step, drawn by :meth:`Plant.noise_samples`).
     ``record_dt`` (a whole multiple of the control period, default the period) is the interval of
-    the recorded samples (noise needs a record every period). ``channels`` lists what a run
-    records; ``record(X, t[, noise])`` computes them at a loop state.
+    the recorded samples (noise needs a record every period). With a tip axis reference,
+    ``tool_axis`` (a unit vector in the tip frame) records the tool's axis and its error.
+    ``channels`` lists what a run records; ``record(X, t[, noise])`` computes them at a loop state.
     """
 
     def __init__(self, controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None,
                  actuators: Actuators | None = None, joint_losses: bool = False, plant: Plant | None = None,
-                 record_dt: float | None = None):
+                 record_dt: float | None = None, tool_axis=None):
         self.controller, self.dt, self.control_dt = controller, float(dt), None if control_dt is None else float(control_dt)
         self.tip_frame, self.actuators, self.joint_losses, self.plant = tip_frame, actuators, joint_losses, plant
+        self.tool_axis = None if tool_axis is None else np.asarray(tool_axis, float) / np.linalg.norm(tool_axis)
         self.nnoise = plant.noise.size if plant is not None and plant.noise is not None else 0
         self.period = self.control_dt or self.dt
         self.record_every = 1 if record_dt is None else int(round(record_dt / self.period))
@@ -234,7 +245,7 @@ class ClosedLoop:
             z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
         X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, P)
-        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P, plant)
+        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P, plant, self.tool_axis)
         rec = ca.vertcat(*[e for _, e in rows])
         args, names = ([X, t, noise], ["X", "t", "noise"]) if noisy else ([X, t], ["X", "t"])
         step = ca.Function("loop_step", args, [X_next, rec], names, ["X_next", "rec"], {"cse": True})
@@ -399,7 +410,7 @@ class ClosedLoop:
 
 def run(controller: Controller, x0, duration: float, dt: float, control_dt: float | None = None,
         tip_frame: str | None = None, actuators: Actuators | None = None, joint_losses: bool = False,
-        plant: Plant | None = None) -> Trajectory:
+        plant: Plant | None = None, tool_axis=None) -> Trajectory:
     """One run of a closed loop built for it (see :class:`ClosedLoop`; build one and reuse it for
     many runs)."""
-    return ClosedLoop(controller, dt, control_dt, tip_frame, actuators, joint_losses, plant).run(x0, duration)
+    return ClosedLoop(controller, dt, control_dt, tip_frame, actuators, joint_losses, plant, tool_axis=tool_axis).run(x0, duration)

@@ -79,6 +79,9 @@ class Result:
             terr = np.sqrt(sum((d[f"tip_{a}"] - d[f"tip_ref_{a}"]) ** 2 for a in "xyz"))
             summary["final_tip_error_m"] = float(terr[-1])
             summary["max_tip_error_m"] = float(terr.max())
+        if "tip_axis_error" in d:
+            summary["final_tip_axis_error_rad"] = float(d["tip_axis_error"][-1])
+            summary["max_tip_axis_error_rad"] = float(d["tip_axis_error"].max())
         estimates = [c for c in traj.names if c.startswith(("d_", "dtau_"))]
         if estimates:  # N (force on the CoM, world), N m (generalized torques)
             summary["final_estimates"] = {c: float(d[c][-1]) for c in estimates}
