@@ -36,7 +36,7 @@ def test_derivatives_of_desired_quantities_must_not_depend_on_the_inputs():
 def test_frozen_values_are_constants_along_the_flow_until_bound():
     """Flow.freeze: d treats the symbol as a constant; bind puts the value back (also a value
     that holds an earlier frozen symbol), after which the expression is the unfrozen one."""
-    flow, (t, p, v, u, ud, W) = _flow()
+    flow, (t, p, v, u, _, _) = _flow()
     a = flow.freeze(p * u)
     b = flow.freeze(a + ca.sin(t))
     expr = a * b * v

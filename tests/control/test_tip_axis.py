@@ -89,5 +89,5 @@ def test_recorded_tool_axis_is_the_frame_axis_of_the_recorded_state(flight):
         np.testing.assert_allclose(axis, R @ pose[:3, 0], atol=1e-12)
         assert d["tip_axis_error"][i] == pytest.approx(np.arccos(np.clip(axis @ ref, -1, 1)), abs=1e-7)
     for t, given in ((0.5, [-0.813, -0.557, -0.168]), (2.5, [-0.83, -0.433, -0.35])):
-        i = int(round(t / 0.001))
+        i = round(t / 0.001)
         np.testing.assert_allclose([d[f"tip_axis_ref_{a}"][i] for a in "xyz"], given / np.linalg.norm(given), atol=1e-12)
