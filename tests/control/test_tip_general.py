@@ -1,6 +1,7 @@
 """The general tip task (control/tipik.py): IK derivatives, optimality, the closed form on the
 preset, feasibility errors, the Lyapunov identity and closed loops on published aerial manipulators."""
 
+import dataclasses
 from pathlib import Path
 
 import casadi as ca
@@ -8,10 +9,10 @@ import numpy as np
 import pytest
 
 from aeromanip.control import Reference, make_controller
-from aeromanip.control.core import target_fn
+from aeromanip.control.core import Flow, target_fn
 from aeromanip.control.gains import Gains
 from aeromanip.control.tip import TipError, tip_targets
-from aeromanip.control.tipik import LIMIT_BAND, TipIK, general_tip_targets
+from aeromanip.control.tipik import LIMIT_BAND, TipIK, general_tip_targets, task
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.model import load_urdf
 from aeromanip.model.state import StateLayout
@@ -21,23 +22,32 @@ from aeromanip.sim.closed_loop import run
 from conftest import lyapunov_rate_at_states, lyapunov_rate_error, random_states
 
 ZOO = Path(__file__).parents[1] / "data" / "zoo" / "example-robot-data"
-# (file, base link, tool frame, tip waypoints (world, m) at 0.5 s and 2.5 s)
+# (file, base link, tool frame, tip waypoints (world, m) at 0.5 s and 2.5 s[, tool axis (tip frame), its
+# directions (world) at those times])
 ARMS = {
     "hextilt5": ("hextilt_flying_arm_5.urdf", "hextilt__base_link", "flying_arm_5__gripper",
                  [[0.15, 0.0, -0.2], [0.62, 0.28, 0.15]]),
     "borinot2": ("borinot_flying_arm_2.urdf", "borinot__base_link", "flying_arm_2__ee",
                  [[0.2, 0.0, -0.25], [0.7, 0.3, 0.1]]),
+    # the gripper's x axis pointed too: five equations for the five joints
+    "hextilt5_axis": ("hextilt_flying_arm_5.urdf", "hextilt__base_link", "flying_arm_5__gripper",
+                      [[-0.041, 0.04, -0.246], [0.52, 0.234, 0.042]],
+                      ([1.0, 0.0, 0.0], [[-0.813, -0.557, -0.168], [-0.83, -0.433, -0.35]])),
 }
+POSITION_ARMS = ["borinot2", "hextilt5"]
 COM = MinSnap([0.5, 2.5], [[0.0, 0.0, 0.0], [0.5, 0.2, 0.3]])
 
 
 @pytest.fixture(scope="module", params=sorted(ARMS))
 def arm(request):
-    """(model, ik, reference, targets) of a published arm with a 3-D tip path and a CoM path."""
-    file, base, tip, points = ARMS[request.param]
+    """(model, ik, reference, targets) of a published arm with a 3-D tip path (and a tool axis to
+    point) and a CoM path."""
+    file, base, tip, points, *axis = ARMS[request.param]
+    tool_axis, directions = axis[0] if axis else (None, None)
     model = load_urdf(ZOO / file, base_link=base)
-    ik = TipIK.from_model(model, tip)
-    ref = Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap([0.5, 2.5], points))
+    ik = TipIK.from_model(model, tip, tool_axis=tool_axis)
+    ref = Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap([0.5, 2.5], points),
+                    None if directions is None else MinSnap([0.5, 2.5], directions))
     return model, ik, ref, general_tip_targets(ik, ref)
 
 
@@ -47,32 +57,74 @@ def test_heading_is_free_exactly_for_planar_arms(arm, hexrotor):
     assert TipIK.from_model(hexrotor, "tip").free_heading
 
 
-def _targets_along(model, targets, ref):
-    """r_d(t) and vec(R_d)(t) along a smooth thrust b_d(t) = m (p_d'' + g e3) + a wobble (N)."""
-    t = ca.SX.sym("t")
+def _wobbled_thrust(model, ref, t):
+    """A smooth thrust b_d(t) = m (p_d'' + g e3) + a wobble (N) that leaves the planned one."""
     p_d = ref.com_expr(t)
     b_d = model.total_mass * (ca.jacobian(ca.jacobian(p_d, t), t) + ca.DM([0, 0, model.gravity]))
-    b_d += ca.vertcat(0.4 * ca.sin(3 * t), 0.3 * ca.cos(2 * t), 0.5 * ca.sin(t))
-    R_d, r_d, _ = targets(t, b_d, None)
+    return b_d + ca.vertcat(0.4 * ca.sin(3 * t), 0.3 * ca.cos(2 * t), 0.5 * ca.sin(t))
+
+
+def _targets_along(model, targets, ref):
+    """r_d(t) and vec(R_d)(t) along the wobbled thrust, with their first and second derivatives
+    along the flow of t alone (as the laws take them: Flow.d, frozen values bound afterwards)."""
+    t = ca.SX.sym("t")
+    flow = Flow(t, [], ca.SX.zeros(0, 1))
+    R_d, r_d, _ = targets(t, _wobbled_thrust(model, ref, t), flow)
     y = ca.vertcat(r_d, ca.vec(R_d))
-    dy = ca.jacobian(y, t)
-    return ca.Function("y", [t, ref.symbol], [y, dy, ca.jacobian(dy, t)])
+    dy = flow.d(y)
+    return ca.Function("y", [t, ref.symbol], flow.bind(y, dy, flow.d(dy)))
+
+
+def _derivative_errors(f, values, times):
+    """Largest errors of the derivatives ``f(t, values) -> (y, y', y'')`` against central
+    differences (step 1e-4 s): of y' against y's, of y'' against y's second and against y''s
+    first, each relative to 1 + max |y''|."""
+    h, errors = 1e-4, np.zeros(3)
+    for t in times:
+        y0, d1, d2 = (np.array(a).ravel() for a in f(t, values))
+        yp, ym = (np.array(f(t + s, values)[0]).ravel() for s in (h, -h))
+        dp, dm = (np.array(f(t + s, values)[1]).ravel() for s in (h, -h))
+        e = [np.abs(d1 - (yp - ym) / (2 * h)).max(), np.abs(d2 - (yp - 2 * y0 + ym) / h**2).max(),
+             np.abs(d2 - (dp - dm) / (2 * h)).max()]
+        errors = np.maximum(errors, np.array(e) / (1 + np.abs(d2).max()))
+    return errors
 
 
 def test_ik_derivatives_match_finite_differences(arm):
-    """First and second time derivatives of the IK solution (implicit-function theorem through the
-    rootfinder, by AD) against central differences of the solution itself, along a trajectory."""
+    """First and second time derivatives of the targets from the IK solution (chord steps on the
+    frozen root, by AD along the flow) against central differences of the targets themselves."""
     model, _, ref, targets = arm
-    f = _targets_along(model, targets, ref)
-    h = 1e-4
-    for t in np.linspace(0.3, 2.8, 11):
-        y0, d1, d2 = (np.array(a).ravel() for a in f(t, ref.values))
-        yp, ym = (np.array(f(t + s, ref.values)[0]).ravel() for s in (h, -h))
-        scale = 1 + np.abs(d2).max()
-        np.testing.assert_allclose(d1, (yp - ym) / (2 * h), atol=1e-6 * scale)
-        np.testing.assert_allclose(d2, (yp - 2 * y0 + ym) / h**2, atol=1e-4 * scale)
-        dp, dm = (np.array(f(t + s, ref.values)[1]).ravel() for s in (h, -h))
-        np.testing.assert_allclose(d2, (dp - dm) / (2 * h), atol=1e-6 * scale)
+    first, second, second_of_first = _derivative_errors(_targets_along(model, targets, ref), ref.values,
+                                                        np.linspace(0.3, 2.8, 11))
+    assert first <= 1e-6 and second <= 1e-4 and second_of_first <= 1e-6
+
+
+def test_chord_steps_have_the_roots_derivatives_to_their_order(arm):
+    """k chord steps from the frozen root agree with the root z*(v) to order k in v: their value is
+    the root, one step has its first derivative along the flow but not its second, two and three
+    steps have both (module docstring of control/tipik.py)."""
+    model, ik, ref, _ = arm
+    plan = ik.plan(ref, np.linspace(0.0, 3.0, 301))
+    t = ca.SX.sym("t")
+    _, v, _, _ = task(ref, t, _wobbled_thrust(model, ref, t), plan.axis_basis)
+    root = ik.solver(plan.start(t, v), v)
+    exact = ca.Function("root", [t, ref.symbol], [root])
+    flow = Flow(t, [], ca.SX.zeros(0, 1))
+    frozen = flow.freeze(ca.vertcat(root, v))
+    k = root.numel()
+    times = np.linspace(0.3, 2.8, 6)
+    for steps in (1, 2, 3):
+        z = ik.chord(frozen[:k], frozen[k:], v, steps)
+        dz = flow.d(z)
+        f = ca.Function("z", [t, ref.symbol], flow.bind(z, dz, flow.d(dz)))
+        for ti in times:
+            np.testing.assert_allclose(np.array(f(ti, ref.values)[0]), np.array(exact(ti, ref.values)), atol=1e-12)
+        first, second, second_of_first = _derivative_errors(f, ref.values, times)
+        assert first <= 1e-6
+        if steps == 1:
+            assert second > 1e-2 and second_of_first > 1e-2
+        else:
+            assert second <= 1e-4 and second_of_first <= 1e-6
 
 
 def _rel_jacobian(model, frame, r, h=1e-6):
@@ -87,7 +139,7 @@ def test_redundancy_is_resolved_nearest_to_the_nominal_posture(arm):
     target, the gradient of 1/2 |r - r_nom|^2 is normal to the solution manifold (KKT: N^T (r - r_nom)
     = 0 for N spanning null(J)), and the posture is a local minimum there."""
     model, ik, ref, _ = arm
-    if ik.free_heading:
+    if not ik.n_multipliers:
         pytest.skip("square task: no redundancy")
     plan = ik.plan(ref, np.linspace(0.0, 3.0, 31))
     for z, v in zip(plan.solutions, plan.tasks):
@@ -177,8 +229,10 @@ def test_lyapunov_rate_with_general_tip_targets(arm, kind, retraction):
     np.testing.assert_allclose(dV, design, rtol=1e-8, atol=1e-8 * np.abs(design).max())
 
 
+@pytest.mark.parametrize("arm", POSITION_ARMS, indirect=True)
 def test_closed_loop_tracks_com_and_tip(arm):
-    """From initial offsets with default gains, a CoM path and a 3-D tip path: final errors <= 1e-6 m."""
+    """From initial offsets with default gains, a CoM path and a 3-D tip path: final errors <= 1e-6 m
+    (with the tool axis too: tests/control/test_tip_axis.py)."""
     model, ik, ref, targets = arm
     c = make_controller(model, ref, targets=targets)
     x0 = _start(model, ref, targets, [0.05, -0.04, 0.03], [0.1, -0.1, 0.1], 0.05)
@@ -193,6 +247,7 @@ def _reference(model, tip_points, times=(0.5, 2.5)):
     return Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap(list(times), tip_points))
 
 
+@pytest.mark.parametrize("arm", POSITION_ARMS, indirect=True)
 def test_bad_tasks_raise_named_errors(arm, hexrotor):
     model, ik, _, _ = arm
     start = ARMS["borinot2" if ik.free_heading else "hextilt5"][3][0]
@@ -242,4 +297,18 @@ def test_shipped_touch_scenario_tracks_tip_and_com():
     assert s["max_tip_error_m"] < 0.05
     tip_end = np.array([res.data[f"tip_{a}"][-1] - res.data[f"com_{a}"][-1] for a in "xyz"])
     np.testing.assert_allclose(tip_end, [-0.22, 0.0, -0.12], atol=1e-6)
+    assert lyapunov_rate_error(res).max() < 1e-3
+
+
+def test_touch_into_a_joint_limit_band_keeps_the_lyapunov_identity():
+    """The shipped touch turned towards +x, fast: the hextilt arm's first joint goes 0.1 rad into
+    the band of its upper limit, where the posture's limit penalty acts. The identity holds along
+    the run, also at the band's edge (where a C^3 penalty broke it: control/tipik.py)."""
+    sc = load_scenario(shipped_scenario("touch"))
+    tip = dataclasses.replace(sc.reference.tip, times=(0.5, 1.5), points=((0.0, 0.0, 0.76), (0.2, 0.0, 0.9)))
+    exp = build(dataclasses.replace(sc, duration=3.0, reference=dataclasses.replace(sc.reference, tip=tip)))
+    res = exp.run()
+    ik, first = exp.tip_ik, exp.model.joint_names[0]
+    depth = res.data[f"r_ref_{first}"].max() - (ik.upper[0] - LIMIT_BAND)
+    assert 0.05 < depth < LIMIT_BAND
     assert lyapunov_rate_error(res).max() < 1e-3
