@@ -26,16 +26,19 @@ def test_parameters_give_each_body_its_spatial_inertia(any_model):
                                    spatial_inertia(b.mass, b.com, b.inertia), rtol=0, atol=1e-15 * max(1.0, b.mass))
 
 
-def test_functions_of_the_parameters_equal_the_models_own(every_model):
-    m, rng = every_model, np.random.default_rng(4)
-    p = m.inertial_parameters
+def assert_parametric_functions_are(model, p, expected, rng, mass_atol=1e-14):
+    """``model``'s functions of the inertial parameters at ``p`` equal ``expected``'s own at random states."""
     for _ in range(3):
-        R, r, xi, wrench, tau_r = random_state(m, rng)
-        a = np.array(m.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r))
-        np.testing.assert_allclose(np.array(m.f_forward_dynamics_params(R, r, xi, wrench, tau_r, p)), a,
+        R, r, xi, wrench, tau_r = random_state(model, rng)
+        a = np.array(expected.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r))
+        np.testing.assert_allclose(np.array(model.f_forward_dynamics_params(R, r, xi, wrench, tau_r, p)), a,
                                    rtol=1e-10, atol=1e-10 * np.abs(a).max())
-        np.testing.assert_allclose(np.array(m.f_mass_matrix_params(r, p)), m.mass_matrix(r), rtol=0, atol=1e-14)
-        np.testing.assert_allclose(np.array(m.f_com_params(r, p)).ravel(), m.com(r), rtol=0, atol=1e-14)
+        np.testing.assert_allclose(np.array(model.f_mass_matrix_params(r, p)), expected.mass_matrix(r), rtol=0, atol=mass_atol)
+        np.testing.assert_allclose(np.array(model.f_com_params(r, p)).ravel(), expected.com(r), rtol=0, atol=1e-14)
+
+
+def test_functions_of_the_parameters_equal_the_models_own(every_model):
+    assert_parametric_functions_are(every_model, every_model.inertial_parameters, every_model, np.random.default_rng(4))
 
 
 @pytest.fixture(scope="module")
@@ -50,15 +53,9 @@ def varied(hexrotor):
 def test_the_models_tree_with_a_variants_parameters_is_the_variant(hexrotor, varied):
     """A variant changes the bodies only: the nominal tree driven by the variant's parameters is
     the variant's own model."""
-    rng, p = np.random.default_rng(5), varied.inertial_parameters
+    p = varied.inertial_parameters
     assert not np.allclose(p, hexrotor.inertial_parameters)
-    for _ in range(3):
-        R, r, xi, wrench, tau_r = random_state(hexrotor, rng)
-        a = np.array(varied.f_forward_dynamics_wrench(R, r, xi, wrench, tau_r))
-        np.testing.assert_allclose(np.array(hexrotor.f_forward_dynamics_params(R, r, xi, wrench, tau_r, p)), a,
-                                   rtol=1e-10, atol=1e-10 * np.abs(a).max())
-        np.testing.assert_allclose(np.array(hexrotor.f_mass_matrix_params(r, p)), varied.mass_matrix(r), rtol=0, atol=1e-13)
-        np.testing.assert_allclose(np.array(hexrotor.f_com_params(r, p)).ravel(), varied.com(r), rtol=0, atol=1e-14)
+    assert_parametric_functions_are(hexrotor, p, varied, np.random.default_rng(5), mass_atol=1e-13)
 
 
 def test_the_mass_matrix_is_linear_in_the_parameters(hexrotor, varied):
