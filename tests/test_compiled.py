@@ -57,3 +57,36 @@ def test_other_waypoints_at_the_same_times_reuse_the_compiled_loop(cache, monkey
     assert b.data["com_ref_x"][-1] == pytest.approx(1.5) and b.data["tip_ref_y"][-1] == pytest.approx(0.6)
     assert a.data["com_ref_x"][-1] == pytest.approx(2.0)
     assert b.summary["final_tip_error_m"] < 1e-3
+
+
+def test_the_key_follows_the_flags_and_the_cpu_target(monkeypatch):
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    f, cc = ca.Function("sq", [x], [x * x]), compiled.c_compiler()
+    key = compiled.function_key(f, cc)
+    monkeypatch.setattr(compiled, "CFLAGS", [*compiled.CFLAGS, "-g"])
+    assert compiled.function_key(f, cc) != key
+    monkeypatch.undo()
+    monkeypatch.setattr(compiled, "native_target", lambda argv: "-march=some-other-cpu")
+    assert compiled.function_key(f, cc) != key
+    monkeypatch.setattr(compiled, "native_target", lambda argv: None)
+    assert compiled.function_key(f, cc) != key and compiled.NATIVE not in compiled.compile_flags(cc)
+
+
+def test_the_native_build_computes_what_the_portable_one_does_bit_for_bit(cache, monkeypatch):
+    """-march=native allows FMA instructions (gcc forms them from -O2 on); without contraction the
+    results stay the same."""
+    if compiled.native_target(tuple(compiled.c_compiler())) is None:
+        pytest.skip("the compiler does not take -march=native")
+    monkeypatch.setenv(compiled.COMPILE_ENV, "1")
+    sc = replace(load_scenario(shipped_scenario("reach")), duration=1.0)
+    native = simulate(sc)
+    monkeypatch.setattr(compiled, "native_target", lambda argv: None)
+    from aeromanip.experiment import build
+
+    build(sc).loop._compiled.clear()  # the loop keeps its compiled chunk: build it again, portable
+    portable = simulate(sc)
+    assert len(list(cache.glob("*/*.so"))) == 2
+    for col in native.columns:
+        np.testing.assert_array_equal(native.data[col], portable.data[col])

@@ -2,8 +2,15 @@
 
 A function is keyed by its serialized form (which holds everything baked into it: model,
 controller, retraction, gains, references, dt, steps), the CasADi and aeromanip versions, the
-platform, the compiler (path and version) and the compiler flags. The cache lives in the
-platform's cache folder, or in ``$AEROMANIP_CACHE_DIR``.
+platform, the compiler (path and version), the compiler flags and the CPU target that
+``-march=native`` resolves to. The cache lives in the platform's cache folder, or in
+``$AEROMANIP_CACHE_DIR``.
+
+The code is built for this machine's CPU (``-march=native``, where the compiler takes it) without
+contracting products and sums into fused multiply-adds (``-ffp-contract=off``), so it computes
+exactly what the portable build computes, bit for bit; it is only smaller and faster: with the
+3-operand (VEX) encoding of x86-64 the straight-line bodies take about a sixth less code, which
+matters once a loop step's body no longer fits the instruction cache.
 
 Each entry is a folder ``<name>/`` holding ``<name>.so`` and ``<name>.so.sha256``; it is built in
 a temporary folder and renamed into place whole, so concurrent runs see a complete entry or none.
@@ -40,7 +47,11 @@ from importlib.metadata import version
 
 CACHE_ENV = "AEROMANIP_CACHE_DIR"
 COMPILE_ENV = "AEROMANIP_COMPILE"
-CFLAGS = ["-O1", "-fPIC", "-shared"]  # -O1: as fast as -O2 here on these straight-line bodies, half the compile time
+# -O1: within 5-10 % of -O2 on these straight-line bodies at about half the compile time; no FMA
+# contraction (which gcc does from -O2 on with NATIVE): the same results with NATIVE as without
+CFLAGS = ["-O1", "-ffp-contract=off", "-fPIC", "-shared"]
+NATIVE = "-march=native"
+_VALUED = ("--param", "-target-cpu", "-target-feature")  # target options whose value is the next word
 TMP_PREFIX = ".tmp-"  # build and trash folders inside the cache folder
 STALE_S = 3600.0  # temporary folders older than this are leftovers of killed runs
 _warned: set[str] = set()
@@ -95,6 +106,35 @@ def compiler_version(argv: tuple[str, ...]) -> str:
     return lines[0]
 
 
+@functools.cache
+def native_target(argv: tuple[str, ...]) -> str | None:
+    """The code-generation options ``-march=native`` resolves to for compiler ``argv`` (gcc: the
+    ``-m...`` and ``--param`` options its compiler proper receives; clang: ``-target-cpu`` and
+    ``-target-feature``), or None if the compiler does not take the flag."""
+    try:
+        proc = subprocess.run([*argv, NATIVE, "-###", "-x", "c", "-c", os.devnull, "-o", os.devnull],
+                              capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    if proc.returncode != 0:
+        return None
+    kept = []
+    for line in proc.stderr.splitlines():  # the compiler proper's command line is the one naming the target
+        try:
+            words = shlex.split(line)
+        except ValueError:
+            continue
+        found = [w for k, w in enumerate(words) if w.startswith("-m") or w in _VALUED or (k and words[k - 1] in _VALUED)]
+        if any(w.startswith("-march=") or w == "-target-cpu" for w in found):
+            kept = found
+    return " ".join(kept) or None
+
+
+def compile_flags(compiler: list[str]) -> list[str]:
+    """The flags ``compiler`` builds with: CFLAGS, and NATIVE where :func:`native_target` resolves it."""
+    return [*CFLAGS, NATIVE] if native_target(tuple(compiler)) else list(CFLAGS)
+
+
 def enabled() -> bool:
     return os.environ.get(COMPILE_ENV, "1") != "0"
 
@@ -106,10 +146,11 @@ def settings() -> tuple:
 
 
 def function_key(fn: ca.Function, compiler: list[str]) -> str:
-    """Hex key of ``fn`` compiled by ``compiler`` on this platform with these versions and flags."""
+    """Hex key of ``fn`` compiled by ``compiler`` on this platform with these versions, flags and CPU target."""
     h = hashlib.sha256()
     parts = (fn.serialize(), ca.__version__, version("aeromanip"), sys.platform, platform.machine(),
-             shlex.join(compiler), compiler_version(tuple(compiler)), " ".join(CFLAGS))
+             shlex.join(compiler), compiler_version(tuple(compiler)), " ".join(compile_flags(compiler)),
+             native_target(tuple(compiler)) or "")
     for part in parts:
         h.update(part.encode() + b"\0")
     return h.hexdigest()[:24]
@@ -224,7 +265,7 @@ def _build(fn: ca.Function, name: str, compiler: list[str], folder: Path) -> Non
         gen.add(wrapped)
         gen.generate(str(tmp) + os.sep)
         lib = tmp / f"{name}.so"
-        cmd = [*compiler, *CFLAGS, "-o", lib.name, f"{name}.c", "-lm"]
+        cmd = [*compiler, *compile_flags(compiler), "-o", lib.name, f"{name}.c", "-lm"]
         # relative names: the library's bytes do not depend on the build folder's name
         try:
             proc = subprocess.run(cmd, cwd=tmp, capture_output=True, text=True)

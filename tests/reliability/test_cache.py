@@ -38,10 +38,10 @@ print(json.dumps(calls))
 
 
 def _cc_wrapper(folder: Path, delay: float = 0.0) -> Path:
-    """The system C compiler behind a script that logs every compilation (not ``--version``) to
-    ``$BUILD_LOG``, after sleeping ``delay`` seconds."""
+    """The system C compiler behind a script that logs every compilation (not ``--version``, nor
+    the ``-march=native -###`` query of the CPU target) to ``$BUILD_LOG``, after sleeping ``delay`` seconds."""
     cc = folder / "cc"
-    cc.write_text(f'#!/bin/sh\nif [ "$1" != --version ]; then echo build >> "$BUILD_LOG"; sleep {delay}; fi\n'
+    cc.write_text(f'#!/bin/sh\nif [ "$1" != --version ] && [ "$2" != "-###" ]; then echo build >> "$BUILD_LOG"; sleep {delay}; fi\n'
                   f'exec "{shutil.which("cc")}" "$@"\n')
     cc.chmod(0o755)
     return cc
