@@ -27,6 +27,10 @@ class Controller:
     the reference's waypoint values (``reference.values``; see :class:`Reference`) and obs the
     observer states (size 0 unless ``estimate``; docs/ESTIMATION.md).
 
+    ``law`` is ``jet_law(t, x, u, u_dot, jet(t, ref), obs)``: ``jet`` gives the reference's
+    :class:`~aeromanip.control.core.ReferenceJet` vector at t, a function of time alone that a
+    loop computes outside the closed loop, and ``jet_law`` takes it in place of (t, ref)'s splines.
+
     ``law`` outputs (``LAW_OUTPUTS``): ``uddot`` (N/s^2), ``tau = (tau_R, tau_r)`` (N m), ``V``,
     ``Vdot_design``, the CoM and its reference (world, m), the joint reference (rad), the margins and
     values of ``checks``, ``obs_rate`` (d obs/dt with the law's own u and tau) and ``estimates``
@@ -48,6 +52,8 @@ class Controller:
     estimate_names: list[str] = field(default_factory=list)
     observer_start: ca.Function | None = None
     observer_rate: ca.Function | None = None
+    jet: ca.Function | None = None
+    jet_law: ca.Function | None = None
     _evaluate: object = field(default=None, repr=False)
 
     def __call__(self, t, x, u, udot, obs=None) -> dict:
@@ -123,30 +129,35 @@ def make_controller(
     p0, R, r, xi_s = L.split(x)
     p, pdot = com_coordinates(model, R, r, xi_s, p0)
     omega, rdot = xi_s[0:3], xi_s[6:]
-    if kind == "geometric":
-        if retraction not in RETRACTION_NAMES:
-            raise ArgumentError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
-        _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign, estimate)
-        args = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
-    else:
-        retraction = None
-        _, sym, law = euler_law(model, reference, gains, targets, estimate)
-        eta = ed.euler_angles(R)
-        args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
+    if kind == "geometric" and retraction not in RETRACTION_NAMES:
+        raise ArgumentError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
+    with reference.on_jet() as jet:  # the law (and its targets) see the reference's jet, not its splines
+        if kind == "geometric":
+            _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign, estimate)
+            args = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot)
+        else:
+            retraction = None
+            _, sym, law = euler_law(model, reference, gains, targets, estimate)
+            eta = ed.euler_angles(R)
+            args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
     obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot)
     args.update(dhat=obs.d_hat, dtauhat=obs.d_tau_hat)
     names = list(sym)
     outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]] + [ca.vec(law.attitude_ref)]
-    P = reference.symbol
-    inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], P], outs)
-    *outs, attitude_ref = inner(*[args[k] for k in names], P)
+    J = jet.symbol
+    inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], J], outs)
+    *outs, attitude_ref = inner(*[args[k] for k in names], J)
     tau_applied = ca.SX.sym("tau", 3 + model.n)
     rate = ca.Function("observer_rate", [x, u, tau_applied, obs.q], [obs.rate(u, tau_applied)],
                        ["x", "u", "tau", "obs"], ["obs_rate"])
-    f = ca.Function(f"{kind}_law", [t, x, u, udot, P, obs.q], [*outs, rate(x, u, outs[1], obs.q), obs.estimates, attitude_ref],
+    jet_law = ca.Function(f"{kind}_jet_law", [t, x, u, udot, J, obs.q],
+                          [*outs, rate(x, u, outs[1], obs.q), obs.estimates, attitude_ref],
+                          ["t", "x", "u", "udot", "jet", "obs"], LAW_OUTPUTS)
+    jet_fn, P = jet.function(), reference.symbol
+    f = ca.Function(f"{kind}_law", [t, x, u, udot, P, obs.q], jet_law(t, x, u, udot, jet_fn(t, P), obs.q),
                     ["t", "x", "u", "udot", "ref", "obs"], LAW_OUTPUTS)
     start = ca.Function("observer_start", [x], [obs.start], ["x"], ["obs0"])
-    return Controller(kind, retraction, model, reference, gains, f, law.checks, estimate, obs.names, start, rate)
+    return Controller(kind, retraction, model, reference, gains, f, law.checks, estimate, obs.names, start, rate, jet_fn, jet_law)
 
 
 __all__ = ["Controller", "ESTIMATES", "GainError", "Gains", "KINDS", "RETRACTION_NAMES", "Reference", "make_controller"]

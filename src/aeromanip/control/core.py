@@ -4,10 +4,18 @@ Time derivatives of desired quantities are CasADi AD along the closed-loop flow,
 controller's own coordinates (CoM position and velocity, attitude, joints, lift). In those
 coordinates the CoM acceleration (29) depends on the state only, so derivatives of every desired
 quantity are explicit in the state; :meth:`Flow.d` checks that no input leaks in.
+
+The laws are built on the reference's *jet* (:class:`ReferenceJet`): symbols for the desired
+quantities and their time derivatives at one instant, which the flow carries as states whose
+rates are the next derivatives. The jet itself is a function of time alone, differentiated once
+by AD of the splines, so the law does not differentiate the splines again through every chain
+rule (less than half the law's operations), and a loop can compute it outside the closed loop.
 """
 
 from __future__ import annotations
 
+import contextvars
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -21,10 +29,19 @@ from aeromanip.reference import MinSnap
 E3 = ca.DM([0.0, 0.0, 1.0])
 
 
+_JET = contextvars.ContextVar("reference_jet", default=None)  # the jet a law is being built on
+
+
 class Flow:
-    """Symbolic state ``X``, its rate ``Xdot`` (with input symbols ``W``) and time ``t``."""
+    """Symbolic state ``X``, its rate ``Xdot`` (with input symbols ``W``) and time ``t``.
+
+    Built within :meth:`Reference.on_jet`, the flow also carries the reference's jet: each
+    derivative's rate is the next one, and the derivatives past the jet's orders are inputs."""
 
     def __init__(self, t, pairs, inputs):
+        jet = _JET.get()
+        if jet is not None:
+            pairs, inputs = [*pairs, *jet.pairs], ca.vertcat(inputs, *jet.beyond)
         self.t = t
         self.X = ca.vertcat(*[ca.vec(s) for s, _ in pairs])
         self.Xdot = ca.vertcat(*[ca.vec(r) for _, r in pairs])
@@ -91,17 +108,89 @@ class Reference:
         m, d = getattr(self, name).points.shape
         return ca.reshape(self.symbol[a:b], m, d)
 
+    def _expr(self, name, t):
+        jet = _JET.get()
+        if jet is not None and jet.reference is self:
+            return jet.symbols[name][0]
+        return getattr(self, name).expr(t, self._points(name))
+
     def com_expr(self, t):
-        return self.com.expr(t, self._points("com"))
+        return self._expr("com", t)
 
     def yaw_expr(self, t):
-        return self.yaw.expr(t, self._points("yaw"))[0]
+        return self._expr("yaw", t)[0]
 
     def joints_expr(self, t):
-        return self.joints.expr(t, self._points("joints"))
+        return self._expr("joints", t)
 
     def tip_expr(self, t):
-        return self.tip.expr(t, self._points("tip"))
+        return self._expr("tip", t)
+
+    @contextmanager
+    def on_jet(self):
+        """Within, this reference's expressions are the symbols of its :class:`ReferenceJet`
+        (yielded) and every :class:`Flow` carries them: a law built here is a function of the jet."""
+        jet = ReferenceJet(self)
+        token = _JET.set(jet)
+        try:
+            yield jet
+        finally:
+            _JET.reset(token)
+
+
+JET_ORDERS = {"com": 4, "yaw": 2, "joints": 2, "tip": 2}  # the derivatives the laws use; Flow.d refuses more
+
+
+@dataclass(frozen=True, eq=False)
+class ReferenceJet:
+    """The reference and its time derivatives at one instant, to the orders of ``JET_ORDERS``: the
+    desired CoM (m, world) and its derivatives to the 4th, heading (rad), joints (rad) and tip
+    (m, world) to the 2nd.
+
+    ``symbols[name][k]`` stands for the k-th derivative of the spline ``name``; ``symbol`` stacks
+    them (spline by spline in the order of ``JET_ORDERS``, derivative by derivative) and
+    :meth:`function` computes that vector from (t, waypoint values)."""
+
+    reference: Reference
+
+    def __post_init__(self):
+        symbols, beyond = {}, []
+        for name, order in JET_ORDERS.items():
+            spline = getattr(self.reference, name)
+            if spline is not None:
+                d = spline.points.shape[1]
+                symbols[name] = [ca.SX.sym(f"{name}_d{k}", d) for k in range(order + 1)]
+                beyond.append(ca.SX.sym(f"{name}_d{order + 1}", d))
+        object.__setattr__(self, "symbols", symbols)
+        object.__setattr__(self, "beyond", beyond)
+        object.__setattr__(self, "symbol", ca.vertcat(*[s for syms in symbols.values() for s in syms]))
+
+    @property
+    def pairs(self):
+        """(derivative, its rate) for the flow: each derivative's rate is the next."""
+        return [(syms[k], (syms + [top])[k + 1]) for syms, top in zip(self.symbols.values(), self.beyond)
+                for k in range(len(syms))]
+
+    def part(self, jet, name: str, k: int = 0):
+        """The k-th derivative of spline ``name`` within a jet vector ``jet`` (CasADi or numbers)."""
+        start = 0
+        for other, syms in self.symbols.items():
+            if other == name:
+                start += sum(s.numel() for s in syms[:k])
+                return jet[start : start + syms[k].numel()]
+            start += sum(s.numel() for s in syms)
+        raise UnknownName(f"no {name!r} reference (have: {', '.join(self.symbols)})")
+
+    def function(self) -> ca.Function:
+        """CasADi function (t, waypoint values) -> the jet vector at t (derivatives by AD of the splines)."""
+        t, ref = ca.SX.sym("t"), self.reference
+        out = []
+        for name, syms in self.symbols.items():
+            expr = getattr(ref, name).expr(t, ref._points(name))
+            for _ in syms:
+                out.append(expr)
+                expr = ca.jacobian(expr, t)
+        return ca.Function("reference_jet", [t, ref.symbol], [ca.vertcat(*out)], ["t", "ref"], ["jet"], {"cse": True})
 
 
 @dataclass(frozen=True)
