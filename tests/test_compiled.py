@@ -20,17 +20,18 @@ def test_compiled_loop_matches_the_vm_and_is_cached(cache, monkeypatch):
     vm = simulate(sc)
     monkeypatch.setenv(compiled.COMPILE_ENV, "1")
     cold = simulate(sc)
-    libs = sorted(cache.glob("*/*.so"))
-    assert len(libs) == 1
-    mtime = libs[0].stat().st_mtime_ns
+    libs = sorted(cache.glob("*/*.so"))  # the loop and the reference's jets at the chunk's times
+    assert [p.name.split("_")[0] for p in libs] == ["closed", "jet"]
+    mtimes = [p.stat().st_mtime_ns for p in libs]
     warm = simulate(sc)
-    assert sorted(cache.glob("*/*.so")) == libs and libs[0].stat().st_mtime_ns == mtime
+    assert sorted(cache.glob("*/*.so")) == libs and [p.stat().st_mtime_ns for p in libs] == mtimes
     for col in vm.columns:
         np.testing.assert_allclose(cold.data[col], vm.data[col], rtol=0, atol=1e-12 * (1 + np.abs(vm.data[col]).max()))
         np.testing.assert_array_equal(warm.data[col], cold.data[col])
-    # anything baked into the loop changes the key: a different step compiles anew
+    # anything baked into the loop changes the key: a different step compiles the loop anew (not the
+    # jets, which are functions of time alone)
     simulate(replace(sc, dt=0.002))
-    assert len(list(cache.glob("*/*.so"))) == 2
+    assert len(list(cache.glob("*/*.so"))) == 3
 
 
 def test_without_a_compiler_the_vm_runs_with_a_warning(cache, monkeypatch):
@@ -53,7 +54,7 @@ def test_other_waypoints_at_the_same_times_reuse_the_compiled_loop(cache, monkey
     other.write_text(text.replace("[2.0, 0.0, 0.5]]", "[1.5, 0.4, 0.3]]").replace("[2.49, 0.0, 0.35]]", "[1.9, 0.6, 0.2]]"))
     a = simulate(load_scenario(shipped_scenario("reach")))
     b = simulate(load_scenario(other))
-    assert len(list(cache.glob("*/*.so"))) == 1
+    assert len(list(cache.glob("*/*.so"))) == 2
     assert b.data["com_ref_x"][-1] == pytest.approx(1.5) and b.data["tip_ref_y"][-1] == pytest.approx(0.6)
     assert a.data["com_ref_x"][-1] == pytest.approx(2.0)
     assert b.summary["final_tip_error_m"] < 1e-3
@@ -87,6 +88,6 @@ def test_the_native_build_computes_what_the_portable_one_does_bit_for_bit(cache,
 
     build(sc).loop._compiled.clear()  # the loop keeps its compiled chunk: build it again, portable
     portable = simulate(sc)
-    assert len(list(cache.glob("*/*.so"))) == 2
+    assert len(list(cache.glob("*/*.so"))) == 4
     for col in native.columns:
         np.testing.assert_array_equal(native.data[col], portable.data[col])

@@ -5,7 +5,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from aeromanip.experiment import ControllerSpec, Waypoints, build, load_scenario, shipped_scenario, simulate
+from aeromanip.errors import ArgumentError
+from aeromanip.experiment import ControllerSpec, InitialSpec, Waypoints, build, load_scenario, shipped_scenario, simulate
 from aeromanip.sweep import sweep
 
 
@@ -49,3 +50,94 @@ def test_sweep_over_tip_targets():
     tip = Waypoints(sc.reference.tip.times, [sc.reference.tip.points[0], targets[1]])
     single = simulate(replace(sc, reference=replace(sc.reference, tip=tip))).summary
     assert res.final_tip_error_m[1] == pytest.approx(single["final_tip_error_m"], rel=1e-9, abs=1e-15)
+
+
+def _outcomes_of_records(rec, loop, joints, settle):
+    """The outcomes of full records ``rec`` (runs, channels, samples), in numpy: the reference for
+    the outcomes the compiled loop folds (ClosedLoop.run_outcomes)."""
+    col = {k: i for i, k in enumerate(loop.names)}
+
+    def ch(name):
+        return rec[:, col[name]]
+
+    def dist(a, b):
+        return np.sqrt(sum((ch(f"{a}{k}") - ch(f"{b}{k}")) ** 2 for k in "xyz"))
+
+    q, q_ref = np.stack([ch(f"q{k}") for k in "wxyz"]), np.stack([ch(f"q_ref_{k}") for k in "wxyz"])
+    dv = q_ref[0] * q[1:] - q[0] * q_ref[1:] - np.cross(q_ref[1:], q[1:], axis=0)
+    att_err = 2 * np.arctan2(np.linalg.norm(dv, axis=0), np.abs(np.sum(q * q_ref, axis=0)))
+    com_err = dist("com_", "com_ref_")
+    joint_err = np.max([np.abs(ch(f"r_{j}") - ch(f"r_ref_{j}")) for j in joints], axis=0)
+    out = {"final_com_error_m": com_err[:, -1], "max_com_error_m": com_err.max(axis=1),
+           "final_joint_error_rad": joint_err[:, -1], "final_attitude_error_rad": att_err[:, -1],
+           "peak_torque_nm": np.sqrt(sum(ch(f"tau_{k}") ** 2 for k in "xyz")).max(axis=1),
+           "final_tip_error_m": dist("tip_", "tip_ref_")[:, -1] if "tip_ref_x" in col else None}
+    inside = (att_err < settle[0]) & (joint_err < settle[0]) & (com_err < settle[1])
+    last_out = inside.shape[1] - 1 - np.argmax(~inside[:, ::-1], axis=1)
+    settle_k = np.where(inside.all(axis=1), 0, last_out + 1)
+    t = ch("t")
+    out["settle_time_s"] = np.where(inside[:, -1], t[0, np.minimum(settle_k, t.shape[1] - 1)], np.nan)
+    out["stop_time_s"], out["stop_check"] = np.full(len(rec), np.nan), []
+    for i in range(len(rec)):
+        first = loop.first_failed_check({k: rec[i, j] for k, j in col.items()})
+        out["stop_check"].append("" if first is None else first[1].name)
+        if first is not None:
+            out["stop_time_s"][i], out["settle_time_s"][i] = t[i, first[0]], np.nan
+    return out
+
+
+def _tip_sweep_case():
+    sc = replace(load_scenario(shipped_scenario("reach")), duration=2.6)
+    exp = build(sc)
+    ref = exp.reference
+    refs = np.array([ref.values_with(tip=[ref.tip.points[0], tgt]) for tgt in
+                     ([2.49, 0.0, 0.35], [2.3, 0.3, 0.2], [2.8, 0.0, 0.35], [2.49, 0.0, 0.35])])  # the third is out of reach
+    return sc, refs, (0.05, 0.02)
+
+
+@pytest.mark.parametrize("case", ["tip targets", "held and decimated", "euler stops"])
+def test_the_outcomes_folded_in_the_loop_equal_those_of_the_full_records(case):
+    """Errors, peaks, settling and stops from the compiled reductions equal those computed from
+    every sample: the largest and final values to round-off, the times and checks exactly."""
+    rng = np.random.default_rng(5)
+    refs, settle = None, (0.01, 0.01)
+    if case == "tip targets":  # runs of their own waypoints, one stopped by a check, some settled
+        sc, refs, settle = _tip_sweep_case()
+    elif case == "held and decimated":  # the law held over 2 ms, a sample every 10 ms: inner loops
+        sc, refs, settle = _tip_sweep_case()
+        sc = replace(sc, control_dt=0.002, record_dt=0.01)
+    else:  # the Euler law, one run stopped at once by its singularity margin
+        sc = replace(load_scenario(shipped_scenario("reach")), controller=ControllerSpec(kind="euler"), duration=0.6)
+    exp = build(sc)
+    loop = exp.loop
+    x0 = exp.initial_state()
+    starts = [x0 + np.r_[0.02 * rng.standard_normal(3), np.zeros(x0.size - 3)] for _ in range(4)]
+    if case == "euler stops":
+        starts[2] = exp.initial_state(InitialSpec(rpy_offset=(0.0, 1.56, 0.0)))
+    X0s = np.array([loop.loop_state(x) for x in starts])
+    folded = loop.run_outcomes(X0s, sc.duration, settle, reference_values=refs)
+    expected = _outcomes_of_records(loop.run_batch(X0s, sc.duration, reference_values=refs), loop, exp.model.joint_names, settle)
+    assert folded["stop_check"] == expected["stop_check"] and any(expected["stop_check"])
+    assert case == "euler stops" or np.isfinite(expected["settle_time_s"]).any()
+    for k in ("settle_time_s", "stop_time_s"):
+        np.testing.assert_array_equal(folded[k], expected[k], err_msg=k)
+    for k in ("final_com_error_m", "max_com_error_m", "final_joint_error_rad", "final_attitude_error_rad", "peak_torque_nm",
+              "final_tip_error_m"):
+        np.testing.assert_allclose(folded[k], expected[k], rtol=1e-12, atol=1e-15, err_msg=k)
+
+
+def test_a_sweep_returns_the_full_trajectories_asked_for():
+    sc, refs, settle = _tip_sweep_case()
+    res = sweep(sc, reference_values=refs, settle=settle, trajectories=[3, 1])
+    assert sorted(res.trajectories) == [1, 3]
+    exp = build(sc)
+    for k in (1, 3):
+        d = res.trajectories[k].data
+        single = exp.loop.run(exp.initial_state(reference_values=refs[k]), sc.duration, refs[k]).data
+        assert set(d) == set(single)
+        for name in single:
+            np.testing.assert_array_equal(d[name], single[name], err_msg=name)
+        tip = np.sqrt(sum((d[f"tip_{a}"][-1] - d[f"tip_ref_{a}"][-1]) ** 2 for a in "xyz"))
+        assert res.final_tip_error_m[k] == pytest.approx(tip, rel=1e-12)
+    with pytest.raises(ArgumentError, match=r"trajectories: expected run indices in 0..3, got 4"):
+        sweep(sc, reference_values=refs, trajectories=[4])

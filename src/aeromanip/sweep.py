@@ -2,8 +2,10 @@
 
 The scenario's compiled loop (see :mod:`aeromanip.compiled`) is mapped over batches of runs:
 in this process on all cores by CasADi, or on the workers of a Dask cluster, one batch per task.
-Each run reports its errors, not its samples, so memory stays bounded; a run's outcome does not
-depend on where or in which batch it ran.
+Each run reports its outcomes, folded inside the compiled loop
+(:meth:`aeromanip.sim.closed_loop.ClosedLoop.run_outcomes`), not its samples, so memory stays
+bounded; full trajectories only of the runs asked for. A run's outcome does not depend on where or
+in which batch it ran.
 """
 
 from __future__ import annotations
@@ -11,13 +13,14 @@ from __future__ import annotations
 import csv
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from aeromanip.errors import ArgumentError, numbers
 from aeromanip.experiment import Scenario, build
 from aeromanip.io import atomic_path
+from aeromanip.sim.closed_loop import Trajectory
 
 #: default settling tolerances: attitude and joint errors (rad), CoM error (m)
 SETTLE = (0.01, 0.01)
@@ -42,6 +45,7 @@ class SweepResult:
     stop_time_s: np.ndarray  # NaN where the run was not stopped by a run-time check
     stop_check: list  # name of the check that stopped each run, or ""
     wall_time_s: float
+    trajectories: dict = field(default_factory=dict)  # run index -> its Trajectory, for the runs asked for
 
     @property
     def stopped(self) -> np.ndarray:
@@ -82,55 +86,14 @@ def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
     return a
 
 
-def attitude_error(q, q_ref) -> np.ndarray:
-    """Angle (rad) of R_refᵀ R from unit quaternions (w, x, y, z) along the first axis; accurate near 0 and pi."""
-    w, v = q[0], q[1:]
-    w_ref, v_ref = q_ref[0], q_ref[1:]
-    dv = w_ref * v - w * v_ref - np.cross(v_ref, v, axis=0)  # vector part of conj(q_ref) q
-    return 2 * np.arctan2(np.linalg.norm(dv, axis=0), np.abs(np.sum(q * q_ref, axis=0)))
-
-
-def _outcomes(scenario: Scenario, X0s: np.ndarray, settle: tuple[float, float], threads: int | None) -> dict:
-    """Outcomes of the runs from loop states ``X0s`` (one compiled map call per chunk of samples):
-    arrays over runs keyed by SweepResult field, and the stop checks. Runs on a Dask worker as is."""
+def _outcomes(scenario: Scenario, X0s: np.ndarray, refs: np.ndarray, settle: tuple[float, float],
+              threads: int | None) -> dict:
+    """Outcomes of the runs from loop states ``X0s`` with waypoint values ``refs`` (rows), as
+    :meth:`ClosedLoop.run_outcomes` gives them (keyed by SweepResult field). Runs on a Dask worker as is."""
     with _BUILD_LOCK:
         exp = build(scenario)
-    loop, joints = exp.loop, exp.model.joint_names
-    rec = loop.run_batch(X0s, scenario.duration, threads)
     with np.errstate(over="ignore", invalid="ignore"):  # a diverging run's samples may overflow
-        return _reduce(rec, loop, joints, settle)
-
-
-def _reduce(rec: np.ndarray, loop, joints, settle) -> dict:
-    """Per-run outcomes of records ``rec`` (runs, channels, samples) of ``loop``; see :func:`_outcomes`."""
-    col = {k: i for i, k in enumerate(loop.names)}
-
-    def ch(name):
-        return rec[:, col[name]]
-
-    def dist(a, b):
-        return np.sqrt(sum((ch(f"{a}{k}") - ch(f"{b}{k}")) ** 2 for k in "xyz"))
-
-    com_err = dist("com_", "com_ref_")
-    att_err = attitude_error(np.stack([ch(f"q{k}") for k in "wxyz"]), np.stack([ch(f"q_ref_{k}") for k in "wxyz"]))
-    joint_err = np.max([np.abs(ch(f"r_{j}") - ch(f"r_ref_{j}")) for j in joints], axis=0) if joints else np.zeros_like(com_err)
-    out = {"final_com_error_m": com_err[:, -1], "max_com_error_m": com_err.max(axis=1),
-           "final_joint_error_rad": joint_err[:, -1], "final_attitude_error_rad": att_err[:, -1],
-           "peak_torque_nm": np.sqrt(sum(ch(f"tau_{k}") ** 2 for k in "xyz")).max(axis=1),
-           "final_tip_error_m": dist("tip_", "tip_ref_")[:, -1] if "tip_ref_x" in col else None}
-    # within tolerance from the sample after the last one outside it (NaN where the end is outside)
-    inside = (att_err < settle[0]) & (joint_err < settle[0]) & (com_err < settle[1])
-    last_out = inside.shape[1] - 1 - np.argmax(~inside[:, ::-1], axis=1)
-    settle_k = np.where(inside.all(axis=1), 0, last_out + 1)
-    t = ch("t")
-    out["settle_time_s"] = np.where(inside[:, -1], t[0, np.minimum(settle_k, t.shape[1] - 1)], np.nan)
-    out["stop_time_s"], out["stop_check"] = np.full(len(rec), np.nan), []
-    for i in range(len(rec)):
-        first = loop.first_failed_check({k: rec[i, j] for k, j in col.items()})
-        out["stop_check"].append("" if first is None else first[1].name)
-        if first is not None:
-            out["stop_time_s"][i], out["settle_time_s"][i] = t[i, first[0]], np.nan
-    return out
+        return exp.loop.run_outcomes(X0s, scenario.duration, settle, threads, refs)
 
 
 def _client(scheduler):
@@ -152,9 +115,9 @@ def _client(scheduler):
         raise ArgumentError(f"scheduler: cannot connect to the Dask scheduler at {scheduler!r} ({e})") from None
 
 
-def _run_batches(scenario: Scenario, X0s: np.ndarray, chunk: int, settle, scheduler, progress) -> list[dict]:
+def _run_batches(scenario: Scenario, X0s: np.ndarray, refs: np.ndarray, chunk: int, settle, scheduler, progress) -> list[dict]:
     """Outcomes of the batches of ``chunk`` runs, in order: here (threads) or on a Dask cluster."""
-    batches = [X0s[a : a + chunk] for a in range(0, len(X0s), chunk)]
+    batches = [(X0s[a : a + chunk], refs[a : a + chunk]) for a in range(0, len(X0s), chunk)]
     done = 0
 
     def advance(part):
@@ -166,8 +129,8 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, chunk: int, settle, schedu
     client, opened = _client(scheduler)
     if client is None:
         parts = []
-        for b in batches:
-            parts.append(_outcomes(scenario, b, settle, None))
+        for b, r in batches:
+            parts.append(_outcomes(scenario, b, r, settle, None))
             advance(parts[-1])
         return parts
     try:
@@ -175,7 +138,7 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, chunk: int, settle, schedu
 
         # the scheduler runs the tasks of a lost worker again on the others; pure=False keeps equal
         # batches apart; threads=1: Dask runs one batch per worker thread
-        futures = [client.submit(_outcomes, scenario, b, settle, 1, pure=False) for b in batches]
+        futures = [client.submit(_outcomes, scenario, b, r, settle, 1, pure=False) for b, r in batches]
         index = {f.key: i for i, f in enumerate(futures)}
         parts = [None] * len(batches)
         for f in as_completed(futures):
@@ -188,7 +151,8 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, chunk: int, settle, schedu
 
 
 def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,
-          omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE) -> SweepResult:
+          omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE,
+          trajectories=()) -> SweepResult:
     """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row
     broadcasts; None keeps the scenario's [initial] offsets), optionally with an initial base
     angular velocity ``omega_offsets`` (P x 3, rad/s, base frame; the base origin then moves so
@@ -202,7 +166,8 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     and loads it from the compile cache), results gathered in order and identical to the local
     ones; batches of a worker lost mid-sweep are run again elsewhere. ``progress(done, total)`` is
     called as batches finish. ``settle`` = (attitude and joint tolerance in rad, CoM tolerance in
-    m) defines ``settle_time_s``."""
+    m) defines ``settle_time_s``. The runs keep no samples; ``trajectories`` (run indices) asks
+    for the full trajectories of some, flown again here afterwards (``SweepResult.trajectories``)."""
     t0 = time.perf_counter()
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
         raise ArgumentError(f"chunk: expected a positive whole number of runs, got {chunk!r}")
@@ -224,9 +189,18 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
         n = model.n
         c = np.array(model.f_com.map(runs)(x0[:, 12 : 12 + n].T)).T  # CoM in the base frame, m
         x0[:, 12 + n : 15 + n], x0[:, 15 + n : 18 + n] = omega, -np.cross(omega, c)  # CoM velocity v0 + w x c = 0
-    X0s = np.array([loop.loop_state(x0[i], refs[i]) for i in range(runs)])
-    parts = _run_batches(scenario, X0s, int(chunk), tuple(float(s) for s in settle), scheduler, progress)
+    bad = [k for k in trajectories if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < runs]
+    if bad:
+        raise ArgumentError(f"trajectories: expected run indices in 0..{runs - 1}, got {bad[0]!r}")
+    keep = sorted({int(k) for k in trajectories})
+    X0s = np.array([loop.loop_state(x0[i]) for i in range(runs)])
+    parts = _run_batches(scenario, X0s, refs, int(chunk), tuple(float(s) for s in settle), scheduler, progress)
     out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0] if k not in ("stop_check", "final_tip_error_m")}
     tip = np.concatenate([p["final_tip_error_m"] for p in parts]) if parts[0]["final_tip_error_m"] is not None else None
+    kept = {}
+    if keep:
+        with np.errstate(over="ignore", invalid="ignore"):
+            rec = loop.run_batch(X0s[keep], scenario.duration, reference_values=refs[keep])
+        kept = {k: Trajectory(loop.names, dict(zip(loop.names, r))) for k, r in zip(keep, rec)}
     return SweepResult(dc, drpy, dr, omega, final_tip_error_m=tip, stop_check=sum((p["stop_check"] for p in parts), []),
-                       wall_time_s=time.perf_counter() - t0, **out)
+                       wall_time_s=time.perf_counter() - t0, trajectories=kept, **out)

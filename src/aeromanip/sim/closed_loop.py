@@ -1,11 +1,14 @@
 """The closed loop: plant (original coordinates, RKMK4) with the controller and its own states.
 
-Loop state ``X = (x, u, u_dot, [v], [obs], halted, ref)``: plant state, lift and its rate (the
+Loop state ``X = (x, u, u_dot, [v], [obs], halted)``: plant state, lift and its rate (the
 dynamic extension), the rotor variables when motors have a time constant (speeds, or thrusts for
-rotors known only by thrust), the observer states when the law estimates disturbances, a flag set
-when a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the
-Python layer reports the condition with its time and value), and the reference's waypoint values,
-carried along unchanged.
+rotors known only by thrust), the observer states when the law estimates disturbances, and a flag
+set when a monitored condition fails (from then on the state is frozen, so no NaN spreads, and the
+Python layer reports the condition with its time and value).
+
+The reference enters as a per-step input: its jet (:attr:`Controller.jet`, a function of time
+alone) at the times the law is evaluated, computed for a whole chunk of steps before the chunk
+runs, once per run, or once for all runs of a batch that share their waypoints.
 
 By default the law is evaluated at every integrator stage (the continuous-time closed loop, the
 observers integrated with the plant). With ``control_dt`` its outputs and the lift the plant
@@ -24,7 +27,9 @@ sensors' noise added, one sample per step (a per-step input of the step).
 A :class:`ClosedLoop` is built once: its step is one CasADi function, compiled as a ``mapaccum``
 over a fixed number of steps (:data:`CHUNK`) and called as often as a run needs, so building and
 compiling cost the same for any duration, and later runs with other initial states or waypoint
-values reuse everything.
+values reuse everything. Batches of runs either keep their records or only the outcomes of each
+run (:meth:`ClosedLoop.run_outcomes`: errors, peaks, settling, the first failed check), folded
+inside the compiled loop as extra loop state.
 """
 
 from __future__ import annotations
@@ -37,12 +42,54 @@ import numpy as np
 
 import aeromanip.compiled as compiled
 from aeromanip.control import Controller
+from aeromanip.control.core import ReferenceJet
 from aeromanip.errors import ArgumentError, ResourceError, SimulationError, numbers
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import Actuators
 from aeromanip.sim.plant import Plant, StateLayout, joint_friction, lift_wrench, measure, plant_rates, rkmk4
 
-CHUNK = 500  # records per call of the compiled loop
+CHUNK = 500  # steps per call of the compiled loop (CHUNK // record_every records, at least one)
+#: the outcomes of a run (:meth:`ClosedLoop.run_outcomes`), accumulated in the loop in this order
+OUTCOMES = ("max_com_error_m", "peak_torque_nm", "last_outside_s", "stop_time_s", "stop_check", "final_com_error_m",
+            "final_joint_error_rad", "final_attitude_error_rad", "final_tip_error_m")
+
+
+def _isnan(e):
+    return ca.logic_not(ca.fabs(e) <= ca.inf)  # CasADi folds e != e to false
+
+
+def _peak(m, e):
+    """max(m, e), NaN once either is NaN, as numpy's max."""
+    return ca.if_else(ca.logic_or(e > m, _isnan(e)), e, m)
+
+
+def outcome_metrics(names, rec, tolerances):
+    """The per-sample quantities a run's outcomes come from, as expressions of a record ``rec``
+    (channels ``names``): CoM error (m), attitude error (rad, the angle of ``R_ref^T R`` from the
+    recorded quaternions, accurate near 0), largest joint error (rad or m; 0 without joints), tip
+    error (m, None without a tip reference), base torque norm (N m), whether the errors are within
+    ``tolerances`` = (attitude and joint, CoM), and the run-time checks' margins."""
+    ch = dict(zip(names, ca.vertsplit(rec)))
+
+    def dist(a, b):
+        return ca.sqrt(sum((ch[f"{a}{k}"] - ch[f"{b}{k}"]) ** 2 for k in "xyz"))
+
+    q, q_ref = [ch[f"q{k}"] for k in "wxyz"], [ch[f"q_ref_{k}"] for k in "wxyz"]
+    v, v_ref = ca.vertcat(*q[1:]), ca.vertcat(*q_ref[1:])
+    dv = q_ref[0] * v - q[0] * v_ref - ca.cross(v_ref, v)  # vector part of conj(q_ref) q
+    att = 2 * ca.atan2(ca.sqrt(dv[0] ** 2 + dv[1] ** 2 + dv[2] ** 2),
+                       ca.fabs(q[0] * q_ref[0] + q[1] * q_ref[1] + q[2] * q_ref[2] + q[3] * q_ref[3]))
+    joints = [n[2:] for n in names if n.startswith("r_") and not n.startswith("r_ref_")]
+    joint = ca.SX(0)
+    for k, j in enumerate(joints):
+        e = ca.fabs(ch[f"r_{j}"] - ch[f"r_ref_{j}"])
+        joint = e if k == 0 else _peak(joint, e)
+    com = dist("com_", "com_ref_")
+    tip = dist("tip_", "tip_ref_") if "tip_ref_x" in ch else None
+    torque = ca.sqrt(sum(ch[f"tau_{k}"] ** 2 for k in "xyz"))
+    inside = ca.logic_and(ca.logic_and(att < tolerances[0], joint < tolerances[0]), com < tolerances[1])
+    margins = [ch[n] for n in names if n.startswith("margin_")]
+    return com, att, joint, tip, torque, inside, margins
 
 
 def available_memory() -> int | None:
@@ -77,9 +124,10 @@ class Trajectory:
     data: dict[str, np.ndarray]
 
 
-def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: Plant | None = None):
+def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, jet, plant: Plant | None = None):
     """(Channel, expression) pairs of everything a run records, in column order, at the plant
-    state ``x`` (the law's outputs ``out`` may come from a measured one): ``com_*`` is the
+    state ``x`` and the reference jet ``jet`` at ``t`` (the law's outputs ``out`` may come from a
+    measured state): ``com_*`` is the
     controller's model's CoM there, what the law tracks; ``true_com_*`` the plant's own, when its
     bodies differ."""
     model = controller.model
@@ -109,10 +157,8 @@ def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, P, plant: 
                  (Channel(f"rdot_{j.name}", f"{unit}/s"), xi[6 + i]), (Channel(f"tau_{j.name}", force), o["tau"][3 + i])]
     if tip_frame:
         vector("tip_", "m", p0 + R @ model.f_frame_pose(tip_frame)(r)[:3, 3])
-    ref = controller.reference
-    if ref.tip is not None:
-        tt = ca.SX.sym("t")
-        vector("tip_ref_", "m", ca.Function("tip_ref", [tt, ref.symbol], [ref.tip_expr(tt)])(t, P))
+    if controller.reference.tip is not None:
+        vector("tip_ref_", "m", ReferenceJet(controller.reference).part(jet, "tip"))
     for name, value in zip(controller.estimate_names, ca.vertsplit(o["estimates"])):
         rows.append((Channel(name, "N" if name.startswith("d_") else "N m"), value))
     if rotor:
@@ -136,7 +182,12 @@ class ClosedLoop:
     model (noise samples are then a per-step input of the step, drawn by :meth:`Plant.noise_samples`).
     ``record_dt`` (a whole multiple of the control period, default the period) is the interval of
     the recorded samples (noise needs a record every period). ``channels`` lists what a run
-    records; ``record(X, t[, noise])`` computes them at a loop state.
+    records; ``record(X, t, ref[, noise])`` computes them at a loop state and the reference's
+    waypoint values ``ref``.
+
+    ``step(X, t, jet, [jet_half, jet_end,] [noise])`` is one control period from X at time t,
+    with the reference jets (:attr:`Controller.jet`) at the times the law is evaluated: t, and with
+    the law at every stage also t + dt/2 and t + dt.
     """
 
     def __init__(self, controller: Controller, dt: float, control_dt: float | None = None, tip_frame: str | None = None,
@@ -157,23 +208,28 @@ class ClosedLoop:
         self.nv = actuators.k if actuators is not None and actuators.time_constant > 0 else 0
         self.nobs = controller.law.nnz_in(5)
         self.nref = controller.reference.symbol.numel()
+        self.live = actuators is None and self.control_dt is None
+        self.njet = controller.jet.nnz_out(0)
+        self.jet_inputs = 3 if self.live else 1  # jets at the period's start, [its half step, its end]
+        self.chunk = max(1, CHUNK // self.record_every)  # records per call of the compiled loop
         self.step, self.record, self.channels = self._build()
         self.names = [c.name for c in self.channels]
-        self._compiled: dict[tuple, ca.Function] = {}  # by compile settings
+        self._compiled: dict[tuple, ca.Function] = {}  # by compile settings and kind
         self._maps: dict[tuple, ca.Function] = {}
 
     # --- the step --------------------------------------------------------------------------------
 
     def _build(self):
-        controller, model, law = self.controller, self.controller.model, self.controller.law
-        nx, nv, nobs, nref, dt = self.nx, self.nv, self.nobs, self.nref, self.dt
-        actuators, losses = self.actuators, self.joint_losses
+        controller, model = self.controller, self.controller.model
+        nx, nv, nobs, dt, nj = self.nx, self.nv, self.nobs, self.dt, self.njet
+        actuators, losses, live = self.actuators, self.joint_losses, self.live
         lag = nv > 0
         nz = nx + 2 + nv
-        live = actuators is None and self.control_dt is None
-        X, t = ca.SX.sym("X", nz + nobs + 1 + nref), ca.SX.sym("t")
-        z0, obs, halted, P = X[:nz], X[nz : nz + nobs], X[nz + nobs], X[nz + nobs + 1 :]
+        X, t = ca.SX.sym("X", nz + nobs + 1), ca.SX.sym("t")
+        z0, obs, halted = X[:nz], X[nz : nz + nobs], X[nz + nobs]
         x, u, udot = X[:nx], X[nx], X[nx + 1]
+        jet_names = ["jet", "jet_half", "jet_end"][: self.jet_inputs]
+        jets = [ca.SX.sym(name, nj) for name in jet_names]
         plant, noise = self.plant, ca.SX.sym("noise", self.nnoise)
         noisy = self.nnoise > 0
 
@@ -209,17 +265,18 @@ class ClosedLoop:
 
         rotor = []
         if live:
-            tt, zz, PP, NN = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("ref", nref), ca.SX.sym("noise", self.nnoise)
-            o = law(tt, sensed(zz[:nx], NN), zz[nx], zz[nx + 1], PP, zz[nz:])
+            tt, zz, JJ, NN = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("jet", nj), ca.SX.sym("noise", self.nnoise)
+            o = controller.jet_law(tt, sensed(zz[:nx], NN), zz[nx], zz[nx + 1], JJ, zz[nz:])
             # one call node per stage: generated C holds the law once rather than four times
-            rates_fn = ca.Function("stage", [tt, zz, PP, NN], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o],
+            rates_fn = ca.Function("stage", [tt, zz, JJ, NN], [rates_with(o[0], o[1], obs_rate=o[9])(tt, zz), *o],
                                    {"cse": True, "never_inline": True})
-            first = rates_fn(t, X[: nz + nobs], P, noise)  # the measurement held over the step
+            first = rates_fn(t, X[: nz + nobs], jets[0], noise)  # the measurement held over the step
             out0 = first[1:]
-            z = after_step(rkmk4(X[: nz + nobs], t, dt, lambda t_, z_: rates_fn(t_, z_, P, noise)[0], k1=first[0]), t)
+            stages = [lambda t_, z_, j=j: rates_fn(t_, z_, j, noise)[0] for j in jets]
+            z = after_step(rkmk4(X[: nz + nobs], t, dt, stages, k1=first[0]), t)
         else:
             x_seen = sensed(x, noise)
-            out0 = law(t, x_seen, u, udot, P, obs)
+            out0 = controller.jet_law(t, x_seen, u, udot, jets[0], obs)
             uddot, tau = out0[0], out0[1]
             # the lift held at its value at the start of the period, like the torques (and like a flight
             # controller's command to an external plant); u itself is integrated on
@@ -233,12 +290,16 @@ class ClosedLoop:
             applied = ca.vertcat(wrench[:3], tau[3:])  # the torques the plant got, and below its lift
             z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
-        X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, P)
-        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, P, plant)
+        X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop)
+        rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, jets[0], plant)
         rec = ca.vertcat(*[e for _, e in rows])
-        args, names = ([X, t, noise], ["X", "t", "noise"]) if noisy else ([X, t], ["X", "t"])
-        step = ca.Function("loop_step", args, [X_next, rec], names, ["X_next", "rec"], {"cse": True})
-        record = ca.Function("record", args, [rec], names, ["rec"], {"cse": True})
+        extra, extra_names = ([noise], ["noise"]) if noisy else ([], [])
+        step = ca.Function("loop_step", [X, t, *jets, *extra], [X_next, rec], ["X", "t", *jet_names, *extra_names],
+                           ["X_next", "rec"], {"cse": True})
+        P = controller.reference.symbol
+        at = ca.Function("record_at_jet", [X, t, jets[0], *extra], [rec], {"cse": True})
+        record = ca.Function("record", [X, t, P, *extra], [at(X, t, controller.jet(t, P), *extra)],
+                             ["X", "t", "ref", *extra_names], ["rec"], {"cse": True})
         return step, record, [c for c, _ in rows]
 
     def _hold(self, after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd):
@@ -257,20 +318,19 @@ class ClosedLoop:
 
     # --- running ---------------------------------------------------------------------------------
 
-    def loop_state(self, x0, reference_values=None, lift=None) -> np.ndarray:
+    def loop_state(self, x0, lift=None) -> np.ndarray:
         """Loop state at t = 0 from plant state ``x0``: hover lift ``u = m g`` (or ``lift``, N),
         ``u_dot = 0``, motors at the hover allocation, observers at zero estimates."""
         c = self.controller
         model = c.model
         x0 = numbers(x0, "x0 (the plant state)", self.nx).ravel()
         u0 = model.total_mass * model.gravity if lift is None else numbers(lift, "lift", 1).item()
-        ref = c.reference.values if reference_values is None else numbers(reference_values, "reference_values", self.nref).ravel()
         parts = [x0, [u0, 0.0]]
         if self.nv:
             parts.append(self.actuators.hover(u0))
         if self.nobs:
             parts.append(np.array(c.observer_start(x0)).ravel())
-        return np.concatenate(parts + [[0.0], ref])
+        return np.concatenate(parts + [[0.0]])
 
     def _steps(self, duration: float) -> int:
         """The number of record intervals in ``duration`` s."""
@@ -282,7 +342,7 @@ class ClosedLoop:
 
     def record_bytes(self, duration: float, runs: int = 1) -> int:
         """Memory (bytes) the records of ``runs`` runs of ``duration`` s take (whole chunks, doubles)."""
-        return runs * -(-(self._steps(duration) + 1) // CHUNK) * CHUNK * len(self.names) * 8
+        return runs * -(-(self._steps(duration) + 1) // self.chunk) * self.chunk * len(self.names) * 8
 
     def check_memory(self, duration: float, runs: int = 1) -> None:
         """Raise :class:`ResourceError` before a run whose records would not fit in the memory
@@ -296,81 +356,221 @@ class ClosedLoop:
                 f"available; record less often (a larger record_dt) or fly a shorter duration")
 
     def _record_step(self) -> ca.Function:
-        """(X, t) -> (X after one record interval, the record at t): the loop step, then the other
-        steps of the interval folded by a mapaccum kept as one call node (no records inside)."""
-        k = self.record_every
+        """(X, t, jets[, noise]) -> (X after one record interval, the record at t): the loop step,
+        then the other steps of the interval folded by a mapaccum kept as one call node (no records
+        inside); each jet input stacks the interval's steps' jets."""
+        k, nj, ni = self.record_every, self.njet, self.jet_inputs
         if k == 1:
             return self.step
-        X, t = ca.SX.sym("X", self.step.size1_in(0)), ca.SX.sym("t")
-        Xt = ca.SX.sym("Xt", X.numel() + 1)  # the loop state and its time, both accumulated
-        advance = ca.Function("advance", [Xt], [ca.vertcat(self.step(Xt[:-1], Xt[-1])[0], Xt[-1] + self.period)])
-        X1, rec = self.step(X, t)
-        Xk = advance.mapaccum("record_interval", k - 1, {"never_inline": True})(ca.vertcat(X1, t + self.period))[:-1, -1]
-        return ca.Function("record_step", [X, t], [Xk, rec], ["X", "t"], ["X_next", "rec"])
+        X, t = ca.SX.sym("X", self.step.nnz_in(0)), ca.SX.sym("t")
+        names = [self.step.name_in(2 + i) for i in range(ni)]
+        J = [ca.SX.sym(name, k * nj) for name in names]
+        Xt, Jp = ca.SX.sym("Xt", X.numel() + 1), [ca.SX.sym(f"j{i}", nj) for i in range(ni)]
+        advance = ca.Function("advance", [Xt, *Jp], [ca.vertcat(self.step(Xt[:-1], Xt[-1], *Jp)[0], Xt[-1] + self.period)])
+        X1, rec = self.step(X, t, *[j[:nj] for j in J])
+        rest = [ca.reshape(j[nj:], nj, k - 1) for j in J]
+        Xk = advance.mapaccum("record_interval", k - 1, {"never_inline": True})(ca.vertcat(X1, t + self.period), *rest)[:-1, -1]
+        return ca.Function("record_step", [X, t, *J], [Xk, rec], ["X", "t", *names], ["X_next", "rec"])
 
-    def _chunk(self) -> ca.Function:
-        key = compiled.settings()
+    def _compiled_fn(self, kind: str, make) -> ca.Function:
+        """The compiled function ``make()`` of this kind, kept for the current compile settings."""
+        key = (kind, compiled.settings())
         if key not in self._compiled:
-            self._compiled[key] = compiled.compile_function(self._record_step().mapaccum("closed_loop", CHUNK))
+            self._compiled[key] = compiled.compile_function(make())
         return self._compiled[key]
 
-    def run(self, x0, duration: float, reference_values=None) -> Trajectory:
-        """Simulate from plant state ``x0`` for ``duration`` s (see :meth:`loop_state`); samples at
-        every record interval, t = 0 to duration (a failed check shows at the first sample after
-        it). Refuses a run whose records would not fit in memory (:meth:`check_memory`). Raises
-        :class:`SimulationError` naming the time and condition if a monitored check fails."""
-        return self.run_loop_state(self.loop_state(x0, reference_values), duration)
+    def _chunk(self) -> ca.Function:
+        """The compiled loop over ``chunk`` records: (X, their times, their jets[, noise]) -> (X
+        after each, the records)."""
+        return self._compiled_fn("records", lambda: self._record_step().mapaccum("closed_loop", self.chunk))
 
-    def run_loop_state(self, X0, duration: float) -> Trajectory:
+    def _jet_grid(self) -> ca.Function:
+        """The compiled reference jet at ``chunk * record_every + 1`` times: (times, waypoint values) -> jets (columns)."""
+        return self._compiled_fn("jets", lambda: self.controller.jet.map("jet_grid", "serial", self.chunk * self.record_every + 1,
+                                                                          [1], []))
+
+    def _jet_times(self, record: int) -> list[np.ndarray]:
+        """The times (s) of the jets a chunk starting at record ``record`` needs, one array per
+        jet input of the step: the periods' starts (to the one after the chunk), [their half steps]."""
+        starts = record * self.record_dt + np.arange(self.chunk * self.record_every + 1) * self.period
+        return [starts, starts + self.dt / 2] if self.live else [starts]
+
+    def _jet_views(self, grids) -> list[np.ndarray]:
+        """The step's jet inputs for a chunk as views of the jets at :meth:`_jet_times` (arrays
+        ``(..., times, njet)``): rows of ``chunk`` records by ``record_every`` steps."""
+        shape = (*grids[0].shape[:-2], self.chunk, self.record_every * self.njet)
+        if self.live:
+            starts, halves = grids
+            return [starts[..., :-1, :].reshape(shape), halves[..., :-1, :].reshape(shape), starts[..., 1:, :].reshape(shape)]
+        return [grids[0][..., :-1, :].reshape(shape)]
+
+    def _reference_rows(self, reference_values, runs: int) -> np.ndarray:
+        """Waypoint values as rows: one (shared by all runs) or one per run."""
+        if reference_values is None:
+            return self.controller.reference.values[None, :]
+        ref = numbers(reference_values, "reference_values")
+        if ref.ndim == 1:
+            ref = ref[None, :]
+        if ref.shape[1] != self.nref or ref.shape[0] not in (1, runs):
+            raise ArgumentError(f"reference_values: expected {self.nref} values, or {runs} rows of them, got shape {ref.shape}")
+        return ref[:1] if np.all(ref == ref[:1]) else ref
+
+    def _jets(self, record: int, refs: np.ndarray, threads: int | None = None) -> list[np.ndarray]:
+        """The step's jet inputs for the chunk starting at ``record``, for waypoint rows ``refs``:
+        arrays ``(chunk, ...)`` for one row, ``(runs * chunk, ...)`` for one row per run."""
+        grid, times = self._jet_grid(), self._jet_times(record)
+        if len(refs) == 1:
+            grids = [np.array(grid(ts, refs[0])).T for ts in times]
+        else:
+            key = ("jets", len(refs), threads, compiled.settings())
+            if key not in self._maps:
+                self._maps[key] = grid.map("jet_runs", "thread", len(refs), [0], [], {"max_num_threads": threads or os.cpu_count() or 1})
+            n = times[0].size
+            grids = [np.array(self._maps[key](ts, refs.T)).T.reshape(len(refs), n, self.njet) for ts in times]
+        views = self._jet_views(grids)
+        return [np.ascontiguousarray(v.reshape(-1, v.shape[-1])) for v in views]
+
+    def run(self, x0, duration: float, reference_values=None) -> Trajectory:
+        """Simulate from plant state ``x0`` for ``duration`` s (see :meth:`loop_state`) with the
+        reference's waypoint values, or ``reference_values`` (other waypoints at the same times);
+        samples at every record interval, t = 0 to duration (a failed check shows at the first
+        sample after it). Refuses a run whose records would not fit in memory (:meth:`check_memory`).
+        Raises :class:`SimulationError` naming the time and condition if a monitored check fails."""
+        return self.run_loop_state(self.loop_state(x0), duration, reference_values)
+
+    def run_loop_state(self, X0, duration: float, reference_values=None) -> Trajectory:
         """As :meth:`run`, from a loop state (see :meth:`loop_state`)."""
         samples = self._steps(duration) + 1
-        chunks = -(-samples // CHUNK)
+        c = self.chunk
+        chunks = -(-samples // c)
         self.check_memory(duration)
-        # CasADi writes into numpy arrays through its buffer interface: no conversion per chunk
+        refs = self._reference_rows(reference_values, 1)
+        # CasADi reads and writes numpy arrays through its buffer interface: no conversion per chunk
+        grid = self._jet_grid()
+        gbuf, gcall = grid.buffer()
+        gt, gout = np.empty(grid.size2_in(0)), [np.empty((grid.size2_in(0), self.njet)) for _ in range(1 + self.live)]
+        gbuf.set_arg(0, memoryview(gt))
+        gbuf.set_arg(1, memoryview(np.ascontiguousarray(refs[0])))
         buf, call = self._chunk().buffer()
-        X, ts = np.array(X0, float), np.empty(CHUNK)
-        X_all, rec = np.empty((CHUNK, X.size)), np.empty((chunks * CHUNK, len(self.names)))
+        X, ts = np.array(X0, float), np.empty(c)
+        X_all, rec = np.empty((c, X.size)), np.empty((chunks * c, len(self.names)))
         buf.set_arg(0, memoryview(X))
         buf.set_arg(1, memoryview(ts))
+        for i, v in enumerate(self._jet_views(gout)):
+            buf.set_arg(2 + i, memoryview(v))
         buf.set_res(0, memoryview(X_all))
-        noise = self.plant.noise_samples(chunks * CHUNK) if self.nnoise else None
+        noise = self.plant.noise_samples(chunks * c) if self.nnoise else None
         halt = self.nx + 2 + self.nv + self.nobs
         for k in range(chunks):
-            ts[:] = (k * CHUNK + np.arange(CHUNK)) * self.record_dt
+            ts[:] = (k * c + np.arange(c)) * self.record_dt
+            for g, times in zip(gout, self._jet_times(k * c)):
+                gt[:] = times
+                gbuf.set_res(0, memoryview(g))
+                gcall()
             if noise is not None:  # rows of the C-ordered array are the per-step columns of the input
-                buf.set_arg(2, memoryview(noise[k * CHUNK : (k + 1) * CHUNK]))
-            buf.set_res(1, memoryview(rec[k * CHUNK : (k + 1) * CHUNK]))
+                buf.set_arg(2 + self.jet_inputs, memoryview(noise[k * c : (k + 1) * c]))
+            buf.set_res(1, memoryview(rec[k * c : (k + 1) * c]))
             call()
             X[:] = X_all[-1]
             if X[halt] > 0:  # a check failed: the rest of the run is the frozen state
-                rec[(k + 1) * CHUNK :] = rec[(k + 1) * CHUNK - 1]
+                rec[(k + 1) * c :] = rec[(k + 1) * c - 1]
                 break
         data = {k: rec[:samples, i] for i, k in enumerate(self.names)}
         self.raise_on_failed_check(data)
         return Trajectory(self.names, data)
 
-    def run_batch(self, X0s, duration: float, threads: int | None = None) -> np.ndarray:
-        """Records of many runs from loop states ``X0s`` (runs x size, see :meth:`loop_state`):
-        an array (runs, channels, samples), the runs mapped over ``threads`` (default: all cores).
-        Failed checks are not raised; the margins are in the records."""
+    def _batch(self, fn: ca.Function, kind: str, runs: int, shared_jets: bool, threads: int | None) -> ca.Function:
+        """``fn`` (a compiled chunk) mapped over ``runs`` runs on ``threads`` threads (default all
+        cores), created once: the times, the noise and, when the runs share their waypoints, the
+        jets are the same for every run."""
+        key = (kind, runs, shared_jets, threads, compiled.settings())
+        if key not in self._maps:
+            ni = self.jet_inputs
+            repeated = [1, *(range(2, 2 + ni) if shared_jets else []), *([2 + ni] if self.nnoise else [])]
+            self._maps[key] = fn.map("runs", "thread", runs, repeated, [], {"max_num_threads": threads or os.cpu_count() or 1})
+        return self._maps[key]
+
+    def _batch_chunks(self, fn, kind, X, duration, threads, reference_values):
+        """Call ``fn`` (a compiled chunk) mapped over the runs of loop states ``X`` (size x runs)
+        chunk after chunk; yields (samples done before, the map's outputs)."""
+        runs, samples, c = X.shape[1], self._steps(duration) + 1, self.chunk
+        refs = self._reference_rows(reference_values, runs)
+        mapped = self._batch(fn, kind, runs, len(refs) == 1, threads)
+        noise = self.plant.noise_samples(-(-samples // c) * c) if self.nnoise else None
+        done = 0
+        while done < samples:
+            ts = (done + np.arange(c)) * self.record_dt
+            jets = [j.T for j in self._jets(done, refs, threads)]
+            extra = [noise[done : done + c].T] if noise is not None else []
+            out = mapped.call([X, ts.reshape(1, -1), *jets, *extra])
+            yield done, out
+            X = np.array(out[0]).reshape(X.shape[0], runs, c)[:, :, -1]
+            done += c
+
+    def run_batch(self, X0s, duration: float, threads: int | None = None, reference_values=None) -> np.ndarray:
+        """Records of many runs from loop states ``X0s`` (runs x size, see :meth:`loop_state`) with
+        the reference's waypoint values or ``reference_values`` (one row for all runs, or one per
+        run): an array (runs, channels, samples), the runs mapped over ``threads`` (default: all
+        cores). Failed checks are not raised; the margins are in the records."""
         X = np.asarray(X0s, float).T
         runs, samples = X.shape[1], self._steps(duration) + 1
         self.check_memory(duration, 2 * runs)  # the chunks' records, then their concatenation
-        key = (runs, threads, compiled.settings())
-        if key not in self._maps:
-            repeated = [1, 2] if self.nnoise else [1]  # every run sees the same time and noise samples
-            self._maps[key] = self._chunk().map("runs", "thread", runs, repeated, [],
-                                                {"max_num_threads": threads or os.cpu_count() or 1})
-        mapped, parts, done = self._maps[key], [], 0
-        noise = self.plant.noise_samples(-(-samples // CHUNK) * CHUNK) if self.nnoise else None
-        while done < samples:
-            ts = (done + np.arange(CHUNK)) * self.record_dt
-            extra = [noise[done : done + CHUNK].T] if noise is not None else []
-            X_all, rec = mapped(X, ts.reshape(1, -1), *extra)
-            parts.append(np.array(rec).reshape(len(self.names), runs, CHUNK)[:, :, : samples - done])
-            X = np.array(X_all).reshape(X.shape[0], runs, CHUNK)[:, :, -1]
-            done += CHUNK
+        parts = [np.array(out[1]).reshape(len(self.names), runs, self.chunk)[:, :, : samples - done]
+                 for done, out in self._batch_chunks(self._chunk(), "records", X, duration, threads, reference_values)]
         return np.concatenate(parts, axis=2).transpose(1, 0, 2)
+
+    def _outcome_step(self) -> ca.Function:
+        """(XA, t, jets[, noise]) -> XA after one record interval, ``XA = (X, A, tolerances, t_last)``:
+        the loop state, the accumulated :data:`OUTCOMES` at the samples up to ``t_last`` (s; later
+        ones leave A alone), the settling tolerances (attitude and joint, CoM)."""
+        step, ni = self._record_step(), self.jet_inputs
+        nX, nA = step.nnz_in(0), len(OUTCOMES)
+        XA, t = ca.SX.sym("XA", nX + nA + 3), ca.SX.sym("t")
+        X, A, prm = XA[:nX], XA[nX : nX + nA], XA[nX + nA :]
+        ins = [ca.SX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(2, step.n_in())]
+        X_next, rec = step(X, t, *ins)
+        com, att, joint, tip, torque, inside, margins = outcome_metrics(self.names, rec, prm[:2])
+        failed, first = ca.SX(0), ca.SX(0)
+        for k in reversed(range(len(margins))):  # the first check in order among those failing now
+            bad = ca.logic_not(margins[k] > 0)
+            failed, first = ca.logic_or(failed, bad), ca.if_else(bad, k, first)
+        new = A[3] < 0
+        updated = ca.vertcat(_peak(A[0], com), _peak(A[1], torque), ca.if_else(inside, A[2], t),
+                             ca.if_else(ca.logic_and(new, failed), t, A[3]), ca.if_else(ca.logic_and(new, failed), first, A[4]),
+                             com, joint, att, 0 if tip is None else tip)
+        A_next = ca.if_else(t <= prm[2], updated, A)
+        return ca.Function("outcome_step", [XA, t, *ins], [ca.vertcat(X_next, A_next, prm)],
+                           ["XA", "t", *step.name_in()[2:]], ["XA_next"], {"cse": True})
+
+    def run_outcomes(self, X0s, duration: float, settle: tuple[float, float], threads: int | None = None,
+                     reference_values=None) -> dict:
+        """The outcomes of many runs (as :meth:`run_batch`, without keeping their samples): arrays
+        over runs of the largest CoM error and base torque norm, the final CoM, joint, attitude and
+        tip errors (None without a tip reference), ``settle_time_s``, the start of the final
+        stretch of samples within ``settle`` = (attitude and joint tolerance in rad, CoM tolerance
+        in m; NaN if the run ends outside or stopped), ``stop_time_s`` (NaN unless a run-time check
+        failed) and ``stop_check``, the name of that check or "". Folded inside the compiled loop
+        (:meth:`_outcome_step`) with the same expressions as the records, sample by sample."""
+        X = np.asarray(X0s, float).T
+        runs, samples = X.shape[1], self._steps(duration) + 1
+        t_last = (samples - 1) * self.record_dt  # as the record times are computed
+        A0 = np.array([-np.inf, -np.inf, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+        XA = np.vstack([X, np.tile(np.r_[A0, settle, t_last][:, None], (1, runs))])
+        fn = self._compiled_fn("outcomes", lambda: self._outcome_step().mapaccum("closed_loop_outcomes", self.chunk))
+        for _, out in self._batch_chunks(fn, "outcomes", XA, duration, threads, reference_values):
+            pass
+        A = dict(zip(OUTCOMES, np.array(out[0]).reshape(XA.shape[0], runs, self.chunk)[X.shape[0] :, :, -1]))
+        stopped = A["stop_time_s"] >= 0
+        last = np.rint(A["last_outside_s"] / self.record_dt).astype(int)  # sample index, -1 if always inside
+        settled = (last < samples - 1) & ~stopped
+        res = {k: A[k] for k in ("max_com_error_m", "peak_torque_nm", "final_com_error_m", "final_joint_error_rad",
+                                 "final_attitude_error_rad")}
+        res["final_tip_error_m"] = A["final_tip_error_m"] if "tip_ref_x" in self.names else None
+        res["settle_time_s"] = np.where(settled, np.maximum(last + 1, 0) * self.record_dt, np.nan)
+        res["stop_time_s"] = np.where(stopped, A["stop_time_s"], np.nan)
+        checks = self.controller.checks
+        res["stop_check"] = [checks[int(c)].name if s else "" for s, c in zip(stopped, A["stop_check"])]
+        return res
 
     def first_failed_check(self, data):
         """(sample index, check) of the first failed run-time check in ``data``, or None."""

@@ -103,7 +103,7 @@ class MujocoPlant:
         self._record = None
 
     def _recorder(self, loop: ClosedLoop) -> BufferedCall:
-        """``loop.record`` of one packed vector (X, t, noise), compiled once."""
+        """``loop.record`` of one packed vector (X, t, reference values, noise), compiled once."""
         if self._record is None:
             v = ca.SX.sym("v", loop.record.nnz_in())
             sizes = np.cumsum([0] + [loop.record.nnz_in(i) for i in range(loop.record.n_in())]).tolist()
@@ -117,8 +117,8 @@ class MujocoPlant:
     def run(self, loop: ClosedLoop, x0, duration: float, reference_values=None) -> Trajectory:
         """Fly from plant state ``x0`` for ``duration`` s; samples every control period, as
         :meth:`ClosedLoop.run` gives them (``wall_time_per_step`` on the trajectory: s per MuJoCo step)."""
-        flight, n = self.flight, self.controller.model.n
-        if reference_values is not None and not np.array_equal(reference_values, self.controller.reference.values):
+        flight, n, ref = self.flight, self.controller.model.n, self.controller.reference.values
+        if reference_values is not None and not np.array_equal(reference_values, ref):
             raise ValueError("the MuJoCo engine flies the scenario's own reference values")
         rec_fn, layout = self._recorder(loop), StateLayout(n)
         samples = loop._steps(duration) + 1
@@ -150,7 +150,7 @@ class MujocoPlant:
                     state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
                 cmd = flight.step(t, state)
                 X[: loop.nx], X[loop.nx : nz + loop.nobs] = x, flight.last_state
-                rec_fn.inp[:] = np.r_[X, t, noise[k]]
+                rec_fn.inp[:] = np.r_[X, t, ref, noise[k]]
                 rec_fn.call()
                 rec[k] = rec_fn.out
                 if k == samples - 1:

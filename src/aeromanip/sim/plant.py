@@ -160,21 +160,23 @@ def rkmk4(x, t, dt: float, rates, k1=None):
     """One RKMK4 step of ``dt`` seconds from state x at time t.
 
     x is ``(p0, vec(R), rest)``; ``rates(t, x)`` returns ``(dp0/dt, omega, d rest/dt)`` with omega the
-    body angular velocity. The attitude is advanced as ``R exp(theta)``, with theta integrated by
+    body angular velocity (or ``rates`` is a triple of such functions, for the stages at t,
+    t + dt/2 and t + dt). The attitude is advanced as ``R exp(theta)``, with theta integrated by
     ``dtheta/dt = dexp(-theta)^{-1} omega``. ``k1``, if given, is ``rates(t, x)`` already computed
     (at theta = 0 the local rate equals it).
     """
     p0, R0, rest = x[0:3], ca.reshape(x[3:12], 3, 3), x[12:]
+    at = tuple(rates) if isinstance(rates, (tuple, list)) else (rates,) * 3
 
-    def f(tt, y):
-        d = rates(tt, ca.vertcat(y[0:3], ca.vec(R0 @ so3.exp(y[3:6])), y[6:]))
+    def f(stage, tt, y):
+        d = at[stage](tt, ca.vertcat(y[0:3], ca.vec(R0 @ so3.exp(y[3:6])), y[6:]))
         return ca.vertcat(d[0:3], so3.G_exp(y[3:6]) @ d[3:6], d[6:])
 
     y0 = ca.vertcat(p0, ca.DM.zeros(3), rest)
-    k1 = f(t, y0) if k1 is None else k1
-    k2 = f(t + dt / 2, y0 + dt / 2 * k1)
-    k3 = f(t + dt / 2, y0 + dt / 2 * k2)
-    k4 = f(t + dt, y0 + dt * k3)
+    k1 = f(0, t, y0) if k1 is None else k1
+    k2 = f(1, t + dt / 2, y0 + dt / 2 * k1)
+    k3 = f(1, t + dt / 2, y0 + dt / 2 * k2)
+    k4 = f(2, t + dt, y0 + dt * k3)
     y = y0 + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     return ca.vertcat(y[0:3], ca.vec(R0 @ so3.exp(y[3:6])), y[6:])
 
