@@ -49,6 +49,10 @@ from aeromanip.rotors import Actuators
 from aeromanip.sim.plant import Plant, StateLayout, joint_friction, lift_wrench, measure, plant_rates, rkmk4
 
 CHUNK = 500  # steps per call of the compiled loop (CHUNK // record_every records, at least one)
+# Plant rates longer than this (operations) are one call node for the four stages of a held step:
+# gcc's time grows faster than linearly with a function's length, and the step keeps to the
+# instruction cache; shorter ones are inlined (shared subexpressions, no call).
+SPLIT = 1000
 #: the outcomes of a run (:meth:`ClosedLoop.run_outcomes`), accumulated in the loop in this order
 OUTCOMES = ("max_com_error_m", "peak_torque_nm", "last_outside_s", "stop_time_s", "stop_check", "final_com_error_m",
             "final_joint_error_rad", "final_attitude_error_rad", "final_tip_error_m")
@@ -309,7 +313,15 @@ class ClosedLoop:
         held = [uddot, tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd]
         syms = [ca.SX.sym(f"h{i}", h.numel()) for i, h in enumerate(held)]
         zt = ca.SX.sym("zt", z0.numel() + 1)  # the state and its time, both accumulated
-        rates = rates_with(syms[0], syms[1], syms[2], syms[3] if v_cmd is not None else None)
+        tt, zz = ca.SX.sym("t"), ca.SX.sym("z", z0.numel())
+        rates_fn = ca.Function("held_rates", [tt, zz, *syms], [rates_with(*syms[:3], syms[3] if v_cmd is not None else None)(tt, zz)],
+                               {"cse": True})
+        if rates_fn.n_instructions() > SPLIT:  # one call node for the four stages
+            rates_fn = ca.Function("held_rates", rates_fn.sx_in(), rates_fn.call(rates_fn.sx_in()), {"cse": True, "never_inline": True})
+
+        def rates(t_, z_):
+            return rates_fn(t_, z_, *syms)
+
         one = ca.Function("hold_step", [zt, *syms], [ca.vertcat(after_step(rkmk4(zt[:-1], zt[-1], self.dt, rates), zt[-1]),
                                                                 zt[-1] + self.dt)], {"cse": True})
         steps = int(round(self.period / self.dt))
