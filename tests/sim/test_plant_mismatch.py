@@ -107,7 +107,9 @@ def test_lyapunov_identity_along_a_run_with_wind():
     exp = build(scenario(wind=WindSpec(force=(1.0, 0.0, 0.0)), gains={}))  # slow observers: large d_tilde
     c, loop, model = exp.controller, exp.loop, exp.model
     L, n, F = StateLayout(model.n), model.n, ca.DM([1.0, 0.0, 0.0])
-    jets = [j.T for j in loop._jets(0, c.reference.values[None, :])]  # the reference's jets over the first chunk
+    jets, fill = loop._jet_feed(c.reference.values[None, :], None)
+    fill(0)  # the reference's jets over the first chunk
+    jets = [j.T for j in jets]
     X_all, _ = loop._chunk().call([loop.loop_state(exp.initial_state()), np.arange(loop.chunk) * exp.scenario.dt, *jets])
     X_all = np.array(X_all)
     t, x, u, ud = ca.SX.sym("t"), ca.SX.sym("x", L.size), ca.SX.sym("u"), ca.SX.sym("ud")

@@ -391,10 +391,20 @@ class ClosedLoop:
             self._compiled[key] = compiled.compile_function(make())
         return self._compiled[key]
 
+    @staticmethod
+    def _gated(step: ca.Function) -> ca.Function:
+        """``step`` (its first input the state, its second the time, its first output the next
+        state) computed only at times t >= 0: at a negative time, which pads a run's last chunk,
+        the state stays and the other outputs are zeros, without computing the step."""
+        ins = [ca.MX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(step.n_in())]
+        skip = ca.Function("skip", ins, [ins[0], *[ca.MX.zeros(step.sparsity_out(i)) for i in range(1, step.n_out())]])
+        switch = ca.Function.conditional(f"{step.name()}_gate", [skip], step)
+        return ca.Function(f"gated_{step.name()}", ins, switch.call([ins[1] >= 0, *ins]), step.name_in(), step.name_out())
+
     def _chunk(self) -> ca.Function:
         """The compiled loop over ``chunk`` records: (X, their times, their jets[, noise]) -> (X
-        after each, the records)."""
-        return self._compiled_fn("records", lambda: self._record_step().mapaccum("closed_loop", self.chunk))
+        after each, the records); records at negative times are skipped (see :meth:`_gated`)."""
+        return self._compiled_fn("records", lambda: self._gated(self._record_step()).mapaccum("closed_loop", self.chunk))
 
     def _jet_grid(self) -> ca.Function:
         """The compiled reference jet at ``chunk * record_every + 1`` times: (times, waypoint values) -> jets (columns)."""
@@ -427,20 +437,64 @@ class ClosedLoop:
             raise ArgumentError(f"reference_values: expected {self.nref} values, or {runs} rows of them, got shape {ref.shape}")
         return ref[:1] if np.all(ref == ref[:1]) else ref
 
-    def _jets(self, record: int, refs: np.ndarray, threads: int | None = None) -> list[np.ndarray]:
-        """The step's jet inputs for the chunk starting at ``record``, for waypoint rows ``refs``:
-        arrays ``(chunk, ...)`` for one row, ``(runs * chunk, ...)`` for one row per run."""
-        grid, times = self._jet_grid(), self._jet_times(record)
-        if len(refs) == 1:
-            grids = [np.array(grid(ts, refs[0])).T for ts in times]
-        else:
+    def _jet_feed(self, refs: np.ndarray, threads: int | None):
+        """(arrays, fill): the step's jet inputs for a chunk, as arrays ``(chunk, ...)`` for one
+        waypoint row ``refs`` or ``(runs * chunk, ...)`` for one per run, and ``fill(record)`` that
+        computes them for the chunk starting at that record, in place (through CasADi's buffers:
+        no conversion)."""
+        grid, n, nj = self._jet_grid(), self.chunk * self.record_every + 1, self.njet
+        if len(refs) > 1:
             key = ("jets", len(refs), threads, compiled.settings())
             if key not in self._maps:
                 self._maps[key] = grid.map("jet_runs", "thread", len(refs), [0], [], {"max_num_threads": threads or os.cpu_count() or 1})
-            n = times[0].size
-            grids = [np.array(self._maps[key](ts, refs.T)).T.reshape(len(refs), n, self.njet) for ts in times]
-        views = self._jet_views(grids)
-        return [np.ascontiguousarray(v.reshape(-1, v.shape[-1])) for v in views]
+            grid = self._maps[key]
+        buf, call = grid.buffer()
+        times, values = np.empty(n), np.ascontiguousarray(refs)
+        grids = [np.empty((len(refs), n, nj)) for _ in range(1 + self.live)]  # at the periods' starts, [half steps]
+        buf.set_arg(0, memoryview(times))
+        buf.set_arg(1, memoryview(values))
+        views = self._jet_views(grids if len(refs) > 1 else [g[0] for g in grids])
+        # one run's inputs are views of its jets; many runs' skip each run's last start: copies
+        arrays = [v if len(refs) == 1 else np.empty((len(refs) * self.chunk, v.shape[-1])) for v in views]
+
+        def fill(record: int):
+            for g, ts in zip(grids, self._jet_times(record)):
+                times[:] = ts
+                buf.set_res(0, memoryview(g))
+                call()
+            if len(refs) > 1:
+                for a, v in zip(arrays, views):
+                    a.reshape(v.shape)[:] = v
+
+        fill.buffer = (buf, times, values)  # keeps the buffer and the arrays it points to alive
+        return arrays, fill
+
+    def _chunks(self, fn: ca.Function, X, duration: float, refs: np.ndarray, threads: int | None):
+        """Call the compiled chunk ``fn`` (mapped over runs, or one run) chunk after chunk from loop
+        states ``X`` (runs x size) with waypoint rows ``refs``, through CasADi's buffers; yields
+        (samples done before, the outputs as arrays (runs * chunk, size), rows run by run), then
+        moves each run on to its state after the chunk."""
+        runs, samples, c = len(X), self._steps(duration) + 1, self.chunk
+        buf, call = fn.buffer()
+        X, ts = np.array(X, float), np.empty(c)
+        jets, fill = self._jet_feed(refs, threads)
+        outs = [np.empty((runs * c, fn.size1_out(i))) for i in range(fn.n_out())]
+        for i, a in enumerate([X, ts, *jets]):
+            buf.set_arg(i, memoryview(a))
+        for i, a in enumerate(outs):
+            buf.set_res(i, memoryview(a))
+        noise = self.plant.noise_samples(-(-samples // c) * c) if self.nnoise else None
+        done = 0
+        while done < samples:
+            k = np.arange(done, done + c)
+            ts[:] = np.where(k < samples, k * self.record_dt, -1.0)  # past the end: skipped
+            fill(done)
+            if noise is not None:  # rows of the C-ordered array are the per-step columns of the input
+                buf.set_arg(2 + self.jet_inputs, memoryview(noise[done : done + c]))
+            call()
+            yield done, outs
+            X[:] = outs[0].reshape(runs, c, -1)[:, -1]
+            done += c
 
     def run(self, x0, duration: float, reference_values=None) -> Trajectory:
         """Simulate from plant state ``x0`` for ``duration`` s (see :meth:`loop_state`) with the
@@ -453,39 +507,14 @@ class ClosedLoop:
     def run_loop_state(self, X0, duration: float, reference_values=None) -> Trajectory:
         """As :meth:`run`, from a loop state (see :meth:`loop_state`)."""
         samples = self._steps(duration) + 1
-        c = self.chunk
-        chunks = -(-samples // c)
         self.check_memory(duration)
+        rec, halt = np.empty((-(-samples // self.chunk) * self.chunk, len(self.names))), self.nx + 2 + self.nv + self.nobs
         refs = self._reference_rows(reference_values, 1)
-        # CasADi reads and writes numpy arrays through its buffer interface: no conversion per chunk
-        grid = self._jet_grid()
-        gbuf, gcall = grid.buffer()
-        gt, gout = np.empty(grid.size2_in(0)), [np.empty((grid.size2_in(0), self.njet)) for _ in range(1 + self.live)]
-        gbuf.set_arg(0, memoryview(gt))
-        gbuf.set_arg(1, memoryview(np.ascontiguousarray(refs[0])))
-        buf, call = self._chunk().buffer()
-        X, ts = np.array(X0, float), np.empty(c)
-        X_all, rec = np.empty((c, X.size)), np.empty((chunks * c, len(self.names)))
-        buf.set_arg(0, memoryview(X))
-        buf.set_arg(1, memoryview(ts))
-        for i, v in enumerate(self._jet_views(gout)):
-            buf.set_arg(2 + i, memoryview(v))
-        buf.set_res(0, memoryview(X_all))
-        noise = self.plant.noise_samples(chunks * c) if self.nnoise else None
-        halt = self.nx + 2 + self.nv + self.nobs
-        for k in range(chunks):
-            ts[:] = (k * c + np.arange(c)) * self.record_dt
-            for g, times in zip(gout, self._jet_times(k * c)):
-                gt[:] = times
-                gbuf.set_res(0, memoryview(g))
-                gcall()
-            if noise is not None:  # rows of the C-ordered array are the per-step columns of the input
-                buf.set_arg(2 + self.jet_inputs, memoryview(noise[k * c : (k + 1) * c]))
-            buf.set_res(1, memoryview(rec[k * c : (k + 1) * c]))
-            call()
-            X[:] = X_all[-1]
-            if X[halt] > 0:  # a check failed: the rest of the run is the frozen state
-                rec[(k + 1) * c :] = rec[(k + 1) * c - 1]
+        for done, (X_all, r) in self._chunks(self._chunk(), np.atleast_2d(X0), duration, refs, None):
+            end = done + self.chunk
+            rec[done:end] = r
+            if X_all[-1, halt] > 0:  # a check failed: the rest of the run is the frozen state
+                rec[end:] = r[-1]
                 break
         data = {k: rec[:samples, i] for i, k in enumerate(self.names)}
         self.raise_on_failed_check(data)
@@ -503,54 +532,43 @@ class ClosedLoop:
         return self._maps[key]
 
     def _batch_chunks(self, fn, kind, X, duration, threads, reference_values):
-        """Call ``fn`` (a compiled chunk) mapped over the runs of loop states ``X`` (size x runs)
-        chunk after chunk; yields (samples done before, the map's outputs)."""
-        runs, samples, c = X.shape[1], self._steps(duration) + 1, self.chunk
-        refs = self._reference_rows(reference_values, runs)
-        mapped = self._batch(fn, kind, runs, len(refs) == 1, threads)
-        noise = self.plant.noise_samples(-(-samples // c) * c) if self.nnoise else None
-        done = 0
-        while done < samples:
-            ts = (done + np.arange(c)) * self.record_dt
-            jets = [j.T for j in self._jets(done, refs, threads)]
-            extra = [noise[done : done + c].T] if noise is not None else []
-            out = mapped.call([X, ts.reshape(1, -1), *jets, *extra])
-            yield done, out
-            X = np.array(out[0]).reshape(X.shape[0], runs, c)[:, :, -1]
-            done += c
+        """:meth:`_chunks` of ``fn`` mapped over the runs of loop states ``X`` (runs x size)."""
+        refs = self._reference_rows(reference_values, len(X))
+        return self._chunks(self._batch(fn, kind, len(X), len(refs) == 1, threads), X, duration, refs, threads)
 
     def run_batch(self, X0s, duration: float, threads: int | None = None, reference_values=None) -> np.ndarray:
         """Records of many runs from loop states ``X0s`` (runs x size, see :meth:`loop_state`) with
         the reference's waypoint values or ``reference_values`` (one row for all runs, or one per
         run): an array (runs, channels, samples), the runs mapped over ``threads`` (default: all
         cores). Failed checks are not raised; the margins are in the records."""
-        X = np.asarray(X0s, float).T
-        runs, samples = X.shape[1], self._steps(duration) + 1
-        self.check_memory(duration, 2 * runs)  # the chunks' records, then their concatenation
-        parts = [np.array(out[1]).reshape(len(self.names), runs, self.chunk)[:, :, : samples - done]
-                 for done, out in self._batch_chunks(self._chunk(), "records", X, duration, threads, reference_values)]
-        return np.concatenate(parts, axis=2).transpose(1, 0, 2)
+        X = np.atleast_2d(np.asarray(X0s, float))
+        runs, samples, c = len(X), self._steps(duration) + 1, self.chunk
+        self.check_memory(duration, runs)
+        rec = np.empty((runs, len(self.names), samples))
+        for done, (_, r) in self._batch_chunks(self._chunk(), "records", X, duration, threads, reference_values):
+            n = min(c, samples - done)
+            rec[:, :, done : done + n] = r.reshape(runs, c, -1)[:, :n].transpose(0, 2, 1)
+        return rec
 
     def _outcome_step(self) -> ca.Function:
-        """(XA, t, jets[, noise]) -> XA after one record interval, ``XA = (X, A, tolerances, t_last)``:
-        the loop state, the accumulated :data:`OUTCOMES` at the samples up to ``t_last`` (s; later
-        ones leave A alone), the settling tolerances (attitude and joint, CoM)."""
+        """(XA, t, jets[, noise]) -> XA after one record interval, ``XA = (X, A, tolerances)``: the
+        loop state, the :data:`OUTCOMES` accumulated over the samples so far, the settling
+        tolerances (attitude and joint, CoM)."""
         step, ni = self._record_step(), self.jet_inputs
         nX, nA = step.nnz_in(0), len(OUTCOMES)
-        XA, t = ca.SX.sym("XA", nX + nA + 3), ca.SX.sym("t")
+        XA, t = ca.SX.sym("XA", nX + nA + 2), ca.SX.sym("t")
         X, A, prm = XA[:nX], XA[nX : nX + nA], XA[nX + nA :]
         ins = [ca.SX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(2, step.n_in())]
         X_next, rec = step(X, t, *ins)
-        com, att, joint, tip, torque, inside, margins = outcome_metrics(self.names, rec, prm[:2])
+        com, att, joint, tip, torque, inside, margins = outcome_metrics(self.names, rec, prm)
         failed, first = ca.SX(0), ca.SX(0)
         for k in reversed(range(len(margins))):  # the first check in order among those failing now
             bad = ca.logic_not(margins[k] > 0)
             failed, first = ca.logic_or(failed, bad), ca.if_else(bad, k, first)
         new = A[3] < 0
-        updated = ca.vertcat(_peak(A[0], com), _peak(A[1], torque), ca.if_else(inside, A[2], t),
-                             ca.if_else(ca.logic_and(new, failed), t, A[3]), ca.if_else(ca.logic_and(new, failed), first, A[4]),
-                             com, joint, att, 0 if tip is None else tip)
-        A_next = ca.if_else(t <= prm[2], updated, A)
+        A_next = ca.vertcat(_peak(A[0], com), _peak(A[1], torque), ca.if_else(inside, A[2], t),
+                            ca.if_else(ca.logic_and(new, failed), t, A[3]), ca.if_else(ca.logic_and(new, failed), first, A[4]),
+                            com, joint, att, 0 if tip is None else tip)
         return ca.Function("outcome_step", [XA, t, *ins], [ca.vertcat(X_next, A_next, prm)],
                            ["XA", "t", *step.name_in()[2:]], ["XA_next"], {"cse": True})
 
@@ -563,15 +581,14 @@ class ClosedLoop:
         in m; NaN if the run ends outside or stopped), ``stop_time_s`` (NaN unless a run-time check
         failed) and ``stop_check``, the name of that check or "". Folded inside the compiled loop
         (:meth:`_outcome_step`) with the same expressions as the records, sample by sample."""
-        X = np.asarray(X0s, float).T
-        runs, samples = X.shape[1], self._steps(duration) + 1
-        t_last = (samples - 1) * self.record_dt  # as the record times are computed
+        X = np.atleast_2d(np.asarray(X0s, float))
+        runs, samples, nX = len(X), self._steps(duration) + 1, X.shape[1]
         A0 = np.array([-np.inf, -np.inf, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
-        XA = np.vstack([X, np.tile(np.r_[A0, settle, t_last][:, None], (1, runs))])
-        fn = self._compiled_fn("outcomes", lambda: self._outcome_step().mapaccum("closed_loop_outcomes", self.chunk))
-        for _, out in self._batch_chunks(fn, "outcomes", XA, duration, threads, reference_values):
+        XA = np.hstack([X, np.tile(np.r_[A0, settle], (runs, 1))])
+        fn = self._compiled_fn("outcomes", lambda: self._gated(self._outcome_step()).mapaccum("closed_loop_outcomes", self.chunk))
+        for _, (XA_all,) in self._batch_chunks(fn, "outcomes", XA, duration, threads, reference_values):
             pass
-        A = dict(zip(OUTCOMES, np.array(out[0]).reshape(XA.shape[0], runs, self.chunk)[X.shape[0] :, :, -1]))
+        A = dict(zip(OUTCOMES, XA_all.reshape(runs, self.chunk, -1)[:, -1, nX : nX + len(OUTCOMES)].T))
         stopped = A["stop_time_s"] >= 0
         last = np.rint(A["last_outside_s"] / self.record_dt).astype(int)  # sample index, -1 if always inside
         settled = (last < samples - 1) & ~stopped
