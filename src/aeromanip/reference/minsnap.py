@@ -112,17 +112,20 @@ class MinSnap:
         if self.points.shape[1] == 0:
             return ca.DM.zeros(0, 1)
 
-        def coeff(s, j):
-            return (ca.DM(self.K[_NC * s + j][None, :]) @ P).T
-
         out = P[-1, :].T
         for s in reversed(range(S)):
             t0, h = self.times[s], self.times[s + 1] - self.times[s]
             tau = (t - t0) / h
-            poly = coeff(s, _DEG)
-            for j in range(_DEG - 1, -1, -1):
-                poly = poly * tau + coeff(s, j)
-            out = ca.if_else(t < self.times[s + 1], poly, out)
+            # the value is linear in the points: weigh them by their basis polynomials at tau (Horner,
+            # numeric coefficients), shared by all dimensions and all derivatives
+            K = self.K[_NC * s : _NC * (s + 1)]
+            weights = []
+            for k in range(K.shape[1]):
+                w = ca.DM(K[_DEG, k])
+                for j in range(_DEG - 1, -1, -1):
+                    w = w * tau + K[j, k]
+                weights.append(w)
+            out = ca.if_else(t < self.times[s + 1], (ca.horzcat(*weights) @ P).T, out)
         return ca.if_else(t < self.times[0], P[0, :].T, out)
 
     @staticmethod
