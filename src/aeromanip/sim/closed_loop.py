@@ -469,11 +469,12 @@ class ClosedLoop:
         fill.buffer = (buf, times, values)  # keeps the buffer and the arrays it points to alive
         return arrays, fill
 
-    def _chunks(self, fn: ca.Function, X, duration: float, refs: np.ndarray, threads: int | None):
+    def _chunks(self, fn: ca.Function, X, duration: float, refs: np.ndarray, threads: int | None, records=None):
         """Call the compiled chunk ``fn`` (mapped over runs, or one run) chunk after chunk from loop
         states ``X`` (runs x size) with waypoint rows ``refs``, through CasADi's buffers; yields
         (samples done before, the outputs as arrays (runs * chunk, size), rows run by run), then
-        moves each run on to its state after the chunk."""
+        moves each run on to its state after the chunk. One run's records may go straight into
+        ``records`` (whole chunks of rows)."""
         runs, samples, c = len(X), self._steps(duration) + 1, self.chunk
         buf, call = fn.buffer()
         X, ts = np.array(X, float), np.empty(c)
@@ -491,6 +492,9 @@ class ClosedLoop:
             fill(done)
             if noise is not None:  # rows of the C-ordered array are the per-step columns of the input
                 buf.set_arg(2 + self.jet_inputs, memoryview(noise[done : done + c]))
+            if records is not None:
+                outs[1] = records[done : done + c]
+                buf.set_res(1, memoryview(outs[1]))
             call()
             yield done, outs
             X[:] = outs[0].reshape(runs, c, -1)[:, -1]
@@ -510,9 +514,8 @@ class ClosedLoop:
         self.check_memory(duration)
         rec, halt = np.empty((-(-samples // self.chunk) * self.chunk, len(self.names))), self.nx + 2 + self.nv + self.nobs
         refs = self._reference_rows(reference_values, 1)
-        for done, (X_all, r) in self._chunks(self._chunk(), np.atleast_2d(X0), duration, refs, None):
+        for done, (X_all, r) in self._chunks(self._chunk(), np.atleast_2d(X0), duration, refs, None, rec):
             end = done + self.chunk
-            rec[done:end] = r
             if X_all[-1, halt] > 0:  # a check failed: the rest of the run is the frozen state
                 rec[end:] = r[-1]
                 break
