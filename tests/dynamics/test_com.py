@@ -120,3 +120,18 @@ def test_reduced_torque_equals_the_dense_form_of_53(every_model):
         u = rng.uniform(1, 30)
         dense = dense_torque(model, r, xi, Z, u)
         assert np.abs(np.array(f(r, xi, Z, u)).ravel() - dense).max() <= 1e-10 * np.abs(dense).max()
+
+
+def test_the_com_velocity_pass_equals_S_xi(every_model):
+    """rbd.com_velocity, the O(n) pass the laws use, equals the dense S(r) xi of (28)."""
+    from aeromanip.model import rbd
+
+    model = every_model
+    r, xi = ca.SX.sym("r", model.n), ca.SX.sym("xi", 3 + model.n)
+    fast = ca.Function("fast", [r, xi], [rbd.com_velocity(model.description.tree, r, xi)])
+    S = com.com_map(model)
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        rv, xv = rng.uniform(-2, 2, model.n), rng.normal(size=3 + model.n)
+        dense = np.array(S(rv)) @ xv
+        np.testing.assert_allclose(np.array(fast(rv, xv)).ravel(), dense, rtol=1e-12, atol=1e-13 * (1 + np.abs(dense).max()))

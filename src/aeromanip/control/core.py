@@ -297,10 +297,11 @@ def target_fn(model: Model, reference: Reference, gains: Gains, targets=None) ->
 
 
 def com_coordinates(model: Model, R, r, xi_s, p0):
-    """CoM position (5) in the world and its velocity R v (28) from the plant state."""
-    from aeromanip.dynamics.com import com_map
+    """CoM position (5) in the world and its velocity R v (28) from the plant state (``S xi`` by
+    an O(n) pass, not the O(n^2) matrix S)."""
+    from aeromanip.model import rbd
 
     xi = ca.vertcat(xi_s[0:3], xi_s[6:])
     p = p0 + R @ model.f_com(r)
-    pdot = R @ (xi_s[3:6] + com_map(model)(r) @ xi)
+    pdot = R @ (xi_s[3:6] + rbd.com_velocity(model.description.tree, r, xi))
     return p, pdot

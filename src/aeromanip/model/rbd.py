@@ -7,7 +7,8 @@ Body Dynamics Algorithms* (2008): the composite-rigid-body algorithm (CRBA, ch. 
 mass matrix M_s of (27), the articulated-body algorithm (ABA, ch. 7) the forward dynamics in
 O(n) and the recursive Newton-Euler algorithm (RNEA, ch. 5) the inverse dynamics in O(n), all for a
 floating base. :func:`com_inverse_dynamics` is the RNEA in the CoM coordinates of §4.1: the
-torques of (53) and (24) without the reduced mass matrix (derivation in its docstring).
+torques of (53) and (24) without the reduced mass matrix (derivation in its docstring);
+:func:`com_velocity` the CoM velocity ``S xi`` of (28) without the matrix S.
 
 Why ours rather than adam-robotics 0.5: its CasADi backend fails on models with no moving joint,
 on prismatic joints and in its frame Jacobians (so its ABA cannot take the base wrench).
@@ -285,3 +286,19 @@ def com_inverse_dynamics(tree: Tree, r, xi, xidot, force):
         shift = ca.vertcat(ca.cross(h[k + 1], w[k + 1]), mass[k + 1] * w[k + 1])
         tau_r[k] = ca.dot(motion_subspace(tree.joints[k]), F[k + 1] + shift)
     return ca.vertcat(F[0][:3] + ca.cross(h[0], w[0]), *tau_r)
+
+
+def com_velocity(tree: Tree, r, xi):
+    """``S(r) xi`` of (28) in O(n): the velocity of the system CoM relative to the base origin's
+    (m/s, base coordinates) at ``xi = (omega, r_dot)``, the system's linear momentum at v0 = 0 over
+    its mass. Forward pass for the bodies' twists, backward pass summing their momenta to the base."""
+    n, zero = tree.n, ca.DM.zeros(3)
+    poses, S = _poses(tree, r), [motion_subspace(j) for j in tree.joints]
+    v = [ca.vertcat(xi[:3], zero)] + [None] * n
+    for k in tree.order:
+        v[k + 1] = _to_child(*poses[k], v[tree.parents[k]]) + S[k] * xi[3 + k]
+    # linear momentum of body b at its origin: m_b (v_b + omega_b x c_b), in body coordinates
+    momentum = [b.mass * (v[i][3:] + ca.cross(v[i][:3], ca.DM(b.com))) for i, b in enumerate(tree.bodies)]
+    for k in reversed(tree.order):
+        momentum[tree.parents[k]] = momentum[tree.parents[k]] + poses[k][0] @ momentum[k + 1]
+    return momentum[0] / sum(b.mass for b in tree.bodies)
