@@ -3,8 +3,9 @@
     .venv/bin/pip install -e '.[bench]' && .venv/bin/python benchmarks/run.py
 
 Prints a table of medians (the machine is noisy) with ratios, and the instruction counts of the
-pieces of a closed-loop step (machine-independent; ``--ops`` prints only those). Not part of the
-test suite.
+pieces of a closed-loop step (machine-independent; ``--ops`` prints only those). Each model's
+rows are timed in rounds, one call of each per round, and a ratio is the median of the rounds'
+ratios, so that load which comes and goes moves both sides of it. Not part of the test suite.
 """
 
 from __future__ import annotations
@@ -38,6 +39,20 @@ def median_time(fn, repeats: int, per: int = 1) -> float:
     return float(np.median(out))
 
 
+def paired_times(rows: dict, reference: str, rounds: int = 9) -> tuple[dict, dict]:
+    """Time ``rows`` = {label: (fn, per)} in ``rounds`` rounds, each row once per round: (median
+    time per row, s; median over the rounds of the ratio to row ``reference``)."""
+    times = {k: [] for k in rows}
+    for _ in range(rounds):
+        for k, (fn, per) in rows.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append((time.perf_counter() - t0) / per)
+    ref = np.array(times[reference])
+    return ({k: float(np.median(v)) for k, v in times.items()},
+            {k: float(np.median(np.array(v) / ref)) for k, v in times.items()})
+
+
 ZOO = Path(__file__).parents[1] / "tests" / "data" / "zoo"
 # a published 5-joint aerial manipulator (tilted hexarotor), with joint origins at multiples of pi/2
 HEXTILT = (ZOO / "example-robot-data" / "hextilt_flying_arm_5.urdf", "hextilt__base_link")
@@ -58,7 +73,13 @@ def build(urdf_path: Path, base_link: str | None = None):
     return model, make_controller(model, ref, "geometric", "cay")
 
 
-def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
+def bench_aeromanip(urdf_path: Path, steps: int = STEPS, with_rotors: bool = False):
+    """({row: (fn, per)} of our rows, build + compile time of the loop with the law at every stage):
+    the controller called from Python, FlightController.step, the closed-loop step with the law at
+    every stage, with its outputs held over each step (control_dt = dt) and, ``with_rotors``, with
+    the Y6 rotors of the hexrotor preset between law and plant (allocation once per step; from
+    rest on the reference, where the rotors stay within their limits, as the row checks)."""
+    from aeromanip.rotors import HEXROTOR_Y6, Actuators, RotorLayout
     from aeromanip.sim.closed_loop import ClosedLoop
     from aeromanip.sim.plant import StateLayout
 
@@ -68,14 +89,22 @@ def bench_aeromanip(urdf_path: Path, steps: int = STEPS):
     u0 = model.total_mass * model.gravity
     evaluate = c.evaluator()
     calls = 5000
-    t_ctrl = median_time(lambda: [evaluate(0.1, x0, u0, 0.0) for _ in range(calls)], 5, calls)
     t0 = time.perf_counter()
     loop = ClosedLoop(c, DT)
     loop.run(x0, DT)  # builds and compiles
     t_compile = time.perf_counter() - t0
-    t_step = median_time(lambda: loop.run(x0, steps * DT), 7, steps + 1)
-    return model, {"controller call from Python": t_ctrl, **bench_flight(c, x0),
-                   "closed-loop step (ClosedLoop.run)": t_step, "build + compile": t_compile}
+    loops = {"closed-loop step, law at every stage": loop, "closed-loop step, control_dt = dt": ClosedLoop(c, DT, DT)}
+    if with_rotors:
+        loops["closed-loop step, Y6 rotors, control_dt = dt"] = ClosedLoop(c, DT, DT, actuators=Actuators(RotorLayout.preset(**HEXROTOR_Y6)))
+    rows = {"controller call from Python": (lambda: [evaluate(0.1, x0, u0, 0.0) for _ in range(calls)], calls),
+            **bench_flight(c, x0)}
+    rest = L.join(np.zeros(3), np.eye(3), np.zeros(model.n), np.zeros(model.nv))
+    for label, lp in loops.items():
+        start = rest if lp.actuators is not None else x0
+        if lp.actuators is not None and lp.run(start, steps * DT).data["saturated"].any():
+            raise RuntimeError("the benchmark's rotors saturate")
+        rows[label] = (lambda lp=lp, start=start: lp.run(start, steps * DT), steps + 1)
+    return model, rows, t_compile
 
 
 def bench_simulate(seconds: float = 10.0) -> dict:
@@ -90,9 +119,8 @@ def bench_simulate(seconds: float = 10.0) -> dict:
     aeromanip.simulate(sc)
     offsets = iter(range(10**6))
     steps = round(seconds / sc.dt)
-    return {"simulate() warm, other offsets each call": median_time(
-        lambda: aeromanip.simulate(dataclasses.replace(sc, initial=InitialSpec(com_offset=(0.01 * next(offsets), 0, 0)))),
-        7, steps)}
+    return {"simulate() warm, other offsets each call": (
+        lambda: aeromanip.simulate(dataclasses.replace(sc, initial=InitialSpec(com_offset=(0.01 * next(offsets), 0, 0)))), steps)}
 
 
 def bench_tip(steps: int = 1000) -> dict:
@@ -115,43 +143,49 @@ def bench_tip(steps: int = 1000) -> dict:
 
 
 def instructions(f) -> int:
-    """Instructions of CasADi function ``f`` as SX with every call inlined and common subexpressions
-    shared (MX expanded)."""
+    """Instructions of CasADi function ``f`` as SX with common subexpressions shared (MX expanded);
+    a call node kept by ``never_inline`` counts as the instructions of its function (the calls of
+    one function are all to the same one here)."""
     g = f if f.is_a("SXFunction") else f.expand()
-    return ca.Function("ops", g.sx_in(), g.call(g.sx_in(), True, False), {"cse": True}).n_instructions()
-
-
-def reference_function(reference):
-    """The reference with the time derivatives the geometric law uses: CoM to the 4th, yaw and
-    joints to the 2nd, as a function of (t, waypoint values)."""
-    t, out = ca.SX.sym("t"), []
-    for expr, order in ((reference.com_expr(t), 4), (reference.yaw_expr(t), 2), (reference.joints_expr(t), 2)):
-        for _ in range(order + 1):
-            out.append(expr)
-            expr = ca.jacobian(expr, t)
-    return ca.Function("reference", [t, reference.symbol], out)
+    calls = [g.instruction_id(k) for k in range(g.n_instructions())].count(ca.OP_CALL)
+    if calls:
+        (inner,) = g.find_functions(0)
+        return g.n_instructions() - calls + calls * instructions(inner)
+    try:
+        return ca.Function("ops", g.sx_in(), g.call(g.sx_in(), True, False), {"cse": True}).n_instructions()
+    except RuntimeError:  # a never_inline function: its own body
+        return g.n_instructions()
 
 
 def op_counts(urdf_path: Path, base_link: str | None = None) -> dict:
-    """Instruction counts of the pieces, each its own function: the reference, the geometric law,
-    its torque (53), the plant's ABA, the allocation (Y6 rotors of the hexrotor preset: the
-    minimum-norm path of a request within the limits, and the enumeration that runs only when
-    saturated). A closed-loop step with the law at every RKMK4 stage costs about four times law
-    plus ABA."""
+    """Instruction counts of the pieces, each its own function: the reference jet (the reference
+    and the derivatives the law uses, a function of time alone, computed outside the loop at two
+    times per step), the geometric law on it, its torque (53), the plant's ABA, the step's glue
+    (RKMK4, records, the stop: the step outside its four stage bodies), the whole step with the
+    law at every stage and with it held (control_dt = dt), and the allocation (Y6 rotors of the
+    hexrotor preset: the minimum-norm path of a request within the limits, and the enumeration
+    that runs only when saturated)."""
     from aeromanip.dynamics import com
     from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
+    from aeromanip.sim.closed_loop import ClosedLoop
 
     model, c = build(urdf_path, base_link)
     allocation = RotorLayout.preset(**HEXROTOR_Y6).f_allocate
+    live, held = ClosedLoop(c, DT).step, ClosedLoop(c, DT, DT).step
     pieces = {
-        "reference": reference_function(c.reference),
-        "law (geometric, cay)": c.law,
+        "reference jet": c.jet,
+        "law on the jet (geometric, cay)": c.jet_law,
         "torque (53)": com.reduced_torque(model),
         "ABA": model.f_forward_dynamics_wrench,
+        "step glue (RKMK4, records)": None,
+        "step, law at every stage": live,
+        "step, control_dt = dt": held,
         "allocation (Y6), unsaturated": allocation.find_function("allocate_unsaturated"),
         "allocation (Y6), enumeration": allocation.find_function("allocate_enumerated"),
     }
-    return {k: instructions(f) for k, f in pieces.items()}
+    counts = {k: instructions(f) for k, f in pieces.items() if f is not None}
+    counts["step glue (RKMK4, records)"] = live.n_instructions()  # its stage calls count one each
+    return {k: counts[k] for k in pieces}
 
 
 def bench_allocation() -> dict:
@@ -170,7 +204,26 @@ def bench_allocation() -> dict:
     return res
 
 
-def bench_flight(controller, x0):
+def bench_sweep(runs: int = 1000) -> dict:
+    """A sweep of the reach manoeuvre (4 s at 1 ms, hexrotor preset, closed-form tip IK) from
+    ``runs`` Gaussian offsets as `aeromanip sweep` draws them, outcomes only, on all cores; the
+    loop compiled and the map created first (a sweep of two runs)."""
+    from aeromanip.experiment import build as build_experiment
+    from aeromanip.experiment import load_scenario, shipped_scenario
+    from aeromanip.sweep import sweep
+
+    sc = load_scenario(shipped_scenario("reach"))
+    exp = build_experiment(sc)
+    com, rpy, joint = exp.offsets(sc.initial)
+    rng = np.random.default_rng(0)
+    kw = {"com_offsets": com + 0.05 * rng.standard_normal((runs, 3)), "rpy_offsets": rpy + 0.1 * rng.standard_normal((runs, 3)),
+          "joint_offsets": joint + 0.05 * rng.standard_normal((runs, exp.model.n))}
+    sweep(sc, **{k: v[:2] for k, v in kw.items()})
+    res = sweep(sc, **kw)
+    return {"runs": runs, "steps": runs * round(sc.duration / sc.dt), "wall": res.wall_time_s, "stopped": int(res.stopped.sum())}
+
+
+def bench_flight(controller, x0) -> dict:
     """FlightController.step on a fixed state, and the State built from arrays each step as well."""
     import aeromanip
 
@@ -184,11 +237,12 @@ def bench_flight(controller, x0):
         for k in range(calls):
             fc.step(k * DT, make_state())
 
-    return {"FlightController.step from Python": median_time(lambda: steps(lambda: s), 7, calls),
-            "  with State(...) built each step": median_time(lambda: steps(lambda: aeromanip.State(*fields)), 7, calls)}
+    return {"FlightController.step from Python": (lambda: steps(lambda: s), calls),
+            "  with State(...) built each step": (lambda: steps(lambda: aeromanip.State(*fields)), calls)}
 
 
-def bench_mujoco(urdf_path: Path, model, steps: int = STEPS):
+def bench_mujoco(urdf_path: Path, model, steps: int = STEPS) -> dict:
+    """MuJoCo's mj_step (Euler and RK4) on the same URDF with a free joint, through its C rollout."""
     import mujoco
     from mujoco import rollout
 
@@ -208,11 +262,12 @@ def bench_mujoco(urdf_path: Path, model, steps: int = STEPS):
         mujoco.mj_getState(m, d, state0, spec_state)
         ctrl = np.zeros((1, steps, 0))
         rollout.rollout(m, d, state0[None, :], ctrl, nstep=steps)  # warm up
-        res[f"MuJoCo mj_step, {name} (C loop)"] = median_time(lambda: rollout.rollout(m, d, state0[None, :], ctrl, nstep=steps), 7, steps)
+        res[f"MuJoCo mj_step, {name} (C loop)"] = (
+            lambda m=m, d=d, state0=state0, ctrl=ctrl: rollout.rollout(m, d, state0[None, :], ctrl, nstep=steps), steps)
     return res
 
 
-def bench_pinocchio(urdf_path: Path):
+def bench_pinocchio(urdf_path: Path) -> dict:
     import pinocchio as pin
 
     pm = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
@@ -227,7 +282,7 @@ def bench_pinocchio(urdf_path: Path):
             pin.crba(pm, pd, q)
             pin.aba(pm, pd, q, v, tau)
 
-    return {"Pinocchio crba + aba from Python": median_time(run, 5, calls)}
+    return {"Pinocchio crba + aba from Python": (run, calls)}
 
 
 def bench_rotorpy():
@@ -287,28 +342,34 @@ def main() -> None:
     cpu = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in ln), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
     print(f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}")
     tmp = Path(tempfile.mkdtemp())
-    models = {"hexrotor preset (2 joints)": Path(str(_DATA / "hexrotor_arm.urdf")), "5-joint URDF": tmp / "chain5.urdf"}
-    models["5-joint URDF"].write_text(chain_urdf(5))
-    chains = {f"{n}-joint chain": tmp / f"chain{n}.urdf" for n in (10, 20)}
-    for n, path in zip((10, 20), chains.values()):
+    chains = {n: tmp / f"chain{n}.urdf" for n in sorted({5, 10, 20, *args.scaling})}
+    for n, path in chains.items():
         path.write_text(chain_urdf(n))
+    models = {"hexrotor preset (2 joints)": Path(str(_DATA / "hexrotor_arm.urdf")), "5-joint URDF": chains[5],
+              "20-joint chain": chains[20]}
     print("\ninstructions per piece (CasADi SX, common subexpressions shared)")
-    counts = {label: op_counts(path) for label, path in {**models, **chains}.items()}
-    counts["hextilt arm (5 joints)"] = op_counts(*HEXTILT)
-    print(f"  {'':28s}" + "".join(f"{label.split(' (')[0]:>16s}" for label in counts))
+    counts = {label: op_counts(path) for label, path in
+              {"hexrotor preset": models["hexrotor preset (2 joints)"], "5-joint URDF": chains[5],
+               "10-joint chain": chains[10], "20-joint chain": chains[20]}.items()}
+    counts["hextilt arm"] = op_counts(*HEXTILT)
+    print(f"  {'':32s}" + "".join(f"{label:>16s}" for label in counts))
     for piece in next(iter(counts.values())):
-        print(f"  {piece:28s}" + "".join(f"{c[piece]:16,d}" for c in counts.values()))
+        print(f"  {piece:32s}" + "".join(f"{c[piece]:16,d}" for c in counts.values()))
     if args.ops:
         return
+    euler = "MuJoCo mj_step, Euler (C loop)"
     for label, path in models.items():
-        model, ours = bench_aeromanip(path)
-        rows = {**ours, **(bench_simulate() if label.startswith("hexrotor") else {}), **bench_mujoco(path, model),
-                **bench_pinocchio(path)}
-        ref = rows["MuJoCo mj_step, Euler (C loop)"]
-        print(f"\n{label}: median times; ratio to MuJoCo's Euler mj_step")
-        for k, v in rows.items():
-            ratio = "" if k == "build + compile" else f"{v / ref:8.2f}x"
-            print(f"  {k:48s} {fmt(v)}  {ratio}")
+        preset = label.startswith("hexrotor")
+        model, ours, t_compile = bench_aeromanip(path, with_rotors=preset)
+        rows = {**ours, **(bench_simulate() if preset else {}), **bench_mujoco(path, model), **bench_pinocchio(path)}
+        times, ratios = paired_times(rows, euler)
+        print(f"\n{label}: median times; ratio to MuJoCo's Euler mj_step (median of 9 rounds)")
+        for k in rows:
+            print(f"  {k:48s} {fmt(times[k])}  {ratios[k]:8.2f}x")
+        print(f"  {'build + compile (law at every stage)':48s} {fmt(t_compile)}")
+        if preset:
+            share = ratios["closed-loop step, Y6 rotors, control_dt = dt"] / ratios["closed-loop step, control_dt = dt"] - 1
+            print(f"  allocation within the limits adds {100 * share:.0f} % to the held step")
     print("\ntip tracking: closed-loop step of the reach manoeuvre")
     tip = bench_tip()
     closed = tip["reach step, closed form tip IK"]
@@ -323,15 +384,19 @@ def main() -> None:
     print("\nreach manoeuvre (hexrotor preset, 4 s at 1 ms)")
     for k, v in bench_reach().items():
         print(f"  {k:48s} {fmt(v)}")
-    print("\nscaling: closed-loop step against the number of joints")
+    sw = bench_sweep()
+    print(f"\nsweep: {sw['runs']:,d} runs of the reach manoeuvre (4 s at 1 ms), outcomes only, {os.cpu_count()} cores")
+    print(f"  {sw['wall']:.2f} s, {sw['steps'] / sw['wall']:.3g} steps/s, {sw['runs'] / sw['wall']:.0f} runs/s"
+          f" ({sw['stopped']} stopped by a check)")
+    print("\nscaling: closed-loop step (law at every stage) against the number of joints, each compiled cold")
     ns, ts = [], []
     for n in args.scaling:
-        p = tmp / f"chain{n}.urdf"
-        p.write_text(chain_urdf(n))
-        _, r = bench_aeromanip(p)
+        os.environ["AEROMANIP_CACHE_DIR"] = tempfile.mkdtemp(prefix="aeromanip-bench-cache-")
+        _, r, t_compile = bench_aeromanip(chains[n])
+        fn, per = r["closed-loop step, law at every stage"]
         ns.append(n)
-        ts.append(r["closed-loop step (ClosedLoop.run)"])
-        print(f"  n = {n:3d}  step {fmt(ts[-1])}   build + compile {r['build + compile']:.1f} s")
+        ts.append(median_time(fn, 7, per))
+        print(f"  n = {n:3d}  step {fmt(ts[-1])}   build + compile {t_compile:.1f} s")
     if len(ns) > 1:
         slope = np.polyfit(np.log(ns), np.log(ts), 1)[0]
         print(f"  growth: step time ~ n^{slope:.2f} (log-log fit)")
