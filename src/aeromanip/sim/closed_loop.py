@@ -53,6 +53,9 @@ CHUNK = 500  # steps per call of the compiled loop (CHUNK // record_every record
 # gcc's time grows faster than linearly with a function's length, and the step keeps to the
 # instruction cache; shorter ones are inlined (shared subexpressions, no call).
 SPLIT = 1000
+# A chunk's mapaccum nests unrolled loops of at most this many steps; CasADi's default of 10 makes
+# three levels of 500, each copying the state and records up, 50 makes two (3 % fewer instructions)
+NEST = {"base": 50}
 #: the outcomes of a run (:meth:`ClosedLoop.run_outcomes`), accumulated in the loop in this order
 OUTCOMES = ("max_com_error_m", "peak_torque_nm", "last_outside_s", "stop_time_s", "stop_check", "final_com_error_m",
             "final_joint_error_rad", "final_attitude_error_rad", "final_tip_error_m")
@@ -404,7 +407,7 @@ class ClosedLoop:
     def _chunk(self) -> ca.Function:
         """The compiled loop over ``chunk`` records: (X, their times, their jets[, noise]) -> (X
         after each, the records); records at negative times are skipped (see :meth:`_gated`)."""
-        return self._compiled_fn("records", lambda: self._gated(self._record_step()).mapaccum("closed_loop", self.chunk))
+        return self._compiled_fn("records", lambda: self._gated(self._record_step()).mapaccum("closed_loop", self.chunk, NEST))
 
     def _jet_grid(self) -> ca.Function:
         """The compiled reference jet at ``chunk * record_every + 1`` times: (times, waypoint values) -> jets (columns)."""
@@ -588,7 +591,8 @@ class ClosedLoop:
         runs, samples, nX = len(X), self._steps(duration) + 1, X.shape[1]
         A0 = np.array([-np.inf, -np.inf, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         XA = np.hstack([X, np.tile(np.r_[A0, settle], (runs, 1))])
-        fn = self._compiled_fn("outcomes", lambda: self._gated(self._outcome_step()).mapaccum("closed_loop_outcomes", self.chunk))
+        fn = self._compiled_fn("outcomes",
+                               lambda: self._gated(self._outcome_step()).mapaccum("closed_loop_outcomes", self.chunk, NEST))
         for _, (XA_all,) in self._batch_chunks(fn, "outcomes", XA, duration, threads, reference_values):
             pass
         A = dict(zip(OUTCOMES, XA_all.reshape(runs, self.chunk, -1)[:, -1, nX : nX + len(OUTCOMES)].T))
