@@ -110,7 +110,7 @@ def test_the_law_that_cancels_the_descriptions_losses_lets_the_joints_settle(eng
 
 MUJOCO_STICTION = pytest.mark.xfail(strict=True, reason=(
     "issue 11, open: on MuJoCo (soft frictionloss) the torque observer learns the static friction that holds a "
-    "joint against the compensation and undoes the push; its loss model would need the compensation's own term"))
+    "joint against the compensation and undoes the push (docs/ESTIMATION.md §5)"))
 
 
 @pytest.mark.parametrize("engine,factor", [("aeromanip", 1.0), ("aeromanip", 1.5), ("mujoco", 1.5),
