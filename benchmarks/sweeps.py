@@ -29,7 +29,7 @@ from aeromanip.sweep import sweep
 def same(a, b) -> bool:
     """Whether two SweepResults agree exactly in every field but the wall time (NaN equal to NaN)."""
     def equal(x, y):
-        return x == y if isinstance(x, list) or x is None else np.array_equal(x, y, equal_nan=True)
+        return x == y if isinstance(x, (list, dict)) or x is None else np.array_equal(x, y, equal_nan=True)
 
     return all(equal(getattr(a, f.name), getattr(b, f.name)) for f in fields(a) if f.name != "wall_time_s")
 
