@@ -113,7 +113,8 @@ def _write_controller(scenario: Scenario, c_file: Path, h_file: Path, example: P
              "com": "m, world", "com_ref": "m, world", "joints_ref": "rad",
              "margins": "run-time checks, stop when <= 0: " + ", ".join(ch.name for ch in c.checks),
              "values": "the checks' values", "obs_rate": "d obs/dt", "estimates": ", ".join(c.estimate_names) or "none",
-             "attitude_ref": "desired attitude R_d (9, column-major)"}
+             "attitude_ref": "desired attitude R_d (9, column-major)",
+             "losses": "N m: the joint losses the law expects (add them to the torques given to obs_rate)"}
     for i, name in enumerate(LAW_OUTPUTS):
         lines.append(f"  res[{i}] {name:12s} ({sizes[i]}) {units[name]}")
     readme.write_text("\n".join(lines) + "\n")

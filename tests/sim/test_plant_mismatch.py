@@ -108,16 +108,12 @@ def test_the_law_that_cancels_the_descriptions_losses_lets_the_joints_settle(eng
     assert s["steady_joint_error_rad"] <= 1e-2 and s["final_com_error_m"] <= 1e-3
 
 
-MUJOCO_STICTION = pytest.mark.xfail(strict=True, reason=(
-    "issue 11, open: on MuJoCo (soft frictionloss) the torque observer learns the static friction that holds a "
-    "joint against the compensation and undoes the push (docs/ESTIMATION.md §5)"))
-
-
-@pytest.mark.parametrize("engine,factor", [("aeromanip", 1.0), ("aeromanip", 1.5), ("mujoco", 1.5),
-                                           pytest.param("mujoco", 1.0, marks=MUJOCO_STICTION)])
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("factor", [1.0, 1.5])
 def test_with_estimation_the_joints_settle_against_larger_losses_than_described(tmp_path, engine, factor):
-    """The plant's damping and friction are ``factor`` times the description's: the compensation
-    falls short by the difference, which the torque observer estimates. (Without estimation the
+    """The plant's damping and friction are ``factor`` times the description's: the torque
+    observer, whose model has the losses take the compensation, estimates what it leaves (the
+    extra friction, or at rest the static friction beyond the push). (Without estimation the
     joints stay stuck in the extra friction; above the plant's, the compensated damping of a light
     link is a negative damping faster than any loop: docs/ESTIMATION.md §5.)"""
     sc = scenario(engine, joint_friction=True)

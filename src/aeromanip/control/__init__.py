@@ -18,7 +18,7 @@ from aeromanip.model.state import StateLayout
 KINDS = ("euler", "geometric")
 RETRACTION_NAMES = ("exp", "cay", "rod2")
 LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values", "obs_rate", "estimates",
-               "attitude_ref"]
+               "attitude_ref", "losses"]
 
 
 @dataclass(eq=False)
@@ -35,10 +35,13 @@ class Controller:
     ``Vdot_design``, the CoM and its reference (world, m), the joint reference (rad), the margins and
     values of ``checks``, ``obs_rate`` (d obs/dt with the law's own u and tau) and ``estimates``
     (named by ``estimate_names``: the force on the CoM, N, world; the generalized torques on
-    (omega, r_dot), N m), and ``attitude_ref``, the desired attitude R_d (column-major). The
+    (omega, r_dot), N m), ``attitude_ref``, the desired attitude R_d (column-major), and ``losses``,
+    the generalized torques (3 + n, N m) the law expects the description's joint losses to exert
+    (zeros unless it compensates them; docs/ESTIMATION.md §5). The
     controller's states are (u, u_dot, obs): whoever runs the law
     integrates them, obs from ``observer_start(x0)``; where the lift or torques applied differ from
-    the law's (zero-order hold, rotors), ``observer_rate(x, u, tau, obs)`` takes the applied ones.
+    the law's (zero-order hold, rotors), ``observer_rate(x, u, tau, obs)`` takes the applied ones
+    plus ``losses``.
     """
 
     kind: str
@@ -146,18 +149,18 @@ def make_controller(
             _, sym, law = euler_law(model, reference, gains, targets, estimate, joint_losses)
             eta = ed.euler_angles(R)
             args = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=ca.solve(ed.euler_rate_map(eta), omega), r=r, rdot=rdot, u=u, udot=udot)
-    obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot, joint_losses)
+    obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot)
     args.update(dhat=obs.d_hat, dtauhat=obs.d_tau_hat)
     names = list(sym)
-    outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]] + [ca.vec(law.attitude_ref)]
+    outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]] + [ca.vec(law.attitude_ref), law.losses]
     J = jet.symbol
     inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], J], outs)
-    *outs, attitude_ref = inner(*[args[k] for k in names], J)
+    *outs, attitude_ref, losses = inner(*[args[k] for k in names], J)
     tau_applied = ca.SX.sym("tau", 3 + model.n)
     rate = ca.Function("observer_rate", [x, u, tau_applied, obs.q], [obs.rate(u, tau_applied)],
                        ["x", "u", "tau", "obs"], ["obs_rate"])
     jet_law = ca.Function(f"{kind}_jet_law", [t, x, u, udot, J, obs.q],
-                          [*outs, rate(x, u, outs[1], obs.q), obs.estimates, attitude_ref],
+                          [*outs, rate(x, u, outs[1] + losses, obs.q), obs.estimates, attitude_ref, losses],
                           ["t", "x", "u", "udot", "jet", "obs"], LAW_OUTPUTS)
     jet_fn, P = jet.function(), reference.symbol
     f = ca.Function(f"{kind}_law", [t, x, u, udot, P, obs.q], jet_law(t, x, u, udot, jet_fn(t, P), obs.q),

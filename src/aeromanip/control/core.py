@@ -245,6 +245,11 @@ class Law:
     values: ca.SX
     checks: list[Check] = field(default_factory=list)
     attitude_ref: ca.SX | None = None  # the desired attitude R_d (3x3, base to world) the law steers to
+    losses: ca.SX | ca.DM | None = None  # torques (3 + n) the law expects the joint losses to exert; None: zeros
+
+    def __post_init__(self):
+        if self.losses is None:
+            self.losses = ca.DM.zeros(self.tau.numel())
 
 
 def gather_checks(*groups):
@@ -284,14 +289,6 @@ def estimate_symbols(n: int, estimate) -> tuple[dict, ca.SX | ca.DM, ca.SX | ca.
 def _losses(model: Model) -> tuple[ca.DM, ca.DM]:
     """(damping c, N m s/rad; Coulomb friction f, N m) of each joint, from the description."""
     return tuple(ca.DM([getattr(j, k) for j in model.joints]) for k in ("damping", "friction"))
-
-
-def joint_loss_torques(model: Model, rdot, velocity) -> ca.SX:
-    """The description's joint losses as generalized torques on (omega, r_dot) (3 + n; N m, N for
-    prismatic joints): viscous damping ``-c r_dot`` and Coulomb friction ``-f tanh(r_dot / v)``
-    (smoothed over ``velocity`` v, rad/s); zeros, which CasADi folds, for joints without losses."""
-    c, f = _losses(model)
-    return ca.vertcat(ca.DM.zeros(3), -c * rdot - f * ca.tanh(rdot / ca.DM(velocity)))
 
 
 def loss_compensation(model: Model, rdot, rdot_wanted, velocity) -> ca.SX:

@@ -217,7 +217,7 @@ def step_function(controller: Controller, period: float, rotors: RotorLayout | N
         lift, torque = wrench[5], wrench[:3]
     else:
         speeds, lift, torque = ca.SX.zeros(0, 1), u, tau[:3]
-    obs_next = obs + h * controller.observer_rate(x, lift, ca.vertcat(torque, tau[3:]), obs)
+    obs_next = obs + h * controller.observer_rate(x, lift, ca.vertcat(torque, tau[3:]) + law["losses"], obs)
     outs = {
         "tau": tau,
         "rotor_speeds": speeds,

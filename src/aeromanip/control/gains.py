@@ -51,7 +51,7 @@ class Gains:
     ``ko`` (1/s): diagonal of K_o, the force observer's rate (3, world axes); ``ki`` (1/s): diagonal
     of K_I, the torque observer's rate (3 + n, on (omega, r_dot)); see docs/ESTIMATION.md;
     ``friction_velocity`` (rad/s, m/s for prismatic joints; n): the joint rate scale of the Coulomb
-    friction compensation (:func:`aeromanip.control.core.joint_loss_torques`).
+    friction compensation (:func:`aeromanip.control.core.loss_compensation`).
     """
 
     kp: np.ndarray

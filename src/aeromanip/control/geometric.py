@@ -92,8 +92,10 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
 
     # (53): M Z + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u, by Newton-Euler passes in O(n)
     tau = com.reduced_torque(model)(r, ca.vertcat(omega, rdot), Z_d[1:], u) - d_tau_hat
+    losses = None
     if joint_losses:  # the description's joint damping and friction, cancelled in (53) only
-        tau = tau + loss_compensation(model, rdot, Y_d[4:], gains.friction_velocity)
+        compensation = loss_compensation(model, rdot, Y_d[4:], gains.friction_velocity)
+        tau, losses = tau + compensation, -compensation  # the observers expect the losses to take it
 
     P, Q = ca.DM(gains.P), ca.DM(gains.Q)
     V = 0.5 * ca.bilin(P, z0, z0) + 0.5 * ca.dot(z1, z1) + 0.5 * ca.dot(z2, z2)  # (47)
@@ -114,5 +116,5 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     checks, margins, values = gather_checks(own, target_checks)
     symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot, **est)
     uddot, tau, V, Vdot, r_d, margins, values, R_d = flow.bind(Z_d[0], tau, V, Vdot, r_d, margins, values, R_d)
-    law = Law(uddot, tau, V, Vdot, p, p_d, r_d, margins, values, checks, R_d)
+    law = Law(uddot, tau, V, Vdot, p, p_d, r_d, margins, values, checks, R_d, losses)
     return flow, symbols, law

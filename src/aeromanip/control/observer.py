@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from aeromanip.control.core import E3, joint_loss_torques
+from aeromanip.control.core import E3
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import com
 from aeromanip.model import Model
@@ -49,21 +49,17 @@ class Observer:
         return self.model_rate(u, tau) + self.estimates
 
 
-def momentum_observer(model: Model, gains: Gains, estimate, R, r, xi, pdot, joint_losses: bool = False) -> Observer:
+def momentum_observer(model: Model, gains: Gains, estimate, R, r, xi, pdot) -> Observer:
     """The observers of ``estimate`` (subset of ``("force", "torque")``) at base attitude ``R``,
-    joints ``r``, ``xi = (omega, r_dot)`` and CoM velocity ``pdot`` (world, m/s). With
-    ``joint_losses`` the torque observer's model has the description's joint losses too
-    (:func:`aeromanip.control.core.joint_loss_torques`), so that it estimates what the law's
-    compensation of them leaves."""
+    joints ``r``, ``xi = (omega, r_dot)`` and CoM velocity ``pdot`` (world, m/s)."""
     m, n = model.total_mass, model.n
     a_g = ca.DM([0.0, 0.0, -model.gravity])
-    losses = joint_loss_torques(model, xi[3:], gains.friction_velocity) if joint_losses else 0
     channels = []  # (name, momentum, model rate of (u, tau), gain, estimate names)
     if "force" in estimate:
         channels.append(("force", m * pdot, lambda u, tau: R @ E3 * u + m * a_g, gains.ko, [f"d_{a}" for a in "xyz"]))
     if "torque" in estimate:
         channels.append(("torque", com.reduced_mass_matrix(model)(r) @ xi,
-                         lambda u, tau: com.momentum_rates(model)(r, xi, u, tau) + losses, gains.ki,
+                         lambda u, tau: com.momentum_rates(model)(r, xi, u, tau), gains.ki,
                          [f"dtau_{a}" for a in "xyz"] + [f"dtau_{j}" for j in model.joint_names]))
     h = ca.vertcat(ca.SX.zeros(0, 1), *[c[1] for c in channels])
     q = ca.SX.sym("obs", h.numel())

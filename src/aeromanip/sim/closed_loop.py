@@ -312,7 +312,7 @@ class ClosedLoop:
                 if lag:
                     wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
             z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta)
-            applied = ca.vertcat(wrench[:3], tau[3:])  # the torques the plant got, and below its lift
+            applied = ca.vertcat(wrench[:3], tau[3:]) + out0[12]  # the torques the plant got and the losses expected
             z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
         X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, theta)
@@ -590,7 +590,7 @@ class ClosedLoop:
         """(XA, t, jets[, noise]) -> XA after one record interval, ``XA = (X, A, tolerances)``: the
         loop state, the :data:`OUTCOMES` accumulated over the samples so far, the settling
         tolerances (attitude and joint, CoM)."""
-        step, ni = self._record_step(), self.jet_inputs
+        step = self._record_step()
         nX, nA = step.nnz_in(0), len(OUTCOMES)
         XA, t = ca.SX.sym("XA", nX + nA + 2), ca.SX.sym("t")
         X, A, prm = XA[:nX], XA[nX : nX + nA], XA[nX + nA :]
