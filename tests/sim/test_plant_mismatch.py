@@ -206,3 +206,43 @@ def test_lyapunov_identity_along_a_run_with_wind():
     dV, design, corr = np.array(rates).T
     assert np.abs(corr).max() > 1e-2 * np.abs(design).max()  # the estimates are still converging here
     np.testing.assert_allclose(dV, design + corr, rtol=1e-8, atol=1e-8 * np.abs(design).max())
+
+
+@pytest.mark.parametrize("kind", ["geometric", "euler"])
+@pytest.mark.parametrize("tip", [False, True], ids=["joint reference", "general tip IK"])
+def test_the_compensation_is_the_described_losses_along_the_rates_asked_for(kind, tip):
+    """At a state off the reference: the compensating law's torques exceed the nominal law's by
+    c r_dot + f tanh(Y_d / v) on the joints and nothing on the base, Y_d = r_d_dot - k1 (r - r_d)
+    the joint rates asked for (with the tip IK, only bounded: |extra - c r_dot| <= f), and its
+    ``losses`` output is minus that extra torque."""
+    from aeromanip.control import make_controller
+    from aeromanip.control.core import ReferenceJet
+    from aeromanip.control.tipik import general_tip_targets
+    from aeromanip.experiment import load_scenario, shipped_scenario
+
+    if tip:  # the shipped reach-and-touch of the same arm, general IK
+        exp = build(load_scenario(shipped_scenario("touch")))
+        targets = general_tip_targets(exp.tip_ik, exp.reference)
+    else:
+        exp, targets = build(scenario(estimate=())), None
+    model, ref, gains = exp.model, exp.reference, exp.gains
+    plain, comp = (make_controller(model, ref, kind, "cay", gains, targets, joint_losses=j) for j in (False, True))
+    rng = np.random.default_rng(7)
+    n = model.n
+    r, rdot = rng.uniform(-0.05, 0.05, n), rng.uniform(-0.02, 0.02, n)
+    x = StateLayout(n).join([0.01, 0.0, 0.02], np.eye(3), r, np.r_[rng.uniform(-0.05, 0.05, 6), rdot])
+    t, u = 1.0, model.total_mass * model.gravity
+    a, b = (dict(zip(c.law.name_out(), c.law(t, x, u, 0.0, ref.values, ca.DM.zeros(0, 1)))) for c in (plain, comp))
+    extra = np.array(b["tau"] - a["tau"]).ravel()
+    c_, f_ = (np.array([getattr(j, k) for j in model.joints]) for k in ("damping", "friction"))
+    np.testing.assert_allclose(extra[:3], 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.array(b["losses"]).ravel(), -extra, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(np.array(a["losses"]).ravel(), 0.0, atol=0)
+    if tip:
+        assert np.all(np.abs(extra[3:] - c_ * rdot) <= f_ + 1e-12)
+        return
+    jet = np.array(comp.jet(t, ref.values)).ravel()
+    part = ReferenceJet(ref).part
+    r_d, rdot_d = np.asarray(part(jet, "joints", 0)), np.asarray(part(jet, "joints", 1))
+    wanted = rdot_d - gains.k1[4:] * (r - r_d)
+    np.testing.assert_allclose(extra[3:], c_ * rdot + f_ * np.tanh(wanted / gains.friction_velocity), rtol=1e-12, atol=1e-14)

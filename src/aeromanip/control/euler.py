@@ -82,7 +82,7 @@ def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=(), 
     omega = ed.euler_rate_map(eta) @ etadot
     omega_dot = ed.euler_rate_map(eta) @ Wsol[1:4] + ca.jtimes(omega, eta, etadot)
     tau = com.reduced_torque(model)(r, ca.vertcat(omega, rdot), ca.vertcat(omega_dot, Wsol[4:]), u) - d_tau_hat
-    losses = None
+    losses = ca.SX.zeros(3 + n)
     if joint_losses:
         compensation = loss_compensation(model, rdot, Y_d[4:], gains.friction_velocity)
         tau, losses = tau + compensation, -compensation  # the observers expect the losses to take it
@@ -101,6 +101,7 @@ def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=(), 
     symbols = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=etadot, r=r, rdot=rdot, u=u, udot=udot, **est)
     c3 = b_d / ca.norm_2(b_d)  # R(eta_d) e3 = b_d/|b_d| (11) with gamma = gamma_d
     eta_d = ca.vertcat(ca.atan2(-c3[1], c3[2]), ca.asin(ca.fmin(ca.fmax(c3[0], -1), 1)), gamma_d)
-    uddot, tau, V, Vdot, r_d, margins, values, R_d = flow.bind(Wsol[0], tau, V, Vdot, r_d, margins, values, ed.rot_xyz(eta_d))
+    uddot, tau, V, Vdot, r_d, margins, values, R_d, losses = flow.bind(Wsol[0], tau, V, Vdot, r_d, margins, values,
+                                                                        ed.rot_xyz(eta_d), losses)
     law = Law(uddot, tau, V, Vdot, p, reference.com_expr(t), r_d, margins, values, checks, R_d, losses)
     return flow, symbols, law

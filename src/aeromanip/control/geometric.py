@@ -92,7 +92,7 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
 
     # (53): M Z + M_dot xi - [mu x omega; 1/2 xi^T dM xi] + S^T e3 u, by Newton-Euler passes in O(n)
     tau = com.reduced_torque(model)(r, ca.vertcat(omega, rdot), Z_d[1:], u) - d_tau_hat
-    losses = None
+    losses = ca.SX.zeros(3 + n)
     if joint_losses:  # the description's joint damping and friction, cancelled in (53) only
         compensation = loss_compensation(model, rdot, Y_d[4:], gains.friction_velocity)
         tau, losses = tau + compensation, -compensation  # the observers expect the losses to take it
@@ -115,6 +115,7 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
                     heading_sine - MIN_HEADING_SINE, heading_sine))
     checks, margins, values = gather_checks(own, target_checks)
     symbols = dict(t=t, p=p, pdot=pdot, R=R, r=r, omega=omega, rdot=rdot, u=u, udot=udot, **est)
-    uddot, tau, V, Vdot, r_d, margins, values, R_d = flow.bind(Z_d[0], tau, V, Vdot, r_d, margins, values, R_d)
+    uddot, tau, V, Vdot, r_d, margins, values, R_d, losses = flow.bind(Z_d[0], tau, V, Vdot, r_d, margins, values, R_d,
+                                                                        losses)
     law = Law(uddot, tau, V, Vdot, p, p_d, r_d, margins, values, checks, R_d, losses)
     return flow, symbols, law
