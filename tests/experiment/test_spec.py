@@ -94,3 +94,10 @@ def test_a_sampled_plan_from_csv_is_tracked(tmp_path):
     (tmp_path / "s.toml").write_text('duration = 2.0\ndt = 0.001\n[model]\npreset = "hexrotor-arm"\n[reference]\nsamples = "plan.csv"\n')
     with pytest.raises(ScenarioError, match=r"reference.samples: .*plan.csv: no column 'com_x'"):
         aeromanip.load_scenario(tmp_path / "s.toml")
+
+
+def test_a_short_row_of_a_sampled_plan_is_named(tmp_path):
+    (tmp_path / "plan.csv").write_text("t,com_x,com_y,com_z\n0,0,0,0\n1,0.1,0\n")
+    (tmp_path / "s.toml").write_text('duration = 2.0\ndt = 0.001\n[model]\npreset = "hexrotor-arm"\n[reference]\nsamples = "plan.csv"\n')
+    with pytest.raises(ScenarioError, match=r"s.toml: reference.samples: .*plan.csv: line 3 has 3 values for the header's 4 columns"):
+        aeromanip.load_scenario(tmp_path / "s.toml")

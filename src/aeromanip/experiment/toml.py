@@ -53,6 +53,9 @@ def _samples(path: Path, key: str):
     if not rows:
         raise ScenarioError(f"{key}: {path}: empty file")
     head, body = rows[0], rows[1:]
+    for line, row in enumerate(body, 2):
+        if len(row) != len(head):
+            raise ScenarioError(f"{key}: {path}: line {line} has {len(row)} values for the header's {len(head)} columns")
     try:
         table = [[float(v) for v in row] for row in body]
     except ValueError as e:
