@@ -246,3 +246,14 @@ def test_the_compensation_is_the_described_losses_along_the_rates_asked_for(kind
     r_d, rdot_d = np.asarray(part(jet, "joints", 0)), np.asarray(part(jet, "joints", 1))
     wanted = rdot_d - gains.k1[4:] * (r - r_d)
     np.testing.assert_allclose(extra[3:], c_ * rdot + f_ * np.tanh(wanted / gains.friction_velocity), rtol=1e-12, atol=1e-14)
+
+
+def test_the_mujoco_engine_records_every_record_interval_over_the_whole_run():
+    """record_dt on the MuJoCo engine: the run covers the whole duration, and its samples are the
+    every-period run's, decimated."""
+    sc = scenario("mujoco", estimate=(), duration=0.2, **MISMATCH)
+    full = build(sc).run().data
+    every = build(replace(sc, record_dt=0.02)).run().data
+    np.testing.assert_allclose(every["t"], np.arange(11) * 0.02, atol=1e-12)
+    for name in ("com_x", "qx", "r_flying_arm_5__j_link_4_link_5"):
+        np.testing.assert_allclose(every[name], full[name][::10], rtol=0, atol=1e-12, err_msg=name)

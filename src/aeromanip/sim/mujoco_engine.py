@@ -115,14 +115,15 @@ class MujocoPlant:
         return self._record
 
     def run(self, loop: ClosedLoop, x0, duration: float, reference_values=None) -> Trajectory:
-        """Fly from plant state ``x0`` for ``duration`` s; samples every control period, as
+        """Fly from plant state ``x0`` for ``duration`` s; samples every record interval, as
         :meth:`ClosedLoop.run` gives them (``wall_time_per_step`` on the trajectory: s per MuJoCo step)."""
         flight, n, ref = self.flight, self.controller.model.n, self.controller.reference.values
         if reference_values is not None and not np.array_equal(reference_values, ref):
             raise ValueError("the MuJoCo engine flies the scenario's own reference values")
         rec_fn, layout = self._recorder(loop), StateLayout(n)
-        samples = loop._steps(duration) + 1
-        noise = self.plant.noise_samples(samples) if loop.nnoise else np.zeros((samples, 0))
+        samples, every = loop._steps(duration) + 1, loop.record_every
+        periods = (samples - 1) * every + 1  # control periods flown, one sample every ``every``
+        noise = self.plant.noise_samples(periods) if loop.nnoise else np.zeros((periods, 0))
         X = loop.loop_state(x0)
         nz = loop.nx + 2 + loop.nv
         rec = np.empty((samples, len(loop.names)))
@@ -137,7 +138,7 @@ class MujocoPlant:
         flight.reset()
         Rm, force, wall = np.empty(9), np.zeros(m.nv), time.perf_counter()
         with mujoco_warnings() as warned:
-            for k in range(samples):
+            for k in range(periods):
                 t = k * self.period
                 mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
                 Rk = Rm.reshape(3, 3)
@@ -150,10 +151,11 @@ class MujocoPlant:
                     state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
                 cmd = flight.step(t, state)
                 X[: loop.nx], X[loop.nx : nz + loop.nobs] = x, flight.last_state
-                rec_fn.inp[:] = np.r_[X, t, ref, noise[k]]
-                rec_fn.call()
-                rec[k] = rec_fn.out
-                if k == samples - 1:
+                if k % every == 0:
+                    rec_fn.inp[:] = np.r_[X, t, ref, noise[k]]
+                    rec_fn.call()
+                    rec[k // every] = rec_fn.out
+                if k == periods - 1:
                     break
                 for s in range(sub):
                     ts = t + s * self.dt
@@ -172,7 +174,7 @@ class MujocoPlant:
                     if warned:
                         raise SimulationError(f"t = {ts:.4f} s: MuJoCo: {warned[0]}; the run was stopped there",
                                               ts, "mujoco", float("nan"))
-        self.wall_time_per_step = (time.perf_counter() - wall) / max(1, (samples - 1) * sub)
+        self.wall_time_per_step = (time.perf_counter() - wall) / max(1, (periods - 1) * sub)
         data = {name: rec[:, i] for i, name in enumerate(loop.names)}
         loop.raise_on_failed_check(data)
         return Trajectory(loop.names, data)
