@@ -74,6 +74,17 @@ def test_missing_mesh_falls_back_to_sticks(tmp_path):
     assert len(d["sticks"][0]) == 2 and len(d["meshes"]) == 2
 
 
+def test_a_broken_mesh_falls_back_to_sticks_like_a_missing_one(tmp_path):
+    text = CUBE_URDF.read_text().replace("package://replay/meshes/cube.stl", "broken.stl").replace("../meshes/", "")
+    (tmp_path / "robot.urdf").write_text(text)
+    (tmp_path / "cube_ascii.stl").write_bytes((DATA / "meshes" / "cube_ascii.stl").read_bytes())
+    (tmp_path / "broken.stl").write_text("solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0\n")
+    with pytest.raises(ValueError, match=r"broken.stl: not an STL file"):
+        read_stl(tmp_path / "broken.stl")
+    model = aeromanip.load_urdf(tmp_path / "robot.urdf")
+    assert replay_data(model, flight(model))["skipped"] == [str(tmp_path / "broken.stl")]
+
+
 def page_data(path) -> dict:
     text = path.read_text(encoding="utf-8")
     return json.loads(re.search(r'<script type="application/json" id="replay-data">(.*?)</script>', text, re.S)

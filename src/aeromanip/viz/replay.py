@@ -29,14 +29,21 @@ _SEGMENTS = 24  # facets around cylinders and spheres
 
 def read_stl(path) -> tuple[np.ndarray, np.ndarray]:
     """Vertices (k x 3, in the file's units) and triangles (index triples) of an ASCII or binary
-    STL file, with coincident vertices merged."""
+    STL file, with coincident vertices merged; ValueError naming the file if it holds no triangles
+    or a broken one."""
     data = Path(path).read_bytes()
     count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else -1
     if len(data) == 84 + 50 * count:  # binary; its header may start with "solid" too
         record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
         tri = np.frombuffer(data, record, count, offset=84)["v"]
     else:
-        tri = np.array(re.findall(rb"vertex\s+(\S+)\s+(\S+)\s+(\S+)", data), float).reshape(-1, 3, 3)
+        found = re.findall(rb"vertex\s+(\S+)\s+(\S+)\s+(\S+)", data)
+        try:
+            tri = np.array(found, float).reshape(-1, 3, 3)
+        except ValueError:
+            tri = np.zeros((0, 3, 3))
+        if len(found) != 3 * len(tri) or not len(tri):
+            raise ValueError(f"{path}: not an STL file (no complete triangles of vertices)")
     vertices, index = np.unique(tri.reshape(-1, 3).astype(float), axis=0, return_inverse=True)
     return vertices, index.reshape(-1, 3)
 
@@ -86,7 +93,7 @@ def _merge(*parts) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _shape(visual) -> tuple[np.ndarray, np.ndarray] | None:
-    """A visual's mesh in its own frame (m), or None for a mesh file that is missing or not STL."""
+    """A visual's mesh in its own frame (m), or None for a mesh file that is missing, unreadable or not STL."""
     s = visual.size
     if visual.kind == "box":
         return _box(np.array(s))
@@ -101,7 +108,10 @@ def _shape(visual) -> tuple[np.ndarray, np.ndarray] | None:
         return visual.vertices * s, visual.faces
     if visual.mesh is None or visual.mesh.suffix.lower() != ".stl" or not visual.mesh.is_file():
         return None
-    vertices, faces = read_stl(visual.mesh)
+    try:
+        vertices, faces = read_stl(visual.mesh)
+    except (OSError, ValueError):
+        return None  # drawn as a stick and listed as skipped, like a missing file
     return vertices * s, faces
 
 
@@ -118,7 +128,7 @@ def _in_frame(pose: np.ndarray, vertices: np.ndarray) -> np.ndarray:
 
 def _visual_parts(model) -> tuple[list[dict], list[str]]:
     """The description's visuals as meshes, each fixed to a link with its vertices in that link's
-    frame, and the mesh files left out (missing, or in a format other than STL)."""
+    frame, and the mesh files left out (missing, unreadable, or not STL)."""
     parts, skipped = [], []
     for v in model.description.visuals:
         shape = _shape(v)
@@ -255,7 +265,7 @@ _SCRIPT = r"""
   const n = D.t.length, nm = D.meshes.length, moving = [];
   if (D.skipped.length) {  // the count here, the files on hover
     const note = document.getElementById("note");
-    note.textContent = D.skipped.length + " mesh file(s) missing or not STL, not drawn";
+    note.textContent = D.skipped.length + " mesh file(s) missing, unreadable or not STL, not drawn";
     note.title = D.skipped.join("\n");
   }
   slider.max = n - 1;
