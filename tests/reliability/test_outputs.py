@@ -92,9 +92,9 @@ def no_work(monkeypatch):
     def reached(*args, **kwargs):
         raise AssertionError("the run started despite a bad --out")
 
-    monkeypatch.setattr(importlib.import_module("aeromanip.experiment"), "simulate", reached)
-    monkeypatch.setattr(importlib.import_module("aeromanip.sweep"), "sweep", reached)
-    monkeypatch.setattr(importlib.import_module("aeromanip.codegen"), "export_controller", reached)
+    for module, name in (("aeromanip.experiment", "build"), ("aeromanip.experiment", "simulate"), ("aeromanip.sweep", "sweep"),
+                         ("aeromanip.study", "study_roa"), ("aeromanip.codegen", "export_controller")):
+        monkeypatch.setattr(importlib.import_module(module), name, reached)
 
 
 COMMANDS = {

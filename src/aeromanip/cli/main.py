@@ -117,9 +117,7 @@ def _load(scenario: Path, controller: str | None = None, retraction: str | None 
     """(Scenario, Experiment) of a scenario file, with the law and other fields overridden."""
     from dataclasses import replace
 
-    from aeromanip.experiment import ScenarioError, build, load_scenario
-
-    from aeromanip.experiment import shipped_scenario
+    from aeromanip.experiment import ScenarioError, build, load_scenario, shipped_scenario
 
     try:
         named = shipped_scenario(str(scenario))
