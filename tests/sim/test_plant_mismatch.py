@@ -148,13 +148,15 @@ def test_cancelling_losses_the_description_lacks_is_an_error():
 @pytest.mark.parametrize("engine", ENGINES)
 def test_sensor_noise_keeps_the_run_bounded(engine):
     """1 mm, 0.5 deg, 1 cm/s, 1 deg/s (joints 0.5 deg, 1 deg/s): no check fires, the errors stay at
-    the noise's scale, and both engines see the same noise."""
+    the noise's scale, and the lift stays within 30 % of the weight."""
     noise = SensorSpec(position=1e-3, attitude=np.deg2rad(0.5), velocity=0.01, angular_rate=np.deg2rad(1.0),
                        joints=np.deg2rad(0.5), joint_rates=np.deg2rad(1.0), seed=3)
-    res = build(scenario(engine, sensors=noise, duration=2.0)).run()
+    exp = build(scenario(engine, sensors=noise, duration=2.0))
+    res = exp.run()
     s = res.summary
     assert 1e-4 < s["rms_com_error_m"] < 1e-2 and s["max_joint_error_rad"] < 0.05
-    assert np.all(np.abs(res.data["u"] - 1.6864 * 9.81) < 5.0)
+    weight = exp.model.total_mass * exp.model.gravity
+    assert np.all(np.abs(res.data["u"] - weight) < 0.3 * weight)
 
 
 def test_a_plant_that_is_the_model_changes_nothing():
