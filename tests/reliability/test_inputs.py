@@ -504,11 +504,12 @@ def test_allocation_of_a_good_request_is_finite(hexrotor):
 
 
 def test_api_errors_are_value_errors_too(hexrotor):
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match=r"r \(shoulder, elbow\) must be finite") as e:
         hexrotor.com([np.nan, 0])
-    with pytest.raises(KeyError):
+    assert isinstance(e.value, Error)
+    with pytest.raises(KeyError, match=r"unknown frame 'gripper'") as e:
         hexrotor.frame_pose("gripper", [0, 0])
-    assert issubclass(ArgumentError, Error)
+    assert isinstance(e.value, Error)
 
 
 # --- the command line ------------------------------------------------------------------------------

@@ -85,7 +85,8 @@ class Flow:
 class Reference:
     """Desired system CoM (world, m), heading (yaw of the base x axis, rad), joints (rad) and
     optionally tool tip (world, m) and the tool's axis (world; the spline is normalized where it
-    is used), as minimum-snap splines of t.
+    is used), as splines of t: minimum-snap through waypoints, or through a planner's samples
+    (:class:`aeromanip.reference.Sampled`).
 
     Their waypoint values are parameters: ``symbol`` stands for them in every expression (so a
     compiled loop serves any waypoints at the same times) and ``values`` holds the given ones.
@@ -173,8 +174,8 @@ JET_ORDERS = {"com": 4, "yaw": 2, "joints": 2, "tip": 2, "tip_axis": 2}  # the d
 @dataclass(frozen=True, eq=False)
 class ReferenceJet:
     """The reference and its time derivatives at one instant, to the orders of ``JET_ORDERS``: the
-    desired CoM (m, world) and its derivatives to the 4th, heading (rad), joints (rad) and tip
-    (m, world) to the 2nd.
+    desired CoM (m, world) and its derivatives to the 4th, heading (rad), joints (rad), tip
+    (m, world) and tool axis to the 2nd.
 
     ``symbols[name][k]`` stands for the k-th derivative of the spline ``name``; ``symbol`` stacks
     them (spline by spline in the order of ``JET_ORDERS``, derivative by derivative) and

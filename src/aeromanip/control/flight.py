@@ -272,9 +272,10 @@ class FlightController:
     @classmethod
     def from_model(cls, model: Model, reference: Reference, control_dt: float, kind: str = "geometric",
                    retraction: str = "cay", gains: Gains | None = None, targets=None, actuators: Actuators | None = None,
-                   estimate=()) -> "FlightController":
+                   estimate=(), joint_losses: bool = False) -> "FlightController":
         """The ``kind`` law of :func:`aeromanip.control.make_controller` for ``model`` and ``reference``."""
-        return cls(make_controller(model, reference, kind, retraction, gains, targets, estimate=estimate), control_dt, actuators)
+        return cls(make_controller(model, reference, kind, retraction, gains, targets, estimate=estimate,
+                                   joint_losses=joint_losses), control_dt, actuators)
 
     @classmethod
     def from_scenario(cls, scenario) -> "FlightController":

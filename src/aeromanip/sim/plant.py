@@ -64,7 +64,8 @@ class Gust:
     follow the first-order (Dryden longitudinal) spectrum ``Phi(w) = sigma^2 (2 T / pi) / (1 + (T w)^2)``,
     ``T = GUST_TIME``, sampled on log-spaced bands from 0.02/T to 50/T rad/s and scaled so that the
     variance is exactly ``sigma^2``; the frequencies within their bands and the phases are drawn from
-    ``seed``. A function of time rather than a noise input keeps the compiled loop free of inputs.
+    ``seed``. A function of time rather than a per-step noise input: the loop computes it at the
+    integrator's own stage times, and runs of one plant share it.
     """
 
     intensity: float
