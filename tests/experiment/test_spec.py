@@ -46,7 +46,7 @@ def test_scenarios_are_frozen_and_compare_by_content():
     (lambda: InitialSpec(rpy_offset=(0, float("nan"), 0)), r"initial.rpy_offset\[1\]: must be a finite number"),
     (lambda: ReferenceSpec(com=Waypoints([0.0, 1.0, 1.0], [[0, 0, 0]] * 3)), r"reference.com_times: times must increase"),
     (lambda: ReferenceSpec(com=Waypoints([0.0, 1.0], [[0, 0, 0]])), r"reference.com_points: has 1 entries but reference.com_times has 2"),
-    (lambda: ReferenceSpec(com=Samples(np.arange(5.0), np.zeros((5, 3)))), r"reference.com_times: a sampled trajectory needs at least 8"),
+    (lambda: ReferenceSpec(com=Samples(np.arange(5.0), np.zeros((5, 3)))), r"reference.samples \(com times\): a sampled trajectory needs at least 8"),
     (lambda: ReferenceSpec(com=REF.com, tip=REF.com, joints=Waypoints([0, 1], [[0], [0]])), r"cannot be given with tip tracking"),
     (lambda: ReferenceSpec(com=REF.com, tip=Samples(np.arange(8.0), np.zeros((8, 3))), tip_axis=[[0, 0, 1]] * 8),
      r"reference.tip_axis: one axis per tip time needs tip_times and tip_points; with samples give one axis, held"),
@@ -100,4 +100,11 @@ def test_a_short_row_of_a_sampled_plan_is_named(tmp_path):
     (tmp_path / "plan.csv").write_text("t,com_x,com_y,com_z\n0,0,0,0\n1,0.1,0\n")
     (tmp_path / "s.toml").write_text('duration = 2.0\ndt = 0.001\n[model]\npreset = "hexrotor-arm"\n[reference]\nsamples = "plan.csv"\n')
     with pytest.raises(ScenarioError, match=r"s.toml: reference.samples: .*plan.csv: line 3 has 3 values for the header's 4 columns"):
+        aeromanip.load_scenario(tmp_path / "s.toml")
+
+
+def test_a_short_sampled_plan_names_the_samples_key(tmp_path):
+    (tmp_path / "plan.csv").write_text("t,com_x,com_y,com_z\n0,0,0,0\n1,0.1,0,0\n")
+    (tmp_path / "s.toml").write_text('duration = 2.0\ndt = 0.001\n[model]\npreset = "hexrotor-arm"\n[reference]\nsamples = "plan.csv"\n')
+    with pytest.raises(ScenarioError, match=r"s.toml: reference.samples \(com times\): a sampled trajectory needs at least 8"):
         aeromanip.load_scenario(tmp_path / "s.toml")

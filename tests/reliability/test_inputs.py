@@ -304,7 +304,7 @@ CODE_CASES = {
     "waypoints_string_times": (lambda: ReferenceSpec(com=Waypoints("ab", ((0, 0, 0),))), r"reference.com_times: must be a flat list"),
     "waypoints_not_waypoints": (lambda: ReferenceSpec(com=((0, 0, 0), (1, 0, 0))), r"reference.com: must be Waypoints or Samples"),
     "samples_too_few": (lambda: ReferenceSpec(com=Samples((0.0, 1.0), ((0, 0, 0), (1, 0, 0)))),
-                        r"reference.com_times: a sampled trajectory needs at least 8 times, got 2"),
+                        r"reference.samples \(com times\): a sampled trajectory needs at least 8 times, got 2"),
     "model_spec_two": (lambda: ModelSpec(preset="hexrotor-arm", urdf="x.urdf"), r"model: give exactly one"),
     "model_spec_path_object": (lambda: ModelSpec(urdf=3.0), r"model.urdf: must be a non-empty string"),
     "controller_kind_none": (lambda: ControllerSpec(kind=None), r"controller.kind: unknown kind None"),

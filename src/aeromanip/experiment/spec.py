@@ -235,7 +235,9 @@ class ReferenceSpec:
             if path is not None:
                 if not isinstance(path, (Waypoints, Samples)):
                     _fail(f"reference.{key}", f"must be Waypoints or Samples, got {type(path).__name__}")
-                object.__setattr__(self, key, path.checked(f"reference.{tk}", f"reference.{vk}", width))
+                keys = ((f"reference.samples ({key} times)", f"reference.samples ({key} columns)") if isinstance(path, Samples)
+                        else (f"reference.{tk}", f"reference.{vk}"))
+                object.__setattr__(self, key, path.checked(*keys, width))
         if self.tip is None:
             for k in ("c2_sign", "elbow_sign", "tip_axis"):
                 if getattr(self, k) is not None:
