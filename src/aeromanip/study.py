@@ -13,11 +13,14 @@ import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+import casadi as ca
 import numpy as np
 
+from aeromanip.dynamics.euler import euler_angles
 from aeromanip.errors import Error
 from aeromanip.experiment import Scenario
 from aeromanip.io import atomic_path, atomic_paths, check_output_folder
+from aeromanip.lie import so3
 from aeromanip.sweep import SETTLE, SweepResult, sweep
 
 #: the laws of the study: (kind, retraction)
@@ -48,13 +51,9 @@ class AttitudeSamples:
     @property
     def rpy(self) -> np.ndarray:
         """XYZ angles (10) of exp(angle axis), rows: the sweeps' ``rpy_offsets``."""
-        a, th = self.axis, self.angle[:, None, None]
-        K = np.zeros((len(a), 3, 3))
-        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -a[:, 2], a[:, 1], -a[:, 0]
-        K -= K.transpose(0, 2, 1)
-        R = np.eye(3) + np.sin(th) * K + (1 - np.cos(th)) * K @ K  # Rodrigues
-        return np.stack([np.arctan2(-R[:, 1, 2], R[:, 2, 2]), np.arcsin(np.clip(R[:, 0, 2], -1, 1)),
-                         np.arctan2(-R[:, 0, 1], R[:, 0, 0])], axis=1)
+        v = ca.SX.sym("v", 3)
+        f = ca.Function("rpy_of_rotation_vector", [v], [euler_angles(so3.exp(v))])
+        return np.array(f.map(len(self.angle))((self.axis * self.angle[:, None]).T)).T
 
 
 def attitude_samples(runs: int, bins: int = 18, omega_max: float = 0.0, seed: int = 0) -> AttitudeSamples:
