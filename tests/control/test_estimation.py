@@ -245,3 +245,24 @@ def test_estimation_removes_the_errors_of_wind_and_a_heavier_base(hexrotor, tmp_
     force = wind + extra_weight
     np.testing.assert_allclose(out["estimates"][:3], force, atol=1e-4)
     np.testing.assert_allclose(out["estimates"][3:], -np.array(com_map(hexrotor)(r)).T @ R.T @ force, atol=1e-4)
+
+
+def test_the_torque_observers_momentum_and_rates_are_the_dense_forms(every_model):
+    """The observer's M(r) xi and its model rate (32), by the Newton-Euler passes, equal the dense
+    reduced mass matrix and momentum_rates at random states, lifts and torques."""
+    from aeromanip.control.observer import momentum_observer
+    from aeromanip.dynamics.com import momentum_rates
+
+    model, n = every_model, every_model.n
+    R, r, xi, pdot = ca.SX.sym("R", 3, 3), ca.SX.sym("r", n), ca.SX.sym("xi", 3 + n), ca.SX.sym("pdot", 3)
+    u, tau = ca.SX.sym("u"), ca.SX.sym("tau", 3 + n)
+    obs = momentum_observer(model, Gains.build(model), ("torque",), R, r, xi, pdot)
+    f = ca.Function("f", [r, xi, u, tau], [obs.start, obs.model_rate(u, tau)])
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        rv, xv, uv, tv = rng.uniform(-1, 1, n), rng.uniform(-1, 1, 3 + n), rng.uniform(5, 20), rng.uniform(-1, 1, 3 + n)
+        h, rate = (np.array(o).ravel() for o in f(rv, xv, uv, tv))
+        h_ref = np.array(reduced_mass_matrix(model)(rv) @ xv).ravel()
+        rate_ref = np.array(momentum_rates(model)(rv, xv, uv, tv)).ravel()
+        np.testing.assert_allclose(h, h_ref, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(h_ref).max()))
+        np.testing.assert_allclose(rate, rate_ref, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(rate_ref).max()))

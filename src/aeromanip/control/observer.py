@@ -58,8 +58,12 @@ def momentum_observer(model: Model, gains: Gains, estimate, R, r, xi, pdot) -> O
     if "force" in estimate:
         channels.append(("force", m * pdot, lambda u, tau: R @ E3 * u + m * a_g, gains.ko, [f"d_{a}" for a in "xyz"]))
     if "torque" in estimate:
-        channels.append(("torque", com.reduced_mass_matrix(model)(r) @ xi,
-                         lambda u, tau: com.momentum_rates(model)(r, xi, u, tau), gains.ki,
+        # M xi and (32)'s right-hand side by the O(n) Newton-Euler passes of the torque (53):
+        # M xi = torque(r, 0, xi, 0); [mu x omega; 1/2 xi^T dM xi] - S^T e3 u = M_dot xi - torque(r, xi, 0, u)
+        torque, zero = com.reduced_torque(model), ca.DM.zeros(3 + n)
+        Mxi = torque(r, zero, xi, 0)
+        rates = ca.jtimes(Mxi, r, xi[3:])
+        channels.append(("torque", Mxi, lambda u, tau: rates - torque(r, xi, zero, u) + tau, gains.ki,
                          [f"dtau_{a}" for a in "xyz"] + [f"dtau_{j}" for j in model.joint_names]))
     h = ca.vertcat(ca.SX.zeros(0, 1), *[c[1] for c in channels])
     q = ca.SX.sym("obs", h.numel())
