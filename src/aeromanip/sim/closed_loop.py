@@ -43,13 +43,15 @@ import casadi as ca
 import numpy as np
 
 import aeromanip.compiled as compiled
-from aeromanip.control import Controller
+from aeromanip.control import LAW_OUTPUTS, Controller
 from aeromanip.control.core import ReferenceJet
 from aeromanip.errors import ArgumentError, ResourceError, SimulationError, numbers
 from aeromanip.lie import quat_from_rot
 from aeromanip.rotors import Actuators
 from aeromanip.sim.plant import Plant, StateLayout, joint_friction, lift_wrench, measure, plant_rates, rkmk4
 
+# positions of the law outputs the step uses
+UDDOT, TAU, MARGINS, OBS_RATE, LOSSES = (LAW_OUTPUTS.index(k) for k in ("uddot", "tau", "margins", "obs_rate", "losses"))
 CHUNK = 500  # steps per call of the compiled loop (CHUNK // record_every records, at least one)
 # Plant rates longer than this (operations) are one call node for the four stages of a held step:
 # gcc's time grows faster than linearly with a function's length, and the step keeps to the
@@ -293,7 +295,7 @@ class ClosedLoop:
             TH = ca.SX.sym("theta", self.nplant)
             o = controller.jet_law(tt, sensed(zz[:nx], NN), zz[nx], zz[nx + 1], JJ, zz[nz:])
             # one call node per stage: generated C holds the law once rather than four times
-            rates_fn = ca.Function("stage", [tt, zz, JJ, NN, TH], [rates_with(o[0], o[1], TH, obs_rate=o[9])(tt, zz), *o],
+            rates_fn = ca.Function("stage", [tt, zz, JJ, NN, TH], [rates_with(o[UDDOT], o[TAU], TH, obs_rate=o[OBS_RATE])(tt, zz), *o],
                                    {"cse": True, "never_inline": True})
             first = rates_fn(t, X[: nz + nobs], jets[0], noise, theta)  # the measurement held over the step
             out0 = first[1:]
@@ -302,7 +304,7 @@ class ClosedLoop:
         else:
             x_seen = sensed(x, noise)
             out0 = controller.jet_law(t, x_seen, u, udot, jets[0], obs)
-            uddot, tau = out0[0], out0[1]
+            uddot, tau = out0[UDDOT], out0[TAU]
             # the lift held at its value at the start of the period, like the torques (and like a flight
             # controller's command to an external plant); u itself is integrated on
             wrench, v_cmd = lift_wrench(u, tau[:3]), None
@@ -312,9 +314,9 @@ class ClosedLoop:
                 if lag:
                     wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
             z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta)
-            applied = ca.vertcat(wrench[:3], tau[3:]) + out0[12]  # the torques the plant got and the losses expected
+            applied = ca.vertcat(wrench[:3], tau[3:]) + out0[LOSSES]  # the torques the plant got and the losses expected
             z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
-        stop = ca.logic_or(halted > 0, ca.mmin(out0[7]) <= 0)
+        stop = ca.logic_or(halted > 0, ca.mmin(out0[MARGINS]) <= 0)
         X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, theta)
         rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, jets[0], plant, theta, self.tool_axis)
         rec = ca.vertcat(*[e for _, e in rows])
