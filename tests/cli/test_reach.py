@@ -11,7 +11,7 @@ def test_reach_command(tmp_path):
     out = tmp_path / "reach"
     res = CliRunner().invoke(app, ["reach", "--out", str(out), "--controller", "euler"])
     assert res.exit_code == 0, res.output
-    for name in ("trajectory.csv", "summary.json", "history.png", "frames.png", "reach.gif"):
+    for name in ("trajectory.csv", "summary.json", "history.png", "frames.png", "replay.html", "reach.gif"):
         assert (out / name).stat().st_size > 200, name
     header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
     assert header[-6:] == ["tip_x", "tip_y", "tip_z", "tip_ref_x", "tip_ref_y", "tip_ref_z"]

@@ -32,8 +32,7 @@ def test_csv_and_summary_files(result, tmp_path):
     assert rows[0].split(",") == result.columns and len(rows) == 502
     back = np.array([float(v) for v in rows[-1].split(",")])
     np.testing.assert_array_equal(back, [result.data[c][-1] for c in result.columns])  # repr: round trip
-    result.summary["odd"] = float("nan")
-    result.write_summary(tmp_path / "s.json")
+    odd = dataclasses.replace(result, summary={**result.summary, "odd": float("nan")})  # the shared fixture untouched
+    odd.write_summary(tmp_path / "s.json")
     summary = json.loads((tmp_path / "s.json").read_text(), parse_constant=lambda c: pytest.fail(f"non-strict {c}"))
     assert summary["odd"] is None and summary["controller"] == "geometric"
-    del result.summary["odd"]
