@@ -55,7 +55,7 @@ def test_channels_have_units_and_mean_what_they_say(experiment):
     np.testing.assert_allclose(np.gradient(p0, d["t"], axis=1)[:, 5:-5], v[:, 5:-5], atol=2e-5)
     rate = np.gradient(d["r_shoulder"], d["t"])
     np.testing.assert_allclose(rate[5:-5], d["rdot_shoulder"][5:-5], atol=2e-4)
-    # the desired attitude's third column is the desired thrust direction, ahead of the actual one
+    # the desired attitude is recorded as a unit quaternion
     q_ref = np.stack([d[f"q_ref_{a}"] for a in "wxyz"])
     assert np.allclose(np.linalg.norm(q_ref, axis=0), 1.0)
 
