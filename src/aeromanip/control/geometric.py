@@ -83,7 +83,7 @@ def geometric_law(model: Model, reference, gains: Gains, retraction: str = "cay"
     z1 = ca.vertcat(u - u_d, rho, r - r_d)
     Y_d = ca.vertcat(
         flow.d(u_d) - ca.dot(E3, a) - k1[0] * z1[0],
-        R.T @ R_d @ omega_d - ret.dtheta(rho) @ (cross_sign * ca.cross(c, a) + k1[1:4] * rho),  # dtheta = G^{-1}
+        E.T @ omega_d - ret.dtheta(rho) @ (cross_sign * ca.cross(c, a) + k1[1:4] * rho),  # dtheta = G^{-1}
         flow.d(r_d) - k1[4:] * z1[4:],
     )
     z2 = ca.vertcat(udot, omega, rdot) - Y_d

@@ -125,15 +125,17 @@ def dexp(x):
     return ca.DM.eye(3) + b * P + c * (P @ P)
 
 
-def dexp_inv(x):
-    """Inverse of :func:`dexp`: ``I - hat(x)/2 + (1/t^2)(1 - (t/2) cot(t/2)) hat(x)^2``."""
+def dexp_inv(x, v=None):
+    """Inverse of :func:`dexp`: ``I - hat(x)/2 + (1/t^2)(1 - (t/2) cot(t/2)) hat(x)^2``, or its
+    product with ``v`` (a 3-vector or 3 x k), by cross products rather than matrices."""
     t2 = ca.dot(x, x)
     small = t2 < _SMALL2
     t2s = ca.if_else(small, 1.0, t2)
     t = ca.sqrt(t2s)
     e = ca.if_else(small, 1.0 / 12 + t2 / 720 + t2**2 / 30240, (1 - (t / 2) / ca.tan(t / 2)) / t2s)
-    P = hat(x)
-    return ca.DM.eye(3) - P / 2 + e * (P @ P)
+    v = ca.DM.eye(3) if v is None else v
+    Pv = hat(x) @ v
+    return v - Pv / 2 + e * (hat(x) @ Pv)
 
 
 def dtheta_exp(rho):
@@ -141,9 +143,10 @@ def dtheta_exp(rho):
     return dexp(-rho)
 
 
-def G_exp(rho):
-    """``G = dexp(-rho)^{-1}``, so that ``d rho/dt = G omega`` for ``R = exp(rho)`` (docs/ERRATA.md §8)."""
-    return dexp_inv(-rho)
+def G_exp(rho, omega=None):
+    """``G = dexp(-rho)^{-1}``, so that ``d rho/dt = G omega`` for ``R = exp(rho)`` (docs/ERRATA.md §8);
+    with ``omega``, the product ``G omega``."""
+    return dexp_inv(-rho, omega)
 
 
 # --- Cayley map (40)-(42) --------------------------------------------------------------------------

@@ -91,17 +91,19 @@ def _ldl_solve(A, b):
     """``A^{-1} b`` for a symmetric positive definite A by unrolled LDL^T (no pivoting or square
     roots are needed for SPD matrices)."""
     n = A.shape[0]
-    L, D = [[None] * n for _ in range(n)], [None] * n
+    # LD[i][k] = L[i][k] D[k] is formed once, and each pivot inverted once: products, not quotients
+    L, LD, inv = [[None] * n for _ in range(n)], [[None] * n for _ in range(n)], [None] * n
     for j in range(n):
-        D[j] = A[j, j] - sum((L[j][k] * L[j][k] * D[k] for k in range(j)), ca.SX(0))
+        inv[j] = 1 / (A[j, j] - sum((L[j][k] * LD[j][k] for k in range(j)), ca.SX(0)))
         for i in range(j + 1, n):
-            L[i][j] = (A[i, j] - sum((L[i][k] * L[j][k] * D[k] for k in range(j)), ca.SX(0))) / D[j]
+            LD[i][j] = A[i, j] - sum((L[i][k] * LD[j][k] for k in range(j)), ca.SX(0))
+            L[i][j] = LD[i][j] * inv[j]
     y = [None] * n
     for i in range(n):
         y[i] = b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))
     x = [None] * n
     for i in reversed(range(n)):
-        x[i] = y[i] / D[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))
+        x[i] = y[i] * inv[i] - sum((L[k][i] * x[k] for k in range(i + 1, n)), ca.SX(0))
     return ca.vertcat(*x)
 
 
@@ -237,8 +239,9 @@ def forward_dynamics(tree: Tree, R, r, xi, wrench, tau_r, gravity: float, params
         U[k] = Ia @ S[k]
         D[k] = ca.dot(S[k], U[k])
         u[k] = tau_r[k] - ca.dot(S[k], pa)
-        Ia = _mirror(Ia - U[k] @ U[k].T / D[k])
-        pa = pa + Ia @ c[k] + U[k] * u[k] / D[k]
+        UD = U[k] / D[k]
+        Ia = _mirror(Ia - UD @ U[k].T)
+        pa = pa + Ia @ c[k] + UD * u[k]
         p = tree.parents[k]
         IA[p] = IA[p] + _congruence(*X[k], Ia)
         pA[p] = pA[p] + _to_parent(*X[k], pa)

@@ -235,7 +235,7 @@ def rkmk4(x, t, dt: float, rates, k1=None):
 
     def f(stage, tt, y):
         d = at[stage](tt, ca.vertcat(y[0:3], ca.vec(R0 @ so3.exp(y[3:6])), y[6:]))
-        return ca.vertcat(d[0:3], so3.G_exp(y[3:6]) @ d[3:6], d[6:])
+        return ca.vertcat(d[0:3], so3.G_exp(y[3:6], d[3:6]), d[6:])
 
     y0 = ca.vertcat(p0, ca.DM.zeros(3), rest)
     k1 = f(0, t, y0) if k1 is None else k1
