@@ -61,13 +61,13 @@ HEXTILT = (ZOO / "example-robot-data" / "hextilt_flying_arm_5.urdf", "hextilt__b
 def build(urdf_path: Path, base_link: str | None = None):
     import aeromanip
     from aeromanip.control import Reference, make_controller
-    from aeromanip.reference import MinSnap
+    from aeromanip.reference import Hold, MinSnap
 
     model = aeromanip.load_urdf(urdf_path, base_link=base_link)
     n = model.n
     ref = Reference(
         MinSnap([0.0, 2.0], [[0, 0, 0], [0.5, 0.2, 0.3]]),
-        MinSnap.hold([0.0]),
+        Hold([0.0]),
         MinSnap([0.0, 2.0], [np.zeros(n), 0.3 * (-1.0) ** np.arange(n)]),
     )
     return model, make_controller(model, ref, "geometric", "cay")

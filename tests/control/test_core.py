@@ -111,9 +111,9 @@ def test_a_law_on_the_reference_jet_equals_the_law_on_its_splines(kind, tip):
 def test_a_law_that_needs_more_derivatives_than_the_jet_holds_is_refused():
     """The derivatives past the jet's orders are inputs of the flow: needing one is an error."""
     from aeromanip.control.core import JET_ORDERS, Reference
-    from aeromanip.reference import MinSnap
+    from aeromanip.reference import Hold, MinSnap
 
-    ref = Reference(MinSnap([0.0, 1.0], [[0, 0, 0], [1, 0, 0]]), MinSnap.hold([0.0]), MinSnap.hold([0.0]))
+    ref = Reference(MinSnap([0.0, 1.0], [[0, 0, 0], [1, 0, 0]]), Hold([0.0]), Hold([0.0]))
     t, p = ca.SX.sym("t"), ca.SX.sym("p")
     with ref.on_jet() as jet:
         flow = Flow(t, [(p, ca.SX(0))], ca.SX.zeros(0, 1))

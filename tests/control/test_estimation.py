@@ -16,7 +16,7 @@ from aeromanip.dynamics.com import com_map, reduced_mass_matrix
 from aeromanip.lie import hat
 from aeromanip.model import load_urdf
 from aeromanip.model.state import StateLayout
-from aeromanip.reference import MinSnap
+from aeromanip.reference import Hold, MinSnap
 from conftest import random_states
 
 E3 = ca.DM([0.0, 0.0, 1.0])
@@ -231,7 +231,7 @@ def test_estimation_removes_the_errors_of_wind_and_a_heavier_base(hexrotor, tmp_
     into a CoM force and generalized torques), both together remove both."""
     plant = _heavier_base(tmp_path)
     com = MinSnap([0.0, 2.0], [[0, 0, 0], [0.5, 0.2, 0.3]])
-    ref = Reference(com, MinSnap.hold([0.0]), MinSnap([0.0, 2.0], [[0.0, 0.0], [0.5, -0.3]]))
+    ref = Reference(com, Hold([0.0]), MinSnap([0.0, 2.0], [[0.0, 0.0], [0.5, -0.3]]))
     wind, extra_weight = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, -0.15 * hexrotor.gravity])
     for estimate in ((), ("force",), ("torque",), BOTH):
         out, x = _fly(make_controller(hexrotor, ref, kind, "cay", estimate=estimate), plant, wind, 5.0, 0.002)

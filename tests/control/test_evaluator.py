@@ -4,13 +4,13 @@ import numpy as np
 import pytest
 
 from aeromanip.control import LAW_OUTPUTS, Reference, make_controller
-from aeromanip.reference import MinSnap
+from aeromanip.reference import Hold, MinSnap
 from aeromanip.sim.plant import StateLayout
 
 
 @pytest.mark.parametrize("estimate", [(), ("force", "torque")])
 def test_evaluator_matches_the_law(hexrotor, estimate):
-    ref = Reference(MinSnap([0, 2], [[0, 0, 0], [0.5, 0.2, 0.3]]), MinSnap.hold([0.0]), MinSnap.hold([0.0, 0.0]))
+    ref = Reference(MinSnap([0, 2], [[0, 0, 0], [0.5, 0.2, 0.3]]), Hold([0.0]), Hold([0.0, 0.0]))
     c = make_controller(hexrotor, ref, estimate=estimate)
     L = StateLayout(hexrotor.n)
     rng = np.random.default_rng(0)

@@ -14,7 +14,7 @@ import aeromanip
 from aeromanip import Command, FlightController, SignalError, SimulationError, State
 from aeromanip.compiled import compile_function
 from aeromanip.control import Reference
-from aeromanip.reference import MinSnap
+from aeromanip.reference import Hold
 from aeromanip.sim.plant import StateLayout, plant_step
 from mujoco_ref import mj_setup
 
@@ -100,7 +100,7 @@ def test_mujoco_as_the_plant_tracks(write_scenario):
 
 
 def hold_reference(n):
-    return Reference(MinSnap.hold([0.0, 0.0, 0.0]), MinSnap.hold([0.0]), MinSnap.hold(np.zeros(n)))
+    return Reference(Hold([0.0, 0.0, 0.0]), Hold([0.0]), Hold(np.zeros(n)))
 
 
 def test_failed_check_raises_with_check_time_and_value(hexrotor):

@@ -10,7 +10,7 @@ from hypothesis.extra.numpy import arrays
 from aeromanip.control import Reference, make_controller
 from aeromanip.lie import RETRACTIONS, hat
 from aeromanip.lie.so3 import exp
-from aeromanip.reference import MinSnap
+from aeromanip.reference import Hold, MinSnap
 from conftest import lyapunov_rate_at_states, random_states
 
 vectors = arrays(np.float64, 3, elements=st.floats(-2.0, 2.0, allow_subnormal=False))
@@ -89,7 +89,7 @@ def test_lyapunov_rate_with_tip_targets(hexrotor):
 
     ref = _reference()
     tip = MinSnap([0.0, 4.0], [[0.3, 0.0, -0.1], [1.4, 0.5, 0.2]])
-    ref = Reference(ref.com, MinSnap.hold([0.0]), MinSnap.hold([0.0, 0.0]), tip)
+    ref = Reference(ref.com, Hold([0.0]), Hold([0.0, 0.0]), tip)
     ik = PlanarTwoLinkIK.from_model(hexrotor, "tip")
     c = make_controller(hexrotor, ref, "geometric", "cay", targets=tip_targets(ik, ref, 1.0, 1.0))
     rates = lyapunov_rate_at_states(c, random_states(hexrotor, 12, seed=3, tilt=0.3))

@@ -16,7 +16,7 @@ from aeromanip.control.tipik import LIMIT_BAND, TipIK, general_tip_targets, task
 from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.model import load_urdf
 from aeromanip.model.state import StateLayout
-from aeromanip.reference import MinSnap
+from aeromanip.reference import Hold, MinSnap
 from aeromanip.experiment import build, load_scenario, shipped_scenario
 from aeromanip.sim.closed_loop import run
 from conftest import lyapunov_rate_at_states, lyapunov_rate_error, random_states
@@ -46,7 +46,7 @@ def arm(request):
     tool_axis, directions = axis[0] if axis else (None, None)
     model = load_urdf(ZOO / file, base_link=base)
     ik = TipIK.from_model(model, tip, tool_axis=tool_axis)
-    ref = Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap([0.5, 2.5], points),
+    ref = Reference(COM, Hold([0.0]), Hold(np.zeros(model.n)), MinSnap([0.5, 2.5], points),
                     None if directions is None else MinSnap([0.5, 2.5], directions))
     return model, ik, ref, general_tip_targets(ik, ref)
 
@@ -244,7 +244,7 @@ def test_closed_loop_tracks_com_and_tip(arm):
 
 
 def _reference(model, tip_points, times=(0.5, 2.5)):
-    return Reference(COM, MinSnap.hold([0.0]), MinSnap.hold(np.zeros(model.n)), MinSnap(list(times), tip_points))
+    return Reference(COM, Hold([0.0]), Hold(np.zeros(model.n)), MinSnap(list(times), tip_points))
 
 
 @pytest.mark.parametrize("arm", POSITION_ARMS, indirect=True)

@@ -30,12 +30,12 @@ def test_tracks_min_snap_path_with_joint_motion(write_scenario, kind, model):
 def test_printed_sign_of_45_breaks_the_lyapunov_identity(hexrotor):
     """docs/ERRATA.md §7: with the printed cross term rho^T (a x c) dV/dt departs from Vdot_design."""
     from aeromanip.control import Reference, make_controller
-    from aeromanip.reference import MinSnap
+    from aeromanip.reference import Hold, MinSnap
     from aeromanip.sim.closed_loop import run
     from aeromanip.sim.plant import StateLayout
     from aeromanip.sim.result import Result
 
-    ref = Reference(MinSnap([0, 2], [[0, 0, 0], [0.5, 0.2, 0.3]]), MinSnap.hold([0.0]), MinSnap.hold([0.0, 0.0]))
+    ref = Reference(MinSnap([0, 2], [[0, 0, 0], [0.5, 0.2, 0.3]]), Hold([0.0]), Hold([0.0, 0.0]))
     L = StateLayout(hexrotor.n)
     x0 = L.join([0.2, -0.1, 0.1], np.eye(3), [0.1, -0.1], np.zeros(hexrotor.nv))
     errors = {}

@@ -177,9 +177,11 @@ class ReferenceJet:
     desired CoM (m, world) and its derivatives to the 4th, heading (rad), joints (rad), tip
     (m, world) and tool axis to the 2nd.
 
-    ``symbols[name][k]`` stands for the k-th derivative of the spline ``name``; ``symbol`` stacks
-    them (spline by spline in the order of ``JET_ORDERS``, derivative by derivative) and
-    :meth:`function` computes that vector from (t, waypoint values)."""
+    ``symbols[name][k]`` stands for the k-th derivative of the spline ``name``; a held reference
+    (:class:`aeromanip.reference.Hold`) has a symbol for its value and zeros for its derivatives,
+    which CasADi folds out of the law. ``symbol`` stacks the symbols (spline by spline in the order
+    of ``JET_ORDERS``, derivative by derivative) and :meth:`function` computes that vector from
+    (t, waypoint values)."""
 
     reference: Reference
 
@@ -189,27 +191,39 @@ class ReferenceJet:
             spline = getattr(self.reference, name)
             if spline is not None:
                 d = spline.points.shape[1]
-                symbols[name] = [ca.SX.sym(f"{name}_d{k}", d) for k in range(order + 1)]
-                beyond.append(ca.SX.sym(f"{name}_d{order + 1}", d))
+                if getattr(spline, "constant", False):
+                    symbols[name] = [ca.SX.sym(f"{name}_d0", d)] + [ca.DM.zeros(d)] * order
+                else:
+                    symbols[name] = [ca.SX.sym(f"{name}_d{k}", d) for k in range(order + 1)]
+                    beyond.append((name, ca.SX.sym(f"{name}_d{order + 1}", d)))
         object.__setattr__(self, "symbols", symbols)
-        object.__setattr__(self, "beyond", beyond)
-        object.__setattr__(self, "symbol", ca.vertcat(*[s for syms in symbols.values() for s in syms]))
+        object.__setattr__(self, "beyond", [b for _, b in beyond])
+        object.__setattr__(self, "_tops", dict(beyond))
+        object.__setattr__(self, "symbol", ca.vertcat(*[s for syms in symbols.values() for s in syms if s.is_symbolic()]))
 
     @property
     def pairs(self):
-        """(derivative, its rate) for the flow: each derivative's rate is the next."""
-        return [(syms[k], (syms + [top])[k + 1]) for syms, top in zip(self.symbols.values(), self.beyond)
-                for k in range(len(syms))]
+        """(derivative, its rate) for the flow: each derivative's rate is the next (a held value's is zero)."""
+        out = []
+        for name, syms in self.symbols.items():
+            rates = [*syms[1:], self._tops.get(name, ca.DM.zeros(syms[0].numel()))]
+            out += [(s, rate) for s, rate in zip(syms, rates) if s.is_symbolic()]
+        return out
 
     def part(self, jet, name: str, k: int = 0):
-        """The k-th derivative of spline ``name`` within a jet vector ``jet`` (CasADi or numbers)."""
+        """The k-th derivative of spline ``name`` within a jet vector ``jet`` (CasADi or numbers);
+        zeros for a held reference's derivatives."""
+        if name not in self.symbols:
+            raise UnknownName(f"no {name!r} reference (have: {', '.join(self.symbols)})")
         start = 0
         for other, syms in self.symbols.items():
-            if other == name:
-                start += sum(s.numel() for s in syms[:k])
-                return jet[start : start + syms[k].numel()]
-            start += sum(s.numel() for s in syms)
-        raise UnknownName(f"no {name!r} reference (have: {', '.join(self.symbols)})")
+            for j, s in enumerate(syms):
+                if other == name and j == k:
+                    if s.is_symbolic():
+                        return jet[start : start + s.numel()]
+                    return np.zeros(s.numel()) if isinstance(jet, np.ndarray) else ca.DM.zeros(s.numel())
+                start += s.numel() if s.is_symbolic() else 0
+        raise ArgumentError(f"{name}: the jet holds derivatives 0 to {JET_ORDERS[name]}, not {k}")
 
     def function(self) -> ca.Function:
         """CasADi function (t, waypoint values) -> the jet vector at t (derivatives by AD of the splines)."""
@@ -217,8 +231,9 @@ class ReferenceJet:
         out = []
         for name, syms in self.symbols.items():
             expr = getattr(ref, name).expr(t, ref._points(name))
-            for _ in syms:
-                out.append(expr)
+            for s in syms:
+                if s.is_symbolic():
+                    out.append(expr)
                 expr = ca.jacobian(expr, t)
         return ca.Function("reference_jet", [t, ref.symbol], [ca.vertcat(*out)], ["t", "ref"], ["jet"], {"cse": True})
 

@@ -444,8 +444,9 @@ def general_tip_targets(ik: TipIK, reference, times=None):
     is infeasible (see :meth:`TipIK.plan`).
     """
     if times is None:
-        splines = [s for s in (reference.com, reference.yaw, reference.tip, reference.tip_axis) if s is not None]
-        t0, t1 = min(s.times[0] for s in splines), max(s.times[-1] for s in splines)
+        spans = [s.times for s in (reference.com, reference.yaw, reference.tip, reference.tip_axis)
+                 if s is not None and s.times.size] or [np.zeros(1)]  # held references have no span
+        t0, t1 = min(ts[0] for ts in spans), max(ts[-1] for ts in spans)
         times = np.linspace(t0, t1, int(np.ceil((t1 - t0) / PLAN_STEP)) + 1)
     plan = ik.plan(reference, times)
 

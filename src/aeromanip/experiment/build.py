@@ -32,7 +32,7 @@ from aeromanip.model.description import ModelDescription
 from aeromanip.model.variant import vary
 from aeromanip.model.presets import PRESETS
 from aeromanip.model.state import StateLayout
-from aeromanip.reference import MinSnap, Sampled
+from aeromanip.reference import Hold, MinSnap, Sampled
 from aeromanip.rotors import Actuators, LayoutError, Rotor, RotorLayout
 from aeromanip.sim.closed_loop import ClosedLoop
 from aeromanip.sim.plant import Gust, Plant, plant_parameters
@@ -265,13 +265,13 @@ def _build(sc: Scenario) -> Experiment:
         if width != n:
             fail("reference.joint_values", f"expected rows of {n} values (joints {', '.join(model.joint_names)}), got {width}")
     com = _spline(spec.com, "com")
-    yaw = _spline(spec.yaw, "yaw") if spec.yaw is not None else MinSnap.hold([0.0], "yaw")
-    joints = _spline(spec.joints, "joints") if spec.joints is not None else MinSnap.hold(np.zeros(n), "joints")
+    yaw = _spline(spec.yaw, "yaw") if spec.yaw is not None else Hold([0.0], "yaw")
+    joints = _spline(spec.joints, "joints") if spec.joints is not None else Hold(np.zeros(n), "joints")
     tip = _spline(spec.tip, "tip") if spec.tip is not None else None
     tip_axis = None
     if spec.tip_axis is not None:
         axes = np.array(spec.tip_axis) / np.linalg.norm(spec.tip_axis, axis=1, keepdims=True)
-        tip_axis = MinSnap.hold(axes[0], "tip_axis") if len(axes) == 1 else MinSnap(spec.tip.times, axes, "tip_axis")
+        tip_axis = Hold(axes[0], "tip_axis") if len(axes) == 1 else MinSnap(spec.tip.times, axes, "tip_axis")
     reference = Reference(com, yaw, joints, tip, tip_axis)
     ts = check_times([p.times for p in (spec.com, spec.joints, spec.tip) if p is not None], sc.duration, sc.dt)
     if spec.joints is not None and n:

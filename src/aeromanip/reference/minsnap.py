@@ -127,9 +127,3 @@ class MinSnap:
                 weights.append(w)
             out = ca.if_else(t < self.times[s + 1], (ca.horzcat(*weights) @ P).T, out)
         return ca.if_else(t < self.times[0], P[0, :].T, out)
-
-    @staticmethod
-    def hold(value, name: str = "reference") -> "MinSnap":
-        """A constant reference."""
-        value = np.atleast_1d(np.asarray(value, float))
-        return MinSnap([0.0, 1.0], np.vstack([value, value]), name)
