@@ -48,6 +48,10 @@ def numbers(value, name: str, size: int | None = None) -> np.ndarray:
     """``value`` (a number, a list or an array) as a float array; :class:`ArgumentError` naming
     ``name`` unless every entry is a finite real number (not a string, not a bool) and, if
     ``size`` is given, there are ``size`` of them."""
+    if type(value) in (float, int) and (size is None or size == 1):  # the common scalar, without numpy's object path
+        if not math.isfinite(value):
+            raise ArgumentError(f"{name} must be finite, got {[float(value)]}")
+        return np.array(float(value))
     if not (isinstance(value, np.ndarray) and value.dtype.kind in "iuf"):
         entries = np.asarray(value, dtype=object).ravel()
         bad = [v for v in entries if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers_.Real, np.number))]

@@ -60,6 +60,7 @@ SPLIT = 1000
 # A chunk's mapaccum nests unrolled loops of at most this many steps; CasADi's default of 10 makes
 # three levels of 500, each copying the state and records up, 50 makes two (3 % fewer instructions)
 NEST = {"base": 50}
+BLOCK = NEST["base"]  # steps per gated block of a chunk (see ClosedLoop._looped)
 #: the outcomes of a run (:meth:`ClosedLoop.run_outcomes`), accumulated in the loop in this order
 OUTCOMES = ("max_com_error_m", "peak_torque_nm", "last_outside_s", "stop_time_s", "stop_check", "final_com_error_m",
             "final_joint_error_rad", "final_attitude_error_rad", "final_tip_error_m")
@@ -428,18 +429,32 @@ class ClosedLoop:
 
     @staticmethod
     def _gated(step: ca.Function) -> ca.Function:
-        """``step`` (its first input the state, its second the time, its first output the next
-        state) computed only at times t >= 0: at a negative time, which pads a run's last chunk,
-        the state stays and the other outputs are zeros, without computing the step."""
+        """``step`` (its first input the state, its second the time or a row of times, its first
+        output the next state, or the state after each of its steps) computed only when its
+        (first) time is >= 0: at a negative time, which pads a run's last chunk, the state stays
+        and the other outputs are zeros, without computing the step."""
         ins = [ca.MX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(step.n_in())]
-        skip = ca.Function("skip", ins, [ins[0], *[ca.MX.zeros(step.sparsity_out(i)) for i in range(1, step.n_out())]])
+        stay = ca.repmat(ins[0], 1, step.size2_out(0))  # the state after each step of a block
+        skip = ca.Function("skip", ins, [stay, *[ca.MX.zeros(step.sparsity_out(i)) for i in range(1, step.n_out())]])
         switch = ca.Function.conditional(f"{step.name()}_gate", [skip], step)
-        return ca.Function(f"gated_{step.name()}", ins, switch.call([ins[1] >= 0, *ins]), step.name_in(), step.name_out())
+        return ca.Function(f"gated_{step.name()}", ins, switch.call([ins[1][0] >= 0, *ins]), step.name_in(), step.name_out())
+
+    def _looped(self, step: ca.Function, name: str) -> ca.Function:
+        """``step`` (gated, see :meth:`_gated`) folded over ``chunk`` records by a mapaccum, in
+        blocks of :data:`BLOCK` steps, each block gated on its first time too: the padding of a
+        run's last chunk, which is most of it for a duration of whole chunks, costs a test per
+        block rather than a skipped call per step."""
+        gated = self._gated(step)
+        if self.chunk % BLOCK or self.chunk == BLOCK:
+            return gated.mapaccum(name, self.chunk, NEST)
+        blocks = self._gated(gated.mapaccum(f"{name}_block", BLOCK, NEST)).mapaccum(name, self.chunk // BLOCK)
+        ins = blocks.mx_in()  # a single level of mapaccum is named after its function: named here
+        return ca.Function(name, ins, blocks.call(ins), blocks.name_in(), blocks.name_out())
 
     def _chunk(self) -> ca.Function:
         """The compiled loop over ``chunk`` records: (X, their times, their jets[, noise]) -> (X
-        after each, the records); records at negative times are skipped (see :meth:`_gated`)."""
-        return self._compiled_fn("records", lambda: self._gated(self._record_step()).mapaccum("closed_loop", self.chunk, NEST))
+        after each, the records); records at negative times are skipped (see :meth:`_looped`)."""
+        return self._compiled_fn("records", lambda: self._looped(self._record_step(), "closed_loop"))
 
     def _jet_grid(self) -> ca.Function:
         """The compiled reference jet at ``chunk * record_every + 1`` times: (times, waypoint values) -> jets (columns)."""
@@ -624,7 +639,7 @@ class ClosedLoop:
         A0 = np.array([-np.inf, -np.inf, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         XA = np.hstack([X, np.tile(np.r_[A0, settle], (runs, 1))])
         fn = self._compiled_fn("outcomes",
-                               lambda: self._gated(self._outcome_step()).mapaccum("closed_loop_outcomes", self.chunk, NEST))
+                               lambda: self._looped(self._outcome_step(), "closed_loop_outcomes"))
         for _, (XA_all,) in self._batch_chunks(fn, "outcomes", XA, duration, threads, reference_values):
             pass
         A = dict(zip(OUTCOMES, XA_all.reshape(runs, self.chunk, -1)[:, -1, nX : nX + len(OUTCOMES)].T))
