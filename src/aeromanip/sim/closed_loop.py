@@ -440,20 +440,20 @@ class ClosedLoop:
         return ca.Function(f"gated_{step.name()}", ins, switch.call([ins[1][0] >= 0, *ins]), step.name_in(), step.name_out())
 
     def _looped(self, step: ca.Function, name: str) -> ca.Function:
-        """``step`` (gated, see :meth:`_gated`) folded over ``chunk`` records by a mapaccum, in
-        blocks of :data:`BLOCK` steps, each block gated on its first time too: the padding of a
-        run's last chunk, which is most of it for a duration of whole chunks, costs a test per
-        block rather than a skipped call per step."""
-        gated = self._gated(step)
+        """``step`` folded over ``chunk`` records by a mapaccum in blocks of :data:`BLOCK` steps,
+        each block gated on its first time (see :meth:`_gated`): the padding of a run's last
+        chunk, which is most of it for a duration of whole chunks, costs a test per block. The
+        steps of the last block past the run's end are computed and their records dropped (the
+        outcomes' step ignores them itself); where the chunk is not whole blocks, each step is gated."""
         if self.chunk % BLOCK or self.chunk == BLOCK:
-            return gated.mapaccum(name, self.chunk, NEST)
-        blocks = self._gated(gated.mapaccum(f"{name}_block", BLOCK, NEST)).mapaccum(name, self.chunk // BLOCK)
+            return self._gated(step).mapaccum(name, self.chunk, NEST)
+        blocks = self._gated(step.mapaccum(f"{name}_block", BLOCK, NEST)).mapaccum(name, self.chunk // BLOCK)
         ins = blocks.mx_in()  # a single level of mapaccum is named after its function: named here
         return ca.Function(name, ins, blocks.call(ins), blocks.name_in(), blocks.name_out())
 
     def _chunk(self) -> ca.Function:
         """The compiled loop over ``chunk`` records: (X, their times, their jets[, noise]) -> (X
-        after each, the records); records at negative times are skipped (see :meth:`_looped`)."""
+        after each, the records); records at negative times pad the run's last chunk (see :meth:`_looped`)."""
         return self._compiled_fn("records", lambda: self._looped(self._record_step(), "closed_loop"))
 
     def _jet_grid(self) -> ca.Function:
@@ -622,6 +622,7 @@ class ClosedLoop:
         A_next = ca.vertcat(_peak(A[0], com), _peak(A[1], torque), ca.if_else(inside, A[2], t),
                             ca.if_else(ca.logic_and(new, failed), t, A[3]), ca.if_else(ca.logic_and(new, failed), first, A[4]),
                             com, joint, att, 0 if tip is None else tip)
+        A_next = ca.if_else(t >= 0, A_next, A)  # padding past the run's end (see _looped)
         return ca.Function("outcome_step", [XA, t, *ins], [ca.vertcat(X_next, A_next, prm)],
                            ["XA", "t", *step.name_in()[2:]], ["XA_next"], {"cse": True})
 
