@@ -180,3 +180,23 @@ def test_printed_46_rho_rate_is_only_first_order(name):
     rate = (inv(R0 @ EXP(h * w)).ravel() - inv(R0 @ EXP(-h * w)).ravel()) / (2 * h)  # R_d = I
     assert np.abs(rate - w).max() > 0.1
     np.testing.assert_allclose(rate, vec_fn(ret.G)(inv(R0).ravel()) @ w, atol=1e-7)
+
+
+def test_quaternion_of_rotations_at_and_near_pi_and_of_ties():
+    """Shepperd's branch choice: accurate (R back to 1e-15) and w >= 0 at angles up to pi, and at
+    the ties of the diagonal (half turns about the axes, a quarter turn): quaternions to the last bit."""
+    rng = np.random.default_rng(11)
+    qs = ca.SX.sym("q", 4)
+    to_q, to_R = rot_fn(quat_from_rot), ca.Function("r", [qs], [rot_from_quat(qs)])
+    for angle in (np.pi, np.pi - 1e-12, np.pi - 1e-6, 2.0, 1e-9, 0.0):
+        for _ in range(20):
+            n = rng.standard_normal(3)
+            n /= np.linalg.norm(n)
+            R = rotation_of_angle(n, angle)
+            q = to_q(R).ravel()
+            assert q[0] >= 0 and abs(np.linalg.norm(q) - 1) < 1e-15
+            np.testing.assert_allclose(np.array(to_R(q)), R, atol=2e-15)
+    for R, q in ((np.diag([1.0, -1, -1]), [0, 1, 0, 0]), (np.diag([-1.0, 1, -1]), [0, 0, 1, 0]),
+                 (np.diag([-1.0, -1, 1]), [0, 0, 0, 1]), (np.eye(3), [1, 0, 0, 0]),
+                 (np.array([[0.0, -1, 0], [1, 0, 0], [0, 0, 1]]), [np.sqrt(0.5), 0, 0, np.sqrt(0.5)])):
+        np.testing.assert_allclose(to_q(R).ravel(), q, rtol=2.3e-16, atol=0)  # to the last bit

@@ -54,26 +54,27 @@ def quat_from_rot(R):
     """Unit quaternion ``(w, x, y, z)`` with ``w >= 0`` of a rotation matrix (Shepperd's method).
 
     The branch with the largest of ``trace R, R00, R11, R22`` is used, so the result is accurate
-    for every rotation, including angles at and near pi.
+    for every rotation, including angles at and near pi. The branch is chosen first, as exclusive
+    flags, and only its square root and quotients are formed (the sign of ``w`` folded into the
+    scale): about 80 operations rather than four branches' worth.
     """
     tr = R[0, 0] + R[1, 1] + R[2, 2]
-    cands = []
-    s = ca.sqrt(ca.fmax(1 + tr, 1e-300)) * 2
-    cands.append(ca.vertcat(s / 4, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s))
-    s = ca.sqrt(ca.fmax(1 + R[0, 0] - R[1, 1] - R[2, 2], 1e-300)) * 2
-    cands.append(ca.vertcat((R[2, 1] - R[1, 2]) / s, s / 4, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s))
-    s = ca.sqrt(ca.fmax(1 - R[0, 0] + R[1, 1] - R[2, 2], 1e-300)) * 2
-    cands.append(ca.vertcat((R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, s / 4, (R[1, 2] + R[2, 1]) / s))
-    s = ca.sqrt(ca.fmax(1 - R[0, 0] - R[1, 1] + R[2, 2], 1e-300)) * 2
-    cands.append(ca.vertcat((R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, s / 4))
     d = [tr, R[0, 0], R[1, 1], R[2, 2]]
-    q = cands[3]
-    for k in (2, 1, 0):
-        best = d[k] >= d[k + 1]
-        for j in range(k + 2, 4):
-            best = ca.logic_and(best, d[k] >= d[j])
-        q = ca.if_else(best, cands[k], q)
-    return ca.if_else(q[0] < 0, -q, q)
+    b0 = ca.logic_and(ca.logic_and(d[0] >= d[1], d[0] >= d[2]), d[0] >= d[3])  # the first of d >= all later ones
+    b1 = ca.logic_and(ca.logic_and(d[1] >= d[2], d[1] >= d[3]), ca.logic_not(b0))
+    b2 = ca.logic_and(ca.logic_and(d[2] >= d[3], ca.logic_not(b0)), ca.logic_not(b1))
+    flags = [b0, b1, b2, ca.logic_not(ca.logic_or(ca.logic_or(b0, b1), b2))]
+
+    def pick(values):  # the value of the branch taken (None: a branch that cannot be taken)
+        return sum((ca.if_else(f, v, 0) for f, v in zip(flags, values) if v is not None), ca.SX(0))
+
+    radicand = pick([1 + tr, 1 + R[0, 0] - R[1, 1] - R[2, 2], 1 - R[0, 0] + R[1, 1] - R[2, 2], 1 - R[0, 0] - R[1, 1] + R[2, 2]])
+    s = ca.sqrt(ca.fmax(radicand, 1e-300)) * 2  # 4 |q_k| for the branch's k
+    D21, D02, D10 = R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]
+    S01, S02, S12 = R[0, 1] + R[1, 0], R[0, 2] + R[2, 0], R[1, 2] + R[2, 1]
+    numerators = [[None, D21, D02, D10], [D21, None, S01, S02], [D02, S01, None, S12], [D10, S02, S12, None]]
+    s = ca.if_else(pick(numerators[0]) < 0, -s, s)  # w >= 0
+    return ca.vertcat(*[ca.if_else(flags[k], s / 4, 0) + pick(numerators[k]) / s for k in range(4)])
 
 
 def rot_from_quat(q):
