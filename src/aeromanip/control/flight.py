@@ -24,12 +24,11 @@ import numpy as np
 
 from aeromanip.compiled import BufferedCall, compile_function
 from aeromanip.control import Controller, Gains, Reference, make_controller
+from aeromanip.errors import ArgumentError, Error, SimulationError
 from aeromanip.lie import quat_from_rot, rot_from_quat
 from aeromanip.model import Model
-from aeromanip.rotors import RotorLayout
-from aeromanip.errors import ArgumentError, Error, SimulationError
-from aeromanip.rotors import Actuators
 from aeromanip.model.state import StateLayout
+from aeromanip.rotors import Actuators, RotorLayout
 
 QUATERNION_TOL = 1e-6  # |norm - 1| accepted (single-precision messages); the controller normalizes
 

@@ -239,9 +239,8 @@ def forward_dynamics(tree: Tree, R, r, xi, wrench, tau_r, gravity: float, params
         U[k] = Ia @ S[k]
         D[k] = ca.dot(S[k], U[k])
         u[k] = tau_r[k] - ca.dot(S[k], pa)
-        UD = U[k] / D[k]
-        Ia = _mirror(Ia - UD @ U[k].T)
-        pa = pa + Ia @ c[k] + UD * u[k]
+        Ia = _mirror(Ia - U[k] @ U[k].T / D[k])  # not (U / D) U^T: its shared factors cost gcc +50 % at 20 joints
+        pa = pa + Ia @ c[k] + U[k] * u[k] / D[k]
         p = tree.parents[k]
         IA[p] = IA[p] + _congruence(*X[k], Ia)
         pA[p] = pA[p] + _to_parent(*X[k], pa)
