@@ -54,10 +54,10 @@ def test_frozen_values_are_constants_along_the_flow_until_bound():
 def _laws_on_splines_and_on_jet(build_law, reference):
     """(law outputs as a function of (coordinates, waypoint values), the same built on the jet,
     as a function of (coordinates, jet)); ``build_law()`` returns (flow, symbols, Law)."""
-    from aeromanip.control import LAW_OUTPUTS
+    from aeromanip.control import LAW_FIELDS
 
     def outputs(law):
-        return [getattr(law, k) for k in LAW_OUTPUTS[:9]] + [ca.vec(law.attitude_ref)]
+        return [getattr(law, k) for k in LAW_FIELDS] + [ca.vec(law.attitude_ref)]
 
     _, sym, law = build_law()
     on_splines = ca.Function("splines", [*sym.values(), reference.symbol], outputs(law))

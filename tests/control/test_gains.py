@@ -1,6 +1,7 @@
 """The Lyapunov pair (P, Q) of §3.2 (docs/ERRATA.md §6): Q from P and A - B K, checked independently."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.linalg import expm
@@ -56,3 +57,21 @@ def test_eps_bound_is_sharp(kp, kd, m):
     below, above = gains(kp, kd, 0.999 * bound, m), gains(kp, kd, 1.001 * bound, m)
     assert np.linalg.eigvalsh(below.P)[0] > 0 and np.linalg.eigvalsh(below.Q)[0] > 0
     assert min(np.linalg.eigvalsh(above.P)[0], np.linalg.eigvalsh(above.Q)[0]) < 0
+
+
+def test_rates_are_the_fastest_rates_of_each_gains_error_dynamics():
+    """Gains.rates: the position loop's is the fastest root of e'' + (kd/m) e' + (kp/m) e = 0 over
+    the axes (an overdamped axis beats a stiff underdamped one), the others their largest entries;
+    the observers' only when they run."""
+    from aeromanip.model.presets import hexrotor_arm
+
+    model = hexrotor_arm()
+    m, n = model.total_mass, model.n
+    kp, kd = np.array([9.0, 1.0, 100.0]) * m, np.array([6.0, 20.0, 2.0]) * m
+    k1, k2 = np.linspace(2.0, 9.0, 4 + n), np.linspace(3.0, 7.0, 4 + n)
+    g = Gains.build(model, kp=kp, kd=kd, eps=0.01, k1=k1, k2=k2, ko=[5.0, 30.0, 7.0], ki=13.0)
+    fastest = max(np.abs(np.roots([1.0, d / m, p / m])).max() for p, d in zip(kp, kd))
+    rates = g.rates(("force", "torque"))
+    assert rates["kp, kd"] == pytest.approx(fastest, rel=1e-12) and fastest > 19.9  # s^2 + 20 s + 1: -19.95
+    assert (rates["eps"], rates["k1"], rates["k2"], rates["ko"], rates["ki"]) == (0.01, 9.0, 7.0, 30.0, 13.0)
+    assert set(g.rates()) == {"kp, kd", "eps", "k1", "k2"} and set(g.rates(("force",))) == {"kp, kd", "eps", "k1", "k2", "ko"}

@@ -127,6 +127,58 @@ def test_chord_steps_have_the_roots_derivatives_to_their_order(arm):
             assert second <= 1e-4 and second_of_first <= 1e-6
 
 
+def test_sensitivity_is_the_roots_derivative_and_the_plan_starts_newton_to_second_order(arm):
+    """TipIK.sensitivity (dz*/dv by the implicit function theorem) against central differences of
+    the solver's roots in the task v; TipPlan.start at a planning time is the planned solution for
+    the planned task, and off it (the task moved by delta) its error is second order in delta."""
+    _, ik, ref, _ = arm
+    times = np.linspace(0.5, 2.5, 21)
+    plan = ik.plan(ref, times)
+    i = 10
+    z, v = plan.solutions[i], plan.tasks[i]
+
+    def root(vv):
+        return np.array(ik.solver(z, vv)).ravel()
+
+    S, h = np.array(ik.sensitivity(z, v)), 1e-6
+    fd = np.column_stack([(root(v + h * e) - root(v - h * e)) / (2 * h) for e in np.eye(v.size)])
+    np.testing.assert_allclose(S, fd, atol=1e-6 * (1 + np.abs(S).max()))
+    np.testing.assert_allclose(plan.sensitivities[i], S, rtol=1e-12, atol=1e-12)
+    t, vs = ca.SX.sym("t"), ca.SX.sym("v", v.size)
+    start = ca.Function("start", [t, vs], [plan.start(t, vs)])
+    np.testing.assert_allclose(np.array(start(times[i], v)).ravel(), z, atol=1e-12)
+    delta = np.random.default_rng(2).standard_normal(v.size) * 1e-3 / np.sqrt(v.size)
+    errors = [np.abs(np.array(start(times[i], v + s * delta)).ravel() - root(v + s * delta)).max() for s in (1.0, 0.5)]
+    # well below the first-order change S delta it accounts for; halving delta quarters it
+    assert errors[0] < 0.05 * np.abs(S @ delta).max() and 3.5 < errors[0] / errors[1] < 4.5
+
+
+def test_singular_margin_is_the_smallest_singular_value():
+    """For 3 rows, the closed form is the smallest singular value (numpy's SVD) of random,
+    isotropic and rank-deficient matrices; for other row counts it is a lower bound within a
+    factor sqrt(rows) of it."""
+    from aeromanip.control.tipik import singular_margin
+
+    rng = np.random.default_rng(4)
+    J3 = ca.SX.sym("J", 3, 5)
+    f3 = ca.Function("s", [J3], [singular_margin(J3)])
+    cases = [rng.standard_normal((3, 5)) for _ in range(50)] + [0.3 * np.eye(3, 5), 1e-3 * rng.standard_normal((3, 5))]
+    deficient = rng.standard_normal((3, 5))
+    deficient[2] = deficient[0] - 2 * deficient[1]
+    for J in cases + [deficient]:
+        sv = np.linalg.svd(J, compute_uv=False)
+        # sqrt of the smallest eigenvalue of J J^T: its round-off, eps sv_max^2, is sqrt(eps) sv_max near zero
+        tol = 1e-7 * sv[0] if sv[-1] < 1e-6 * sv[0] else 1e-10 * sv[0]
+        assert abs(float(f3(J)) - sv[-1]) <= tol
+    for rows in (2, 4):
+        Jm = ca.SX.sym("J", rows, 6)
+        fm = ca.Function("s", [Jm], [singular_margin(Jm)])
+        for _ in range(20):
+            J = rng.standard_normal((rows, 6))
+            low, sv = float(fm(J)), np.linalg.svd(J, compute_uv=False)[-1]
+            assert sv / np.sqrt(rows) * (1 - 1e-12) <= low <= sv * (1 + 1e-12)
+
+
 def _rel_jacobian(model, frame, r, h=1e-6):
     """d(t(r) - c(r))/dr by central differences of the numeric model API (m/rad)."""
     def rel(q):

@@ -17,8 +17,8 @@ from aeromanip.model.state import StateLayout
 
 KINDS = ("euler", "geometric")
 RETRACTION_NAMES = ("exp", "cay", "rod2")
-LAW_OUTPUTS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values", "obs_rate", "estimates",
-               "attitude_ref", "losses"]
+LAW_FIELDS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values"]  # a Law's, as they are
+LAW_OUTPUTS = [*LAW_FIELDS, "obs_rate", "estimates", "attitude_ref", "losses"]
 
 
 @dataclass(eq=False)
@@ -152,7 +152,7 @@ def make_controller(
     obs = momentum_observer(model, gains, estimate, R, r, ca.vertcat(omega, rdot), pdot)
     args.update(dhat=obs.d_hat, dtauhat=obs.d_tau_hat)
     names = list(sym)
-    outs = [getattr(law, k) for k in LAW_OUTPUTS[:9]] + [ca.vec(law.attitude_ref), law.losses]
+    outs = [getattr(law, k) for k in LAW_FIELDS] + [ca.vec(law.attitude_ref), law.losses]
     J = jet.symbol
     inner = ca.Function(f"{kind}_inner", [*[sym[k] for k in names], J], outs)
     *outs, attitude_ref, losses = inner(*[args[k] for k in names], J)
