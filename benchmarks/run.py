@@ -210,14 +210,10 @@ def bench_sweep(runs: int = 1000) -> dict:
     loop compiled and the map created first (a sweep of two runs)."""
     from aeromanip.experiment import build as build_experiment
     from aeromanip.experiment import load_scenario, shipped_scenario
-    from aeromanip.sweep import sweep
+    from aeromanip.sweep import gaussian_offsets, sweep
 
     sc = load_scenario(shipped_scenario("reach"))
-    exp = build_experiment(sc)
-    com, rpy, joint = exp.offsets(sc.initial)
-    rng = np.random.default_rng(0)
-    kw = {"com_offsets": com + 0.05 * rng.standard_normal((runs, 3)), "rpy_offsets": rpy + 0.1 * rng.standard_normal((runs, 3)),
-          "joint_offsets": joint + 0.05 * rng.standard_normal((runs, exp.model.n))}
+    kw = gaussian_offsets(build_experiment(sc), runs, 0.05, 0.1, 0.05, np.random.default_rng(0))
     sweep(sc, **{k: v[:2] for k, v in kw.items()})
     res = sweep(sc, **kw)
     return {"runs": runs, "steps": runs * round(sc.duration / sc.dt), "wall": res.wall_time_s, "stopped": int(res.stopped.sum())}

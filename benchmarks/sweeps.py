@@ -23,7 +23,7 @@ import numpy as np
 from distributed import Client, LocalCluster
 
 from aeromanip.experiment import build, load_scenario, shipped_scenario
-from aeromanip.sweep import sweep
+from aeromanip.sweep import gaussian_offsets, sweep
 
 
 def same(a, b) -> bool:
@@ -42,12 +42,7 @@ def main() -> None:
     args = ap.parse_args()
 
     sc = replace(load_scenario(shipped_scenario("reach")), duration=args.duration)
-    exp = build(sc)
-    com, rpy, joint = exp.offsets(sc.initial)
-    rng = np.random.default_rng(0)
-    kw = {"com_offsets": com + 0.05 * rng.standard_normal((args.runs, 3)),
-          "rpy_offsets": rpy + 0.1 * rng.standard_normal((args.runs, 3)),
-          "joint_offsets": joint + 0.05 * rng.standard_normal((args.runs, exp.model.n)), "chunk": args.chunk}
+    kw = {**gaussian_offsets(build(sc), args.runs, 0.05, 0.1, 0.05, np.random.default_rng(0)), "chunk": args.chunk}
     cpu = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines()
                 if "model name" in ln), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
     print(f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}")

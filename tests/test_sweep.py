@@ -7,7 +7,7 @@ import pytest
 
 from aeromanip.errors import ArgumentError
 from aeromanip.experiment import ControllerSpec, InitialSpec, Waypoints, build, load_scenario, shipped_scenario, simulate
-from aeromanip.sweep import sweep
+from aeromanip.sweep import gaussian_offsets, sweep
 
 
 def test_sweep_runs_match_single_simulations():
@@ -141,3 +141,20 @@ def test_a_sweep_returns_the_full_trajectories_asked_for():
         assert res.final_tip_error_m[k] == pytest.approx(tip, rel=1e-12)
     with pytest.raises(ArgumentError, match=r"trajectories: expected run indices in 0..3, got 4"):
         sweep(sc, reference_values=refs, trajectories=[4])
+
+
+def test_gaussian_offsets_spread_around_the_scenarios_initial_offsets():
+    """As `aeromanip sweep` draws them: zero spreads give the scenario's [initial] offsets in every
+    row; otherwise each column's mean is that offset and its standard deviation the spread (4000
+    runs: within 5 standard errors)."""
+    exp = build(load_scenario(shipped_scenario("reach")))
+    own = exp.offsets(exp.scenario.initial)
+    same = gaussian_offsets(exp, 5, 0.0, 0.0, 0.0, np.random.default_rng(1))
+    for key, value in zip(("com_offsets", "rpy_offsets", "joint_offsets"), own):
+        np.testing.assert_array_equal(same[key], np.tile(value, (5, 1)))
+    runs, sigmas = 4000, (0.05, 0.1, 0.02)
+    drawn = gaussian_offsets(exp, runs, *sigmas, np.random.default_rng(2))
+    for (key, a), value, sigma in zip(drawn.items(), own, sigmas):
+        assert a.shape == (runs, np.size(value))
+        assert np.all(np.abs(a.mean(axis=0) - value) < 5 * sigma / np.sqrt(runs)), key
+        assert np.all(np.abs(a.std(axis=0) / sigma - 1) < 5 / np.sqrt(2 * runs)), key

@@ -84,14 +84,10 @@ class SweepResult:
 
 
 def _offsets(value, runs: int, width: int, name: str) -> np.ndarray:
+    """Offsets ``value`` (one row for all runs, or one per run; None: zeros) as ``runs`` rows of ``width``."""
     if value is None:
         return np.zeros((runs, width))
-    a = numbers(value, name)
-    if a.ndim == 1:
-        a = np.tile(a, (runs, 1))
-    if a.shape != (runs, width):
-        raise ArgumentError(f"{name}: expected {runs} rows of {width} finite numbers, got shape {a.shape}")
-    return a
+    return _per_run(value, runs, width, name, f"{runs} rows of {width} finite numbers")
 
 
 def _plant_runs(plant: dict) -> list[int]:
@@ -261,6 +257,19 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, refs: np.ndarray, chunk: i
     finally:
         if opened:
             client.close()
+
+
+def gaussian_offsets(experiment, runs: int, com_sigma: float, rpy_sigma: float, joint_sigma: float,
+                     rng: np.random.Generator) -> dict:
+    """Initial offsets of ``runs`` runs drawn from ``rng``, Gaussian around the scenario's
+    ``[initial]`` ones with standard deviations ``com_sigma`` (m), ``rpy_sigma`` and ``joint_sigma``
+    (rad, or m for prismatic joints) per axis and joint: the ``com_offsets``, ``rpy_offsets`` and
+    ``joint_offsets`` of :func:`sweep`, as ``aeromanip sweep`` draws them (``experiment``: the
+    scenario's :class:`aeromanip.experiment.Experiment`)."""
+    com, rpy, joint = experiment.offsets(experiment.scenario.initial)
+    return {"com_offsets": com + com_sigma * rng.standard_normal((runs, 3)),
+            "rpy_offsets": rpy + rpy_sigma * rng.standard_normal((runs, 3)),
+            "joint_offsets": joint + joint_sigma * rng.standard_normal((runs, experiment.model.n))}
 
 
 def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 import aeromanip
 from aeromanip.cli.main import app
-from aeromanip.errors import ArgumentError, Error
+from aeromanip.errors import Error
 from aeromanip.experiment import (
     ActuatorSpec, ControllerSpec, InitialSpec, ModelSpec, PlantSpec, ReferenceSpec, RotorSpec, Samples, Scenario,
     ScenarioError, Waypoints, build, load_scenario,

@@ -258,15 +258,13 @@ def sweep(
     from aeromanip.errors import ArgumentError
     from aeromanip.experiment import PlantSpec
     from aeromanip.model.variant import per_link
+    from aeromanip.sweep import gaussian_offsets
     from aeromanip.sweep import sweep as run_sweep
 
     _check_out(out, ["sweep.csv"])
     sc, exp = _load(scenario)
-    com, rpy, joint = exp.offsets(sc.initial)
     rng = np.random.default_rng(seed)
-    offsets = {"com_offsets": com + com_sigma * rng.standard_normal((runs, 3)),
-               "rpy_offsets": rpy + rpy_sigma * rng.standard_normal((runs, 3)),
-               "joint_offsets": joint + joint_sigma * rng.standard_normal((runs, exp.model.n))}
+    offsets = gaussian_offsets(exp, runs, com_sigma, rpy_sigma, joint_sigma, rng)
     spec, desc = sc.plant or PlantSpec(), exp.model.description if sc.plant is None else exp.plant_description
     links, plant, options = list(desc.bodies), {}, []
     for key, option, sigma in (("mass_scale", "--mass-sigma", mass_sigma), ("inertia_scale", "--inertia-sigma", inertia_sigma)):
