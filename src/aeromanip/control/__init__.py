@@ -41,7 +41,7 @@ class Controller:
     controller's states are (u, u_dot, obs): whoever runs the law
     integrates them, obs from ``observer_start(x0)``; where the lift or torques applied differ from
     the law's (zero-order hold, rotors), ``observer_rate(x, u, tau, obs)`` takes the applied ones
-    plus ``losses``.
+    plus ``losses`` (:meth:`observer_step` is one control period's step with them).
     """
 
     kind: str
@@ -58,6 +58,13 @@ class Controller:
     jet: ca.Function | None = None
     jet_law: ca.Function | None = None
     _evaluate: object = field(default=None, repr=False)
+
+    def observer_step(self, x, lift, base_torque, joint_torques, losses, obs, period: float):
+        """The observer states ``obs`` after one control period of ``period`` s in which the plant at
+        ``x`` got ``lift`` (N), ``base_torque`` and ``joint_torques`` (N m, or N), held, and the law
+        expected the joint ``losses`` (its output of that name): one explicit step of
+        ``observer_rate`` with the torques applied (docs/ESTIMATION.md)."""
+        return obs + period * self.observer_rate(x, lift, ca.vertcat(base_torque, joint_torques) + losses, obs)
 
     def __call__(self, t, x, u, udot, obs=None) -> dict:
         """Evaluate the law once; returns a dict of fresh arrays (floats for scalar outputs)."""

@@ -216,7 +216,7 @@ def step_function(controller: Controller, period: float, rotors: RotorLayout | N
         lift, torque = wrench[5], wrench[:3]
     else:
         speeds, lift, torque = ca.SX.zeros(0, 1), u, tau[:3]
-    obs_next = obs + h * controller.observer_rate(x, lift, ca.vertcat(torque, tau[3:]) + law["losses"], obs)
+    obs_next = controller.observer_step(x, lift, torque, tau[3:], law["losses"], obs, h)
     outs = {
         "tau": tau,
         "rotor_speeds": speeds,

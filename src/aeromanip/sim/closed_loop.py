@@ -315,8 +315,7 @@ class ClosedLoop:
                 if lag:
                     wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
             z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta)
-            applied = ca.vertcat(wrench[:3], tau[3:]) + out0[LOSSES]  # the torques the plant got and the losses expected
-            z = ca.vertcat(z, obs + self.period * controller.observer_rate(x_seen, wrench[5], applied, obs))
+            z = ca.vertcat(z, controller.observer_step(x_seen, wrench[5], wrench[:3], tau[3:], out0[LOSSES], obs, self.period))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[MARGINS]) <= 0)
         X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, theta)
         rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, jets[0], plant, theta, self.tool_axis)
