@@ -2,9 +2,7 @@
 and turbulence per run; each run equals the single simulation of its variant, and the sampled
 values act on the plant as physics says they must."""
 
-import sys
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,9 +12,8 @@ from aeromanip.errors import ArgumentError
 from aeromanip.experiment import PlantSpec, WindSpec, build, simulate
 from aeromanip.lie.so3 import rot_from_quat
 from aeromanip.sweep import sweep
+from hextilt_plant import BASE, scenario
 
-sys.path.insert(0, str(Path(__file__).parent / "sim"))
-from test_plant_mismatch import BASE, scenario
 
 LINK2 = "flying_arm_5__link_2"
 

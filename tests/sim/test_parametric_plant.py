@@ -6,11 +6,11 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from test_plant_mismatch import BASE, TIP, scenario
 
 from aeromanip.errors import ArgumentError
 from aeromanip.experiment import PayloadSpec, WindSpec, build
 from aeromanip.sim.closed_loop import ClosedLoop
+from hextilt_plant import BASE, TIP, scenario
 
 LINK1, LINK2, LINK3 = (f"flying_arm_5__link_{k}" for k in (1, 2, 3))
 PAYLOAD = (PayloadSpec(TIP, 0.05, 1.0),)

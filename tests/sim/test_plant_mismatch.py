@@ -11,7 +11,6 @@ at 2 ms is well inside RK4's bound (2.8) and the explicit Euler step of the flig
 
 import re
 from dataclasses import replace
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -20,27 +19,11 @@ import pytest
 from aeromanip import Error
 from aeromanip.dynamics.com import com_map, reduced_mass_matrix
 from aeromanip.experiment import (
-    ControllerSpec, ModelSpec, PayloadSpec, PlantSpec, ReferenceSpec, Scenario, SensorSpec, WindSpec, Waypoints, build,
+    ControllerSpec, ModelSpec, PayloadSpec, ReferenceSpec, SensorSpec, WindSpec, Waypoints, build,
 )
 from aeromanip.lie import hat
 from aeromanip.model.state import StateLayout
-
-URDF = Path(__file__).parents[1] / "data" / "zoo" / "example-robot-data" / "hextilt_flying_arm_5.urdf"
-BASE, TIP = "hextilt__base_link", "flying_arm_5__gripper"
-BOTH = ("force", "torque")
-GAINS = {"ko": 20.0, "ki": 300.0}
-MISMATCH = dict(mass_scale={BASE: 1.1}, com_shift={BASE: [0.01, 0.0, 0.0]}, wind=WindSpec(force=(1.0, 0.0, 0.0)))
-ENGINES = ["aeromanip", "mujoco"]
-
-
-def scenario(engine="aeromanip", estimate=BOTH, duration=4.0, sensors=None, gains=GAINS, **plant):
-    """A 2 s move of the CoM (0.4 m) and of every joint, then a hold, at dt = 2 ms."""
-    ref = ReferenceSpec(com=Waypoints((0.0, 2.0), ((0, 0, 0), (0.3, 0.1, 0.2))),
-                        joints=Waypoints((0.0, 2.0), ((0,) * 5, (0.3, -0.2, 0.2, 0.1, 0.3))))
-    return Scenario(duration=duration, dt=2e-3, model=ModelSpec(urdf=str(URDF), base_link=BASE), reference=ref,
-                    controller=ControllerSpec(estimate=estimate, gains=gains if estimate else {}),
-                    plant=PlantSpec(engine=engine, **plant), sensors=sensors)
-
+from hextilt_plant import BASE, ENGINES, MISMATCH, TIP, URDF, scenario
 
 def errors(result, joints):
     d = result.data
