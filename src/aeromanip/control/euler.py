@@ -100,7 +100,7 @@ def euler_law(model: Model, reference, gains: Gains, targets=None, estimate=(), 
     checks, margins, values = gather_checks(own, target_checks)
     symbols = dict(t=t, p=p, pdot=pdot, eta=eta, etadot=etadot, r=r, rdot=rdot, u=u, udot=udot, **est)
     c3 = b_d / ca.norm_2(b_d)  # R(eta_d) e3 = b_d/|b_d| (11) with gamma = gamma_d
-    eta_d = ca.vertcat(ca.atan2(-c3[1], c3[2]), ca.asin(ca.fmin(ca.fmax(c3[0], -1), 1)), gamma_d)
+    eta_d = ca.vertcat(*ed.tilt_angles(c3), gamma_d)
     uddot, tau, V, Vdot, r_d, margins, values, R_d, losses = flow.bind(Wsol[0], tau, V, Vdot, r_d, margins, values,
                                                                         ed.rot_xyz(eta_d), losses)
     law = Law(uddot, tau, V, Vdot, p, reference.com_expr(t), r_d, margins, values, checks, R_d, losses)

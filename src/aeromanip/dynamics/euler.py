@@ -52,12 +52,15 @@ def euler_rate_map(eta):
     return _EULER_RATE(eta)
 
 
+def tilt_angles(z):
+    """(alpha, beta) of the XYZ angles (10) of any R with ``R e3 = z`` (the base z axis in the world,
+    a unit vector), beta in [-pi/2, pi/2]: they depend on R's third column alone."""
+    return ca.atan2(-z[1], z[2]), ca.asin(ca.fmin(ca.fmax(z[0], -1), 1))
+
+
 def euler_angles(R):
     """XYZ angles (alpha, beta, gamma) of R (10), with beta in [-pi/2, pi/2]."""
-    alpha = ca.atan2(-R[1, 2], R[2, 2])
-    beta = ca.asin(ca.fmin(ca.fmax(R[0, 2], -1), 1))
-    gamma = ca.atan2(-R[0, 1], R[0, 0])
-    return ca.vertcat(alpha, beta, gamma)
+    return ca.vertcat(*tilt_angles(R[:, 2]), ca.atan2(-R[0, 1], R[0, 0]))
 
 
 def _velocity_map(model: Model, eta):
