@@ -1,10 +1,7 @@
 """Disturbance estimation (docs/ESTIMATION.md): the Lyapunov identity with constant disturbances on
 the plant, the observers' error dynamics, the nominal law unchanged, and a closed-loop demonstration.
-
-The disturbances act on the *plant* (the model's articulated-body dynamics) as a base wrench: an
-external force ``d`` (world) applied at the base origin and generalized torques
-``d_tau + S^T R^T d`` on (omega, r_dot). In the CoM coordinates of §4.1 that is exactly a force
-``d`` on the CoM and generalized torques ``d_tau``, both constant.
+The disturbed plant is that of tests/disturbance_ref.py: a force ``d`` on the CoM and generalized
+torques ``d_tau``, both constant here.
 """
 
 import casadi as ca
@@ -13,14 +10,12 @@ import pytest
 
 from aeromanip.control import GainError, Gains, Reference, make_controller
 from aeromanip.dynamics.com import com_map, reduced_mass_matrix
-from aeromanip.lie import hat
 from aeromanip.model import load_urdf
 from aeromanip.model.state import StateLayout
 from aeromanip.reference import Hold, MinSnap
 from conftest import random_states
+from disturbance_ref import BOTH, disturbed_rates, lyapunov_rates_with_disturbance, observer_gains, pushed_rates, stack
 
-E3 = ca.DM([0.0, 0.0, 1.0])
-BOTH = ("force", "torque")
 LAWS = [("geometric", "exp"), ("geometric", "cay"), ("geometric", "rod2"), ("euler", None)]
 
 
@@ -31,62 +26,6 @@ def _reference(n):
 
 def _controller(model, kind, retraction, estimate=BOTH, gains=None):
     return make_controller(model, _reference(model.n), kind, retraction or "cay", gains, estimate=estimate)
-
-
-def _pushed_rates(model, x, u, tau, force, torques):
-    """x' of the plant (the model's ABA) under lift u and torques tau, plus a world ``force`` at the
-    base origin and generalized ``torques`` on (omega, r_dot)."""
-    _, R, r, xi = StateLayout(model.n).split(x)
-    gen = tau + torques
-    xidot = model.f_forward_dynamics_wrench(R, r, xi, ca.vertcat(gen[:3], R.T @ force + E3 * u), gen[3:])
-    return ca.vertcat(R @ xi[3:6], ca.vec(R @ hat(xi[0:3])), xi[6:], xidot)
-
-
-def _disturbed_rates(model, x, u, tau, d, d_tau):
-    """x' of the plant under the base wrench that is (d, d_tau) in CoM coordinates.
-
-    A force F_b (base frame) at the base origin does virtual work <F_b, v0> = <F_b, v> - <S^T F_b, xi>
-    (v0 = v - S xi, (28)), so generalized torques d_tau + S^T R^T d on xi leave d_tau net."""
-    _, R, r, _ = StateLayout(model.n).split(x)
-    return _pushed_rates(model, x, u, tau, d, d_tau + com_map(model)(r).T @ (R.T @ d))
-
-
-def _stack(controller, force, torque):
-    """Force and torque vectors stacked in the layout of the controller's estimates."""
-    return ca.vertcat(*[v for e, v in zip(BOTH, (force, torque)) if e in controller.estimate], ca.DM.zeros(0, 1))
-
-
-def _observer_gains(controller):
-    return _stack(controller, ca.DM(controller.gains.ko), ca.DM(controller.gains.ki))
-
-
-def lyapunov_rates_with_disturbance(controller, states, d, d_tau, d_hat, d_tau_hat):
-    """(dV/dt, Vdot_design, correction) at each (t, x, u, u_dot) of ``states``.
-
-    The law is given the estimates (d_hat, d_tau_hat) and they are held constant (its observer
-    states move with the momenta); dV/dt is AD along the disturbed plant flow, with u'' from the law.
-    correction = (dV/dp_dot) (d - d_hat)/m + (dV/dxi) M^{-1} (d_tau - d_tau_hat): directional
-    derivatives of V in the plant state at fixed p, R, r (and xi, resp. p_dot), fixed estimates.
-    """
-    model, law = controller.model, controller.law
-    L = StateLayout(model.n)
-    t, x, u, ud = ca.SX.sym("t"), ca.SX.sym("x", L.size), ca.SX.sym("u"), ca.SX.sym("ud")
-    obs = controller.observer_start(x) - _stack(controller, d_hat, d_tau_hat) / _observer_gains(controller)
-    out = dict(zip(law.name_out(), law(t, x, u, ud, controller.reference.values, obs)))
-    xdot = _disturbed_rates(model, x, u, out["tau"], d, d_tau)
-    z, zdot = ca.vertcat(x, u, ud), ca.vertcat(xdot, ud, out["uddot"])
-    dV = ca.jacobian(out["V"], t) + ca.jtimes(out["V"], z, zdot)
-
-    _, R, r, _ = L.split(x)
-    S, M = com_map(model)(r), reduced_mass_matrix(model)(r)
-    dpdot = (d - d_hat) / model.total_mass
-    dxi = ca.solve(M, d_tau - d_tau_hat)
-    # p_dot = R (v0 + S xi): a change of p_dot alone is dv0 = R^T dp_dot; of xi alone, dv0 = -S dxi
-    dx = ca.vertcat(ca.DM.zeros(12 + model.n), dxi[:3], R.T @ dpdot - S @ dxi, dxi[3:])
-    correction = ca.jtimes(out["V"], x, dx)
-    f = ca.Function("rates", [t, x, u, ud], [dV, out["Vdot_design"], correction, ca.mmin(out["margins"])])
-    got = [[float(v) for v in f(*s)] for s in states]
-    return np.array([g[:3] for g in got if g[3] > 0])
 
 
 def _disturbances(model, seed):
@@ -101,7 +40,7 @@ def test_lyapunov_rate_with_constant_disturbances(hexrotor, kind, retraction):
     dV/dt = Vdot_design + (dV/dp_dot) d_tilde/m + (dV/dxi) M^{-1} d_tau_tilde, pointwise."""
     c = _controller(hexrotor, kind, retraction)
     d, d_tau, d_hat, d_tau_hat = _disturbances(hexrotor, 5)
-    rates = lyapunov_rates_with_disturbance(c, random_states(hexrotor, 10, seed=6), d, d_tau, d_hat, d_tau_hat)
+    rates = lyapunov_rates_with_disturbance(c, [(*s, d_hat, d_tau_hat) for s in random_states(hexrotor, 10, seed=6)], d, d_tau)
     assert len(rates) >= 8
     dV, design, corr = rates.T
     assert np.abs(corr).max() > 1e-2 * np.abs(design).max()  # the disturbance terms are not negligible here
@@ -113,7 +52,7 @@ def test_exact_estimates_restore_the_design_rate(any_model, kind, retraction):
     """With d_hat = d and d_tau_hat = d_tau the disturbed plant decays at exactly Vdot_design."""
     c = _controller(any_model, kind, retraction)
     d, d_tau, _, _ = _disturbances(any_model, 7)
-    rates = lyapunov_rates_with_disturbance(c, random_states(any_model, 8, seed=8), d, d_tau, d, d_tau)
+    rates = lyapunov_rates_with_disturbance(c, [(*s, d, d_tau) for s in random_states(any_model, 8, seed=8)], d, d_tau)
     assert len(rates) >= 6
     dV, design, corr = rates.T
     assert np.all(design < 0)
@@ -139,10 +78,10 @@ def test_estimation_errors_decay_at_the_observer_rates(hexrotor, estimate, kind,
     else:
         u_a, tau_a = ca.SX.sym("u_a"), ca.SX.sym("tau_a", 3 + hexrotor.n)
         obs_rate = c.observer_rate(x, u_a, tau_a, obs)
-    xdot = _disturbed_rates(hexrotor, x, u_a, tau_a, d, d_tau)
+    xdot = disturbed_rates(hexrotor, x, u_a, tau_a, d, d_tau)
     est = out["estimates"]
     error_rate = -ca.jtimes(est, ca.vertcat(x, obs), ca.vertcat(xdot, obs_rate))  # d, d_tau constant
-    K, dist = _observer_gains(c), _stack(c, d, d_tau)
+    K, dist = observer_gains(c), stack(c, d, d_tau)
     inputs = [t, x, u, ud, obs] + ([] if applied == "law" else [u_a, tau_a])
     f = ca.Function("f", inputs, [error_rate, -K * (dist - est), est])
     for s in random_states(hexrotor, 6, seed=11):
@@ -205,7 +144,7 @@ def _fly(controller, plant, wind, duration, dt):
     tt, z = ca.SX.sym("t"), ca.SX.sym("z", nx + 2 + law.nnz_in(5))
     x, u, ud, obs = z[:nx], z[nx], z[nx + 1], z[nx + 2 :]
     out = dict(zip(law.name_out(), law(tt, x, u, ud, controller.reference.values, obs)))
-    xdot = _pushed_rates(plant, x, u, out["tau"], ca.DM(wind), ca.DM.zeros(3 + n))
+    xdot = pushed_rates(plant, x, u, out["tau"], ca.DM(wind), ca.DM.zeros(3 + n))
     f = ca.Function("f", [tt, z], [ca.vertcat(xdot, ud, out["uddot"], out["obs_rate"])])
     T, Z = ca.MX.sym("t"), ca.MX.sym("z", z.numel())
     k1 = f(T, Z)

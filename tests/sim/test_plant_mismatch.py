@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 
 from aeromanip import Error
-from aeromanip.dynamics.com import com_map, reduced_mass_matrix
+from aeromanip.dynamics.com import com_map
 from aeromanip.experiment import (
     ControllerSpec, ModelSpec, PayloadSpec, ReferenceSpec, SensorSpec, WindSpec, Waypoints, build,
 )
-from aeromanip.lie import hat
 from aeromanip.model.state import StateLayout
+from disturbance_ref import lyapunov_rates_with_disturbance
 from hextilt_plant import BASE, ENGINES, MISMATCH, TIP, URDF, scenario
 
 def errors(result, joints):
@@ -167,28 +167,20 @@ def test_lyapunov_identity_along_a_run_with_wind():
     fill(0)  # the reference's jets over the first chunk
     jets = [j.T for j in jets]
     X_all, _ = loop._chunk().call([loop.loop_state(exp.initial_state()), np.arange(loop.chunk) * exp.scenario.dt, *jets])
-    X_all = np.array(X_all)
-    t, x, u, ud = ca.SX.sym("t"), ca.SX.sym("x", L.size), ca.SX.sym("u"), ca.SX.sym("ud")
-    est = ca.SX.sym("est", 6 + n)
-    K = ca.vertcat(ca.DM(c.gains.ko), ca.DM(c.gains.ki))
-    obs = c.observer_start(x) - est / K  # the estimates held at est as the state moves
-    out = dict(zip(c.law.name_out(), c.law(t, x, u, ud, c.reference.values, obs)))
-    _, R, r, xi = L.split(x)
-    tau = out["tau"]
-    xidot = model.f_forward_dynamics_wrench(R, r, xi, ca.vertcat(tau[:3], R.T @ F + ca.DM([0, 0, 1]) * u), tau[3:])
-    xdot = ca.vertcat(R @ xi[3:6], ca.vec(R @ hat(xi[0:3])), xi[6:], xidot)
-    dV = ca.jacobian(out["V"], t) + ca.jtimes(out["V"], ca.vertcat(x, u, ud), ca.vertcat(xdot, ud, out["uddot"]))
-    S, M = com_map(model)(r), reduced_mass_matrix(model)(r)
-    dpdot = (F - est[:3]) / model.total_mass
-    dxi = ca.solve(M, -S.T @ R.T @ F - est[3:])
-    dx = ca.vertcat(ca.DM.zeros(12 + n), dxi[:3], R.T @ dpdot - S @ dxi, dxi[3:])
-    f = ca.Function("f", [t, x, u, ud, est], [dV, out["Vdot_design"], ca.jtimes(out["V"], x, dx)])
-    nx, rates = L.size, []
+    X_all, nx, states = np.array(X_all), L.size, []
     for k in range(10, 500, 40):
         Xk, tk = X_all[:, k], (k + 1) * exp.scenario.dt  # the state after step k
         o = dict(zip(c.law.name_out(), c.law(tk, Xk[:nx], Xk[nx], Xk[nx + 1], c.reference.values, Xk[nx + 2 : nx + 8 + n])))
-        rates.append([float(v) for v in f(tk, Xk[:nx], Xk[nx], Xk[nx + 1], o["estimates"])])
-    dV, design, corr = np.array(rates).T
+        est = np.array(o["estimates"]).ravel()
+        states.append((tk, Xk[:nx], Xk[nx], Xk[nx + 1], est[:3], est[3:]))
+
+    def wind_torques(x):
+        _, R, r, _ = L.split(x)
+        return -com_map(model)(r).T @ (R.T @ F)
+
+    rates = lyapunov_rates_with_disturbance(c, states, F, wind_torques)
+    assert len(rates) == len(states)
+    dV, design, corr = rates.T
     assert np.abs(corr).max() > 1e-2 * np.abs(design).max()  # the estimates are still converging here
     np.testing.assert_allclose(dV, design + corr, rtol=1e-8, atol=1e-8 * np.abs(design).max())
 
