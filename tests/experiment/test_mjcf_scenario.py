@@ -43,9 +43,12 @@ def test_mjcf_scenario_tracks_with_its_thrusters(tmp_path, file, joints, actuato
     s = res.summary
     assert s["final_com_error_m"] < 1e-3 and s["saturated_fraction"] == 0.0
     assert s.get("final_joint_error_rad", 0.0) < 1e-3
-    # thrusts stay inside the file's ctrlrange (0..13 N for quad_x2, 0..12 N for quad_arm)
+    # thrusts stay inside each thruster's ctrlrange as the file gives it (0..13 N for quad_x2, 0..12 N for quad_arm)
     thrusts = np.stack([res.data[f"f_{i}"] for i in range(1, 5)])
-    assert thrusts.min() >= 0.0 and thrusts.max() <= 13.0
+    rotors = sc.actuators.layout.rotors
+    assert [(r.min_thrust, r.max_thrust) for r in rotors] == [(0.0, 13.0 if file == "quad_x2.xml" else 12.0)] * 4
+    assert np.all(thrusts >= np.array([r.min_thrust for r in rotors])[:, None])
+    assert np.all(thrusts <= np.array([r.max_thrust for r in rotors])[:, None])
     # hover: the thrusts hold the weight at the end
     assert thrusts[:, -1].sum() == pytest.approx(sc.model.total_mass * sc.model.gravity, rel=1e-3)
 
