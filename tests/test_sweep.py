@@ -2,6 +2,7 @@
 
 from dataclasses import replace
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -24,6 +25,32 @@ def test_sweep_runs_match_single_simulations():
         assert res.final_com_error_m[k] == pytest.approx(single["final_com_error_m"], rel=1e-9, abs=1e-15)
         assert res.max_com_error_m[k] == pytest.approx(single["max_com_error_m"], rel=1e-9)
         assert res.final_tip_error_m[k] == pytest.approx(single["final_tip_error_m"], rel=1e-9, abs=1e-15)
+
+
+def test_an_initial_spin_starts_the_base_turning_about_a_resting_com_in_runs_and_sweeps():
+    """[initial] omega_offset: the base's angular velocity is the offset and the system CoM is at
+    rest (R (v0 + S xi) = 0 with the joints at rest); a sweep takes the scenario's spin unless
+    given others, and its runs equal the single runs with that spin."""
+    from aeromanip.model import rbd
+
+    spin = (0.8, -0.5, 1.2)
+    sc = replace(load_scenario(shipped_scenario("reach")), duration=0.5)
+    sc = replace(sc, initial=replace(sc.initial, omega_offset=spin))
+    exp = build(sc)
+    x0 = exp.initial_state()
+    n = exp.model.n
+    _, R, r, xi = (np.asarray(v, float) for v in (x0[0:3], x0[3:12].reshape(3, 3, order="F"), x0[12 : 12 + n], x0[12 + n :]))
+    np.testing.assert_array_equal(xi[:3], spin)
+    Sxi = np.array(ca.Function("s", [r_ := ca.SX.sym("r", n), w := ca.SX.sym("w", 3 + n)],
+                               [rbd.com_velocity(exp.model.description.tree, r_, w)])(r, np.r_[xi[:3], xi[6:]])).ravel()
+    np.testing.assert_allclose(R @ (xi[3:6] + Sxi), 0.0, atol=1e-15)
+    res = sweep(sc, omega_offsets=[[0.0, 0.0, 0.0], spin], chunk=2)
+    own = sweep(sc, com_offsets=np.zeros((2, 3)) + sc.initial.com_offset)
+    np.testing.assert_array_equal(own.omega_offsets, [spin, spin])
+    assert own.final_com_error_m[0] == res.final_com_error_m[1] != res.final_com_error_m[0]
+    single = simulate(sc).summary
+    assert res.final_com_error_m[1] == pytest.approx(single["final_com_error_m"], rel=1e-9, abs=1e-15)
+    assert res.max_com_error_m[1] == pytest.approx(single["max_com_error_m"], rel=1e-9)
 
 
 def test_sweep_reports_which_runs_stopped(tmp_path):

@@ -276,9 +276,9 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
           omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE, plant=None,
           trajectories=()) -> SweepResult:
     """Run ``scenario`` from each row of the given offsets (P x 3, P x 3, P x n; one row
-    broadcasts; None keeps the scenario's [initial] offsets), optionally with an initial base
-    angular velocity ``omega_offsets`` (P x 3, rad/s, base frame; the base origin then moves so
-    that the system CoM starts at rest) and with each row of ``reference_values``
+    broadcasts; None keeps the scenario's [initial] offsets), and of the initial base angular
+    velocity ``omega_offsets`` (P x 3, rad/s, base frame, as [initial] omega_offset: the system CoM
+    starts at rest), optionally with each row of ``reference_values``
     (P x len(reference.values), e.g. rows of ``build(scenario).reference.values_with(tip=...)``:
     other waypoints at the same times); all else as in the scenario.
 
@@ -319,13 +319,9 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     dc = _offsets(own[0] if com_offsets is None else com_offsets, runs, 3, "com_offsets")
     drpy = _offsets(own[1] if rpy_offsets is None else rpy_offsets, runs, 3, "rpy_offsets")
     dr = _offsets(own[2] if joint_offsets is None else joint_offsets, runs, model.n, "joint_offsets")
-    omega = _offsets(omega_offsets, runs, 3, "omega_offsets")
+    omega = _offsets(scenario.initial.omega_offset if omega_offsets is None else omega_offsets, runs, 3, "omega_offsets")
     refs = _offsets(ref.values if reference_values is None else reference_values, runs, ref.values.size, "reference_values")
-    x0 = np.array(exp.initial_state_fn.map(runs)(dc.T, drpy.T, dr.T, refs.T)).T
-    if omega_offsets is not None:
-        n = model.n
-        c = np.array(model.f_com.map(runs)(x0[:, 12 : 12 + n].T)).T  # CoM in the base frame, m
-        x0[:, 12 + n : 15 + n], x0[:, 15 + n : 18 + n] = omega, -np.cross(omega, c)  # CoM velocity v0 + w x c = 0
+    x0 = np.array(exp.initial_state_fn.map(runs)(dc.T, drpy.T, dr.T, omega.T, refs.T)).T
     bad = [k for k in trajectories if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k < runs]
     if bad:
         raise ArgumentError(f"trajectories: expected run indices in 0..{runs - 1}, got {bad[0]!r}")

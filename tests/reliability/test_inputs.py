@@ -188,6 +188,8 @@ TOML_CASES = {
     "com_offset_string": ({"initial": '[initial]\ncom_offset = [0.1, "a", 0]\n'}, r"initial.com_offset\[1\]: must be a finite number"),
     "com_offset_inf": ({"initial": "[initial]\ncom_offset = [0.1, inf, 0]\n"}, r"initial.com_offset\[1\]: must be a finite number"),
     "rpy_offset_long": ({"initial": "[initial]\nrpy_offset = [0.1, 0.2, 0.3, 0.4]\n"}, r"initial.rpy_offset: must have 3 entries, got 4"),
+    "omega_offset_short": ({"initial": "[initial]\nomega_offset = [0.1, 0.2]\n"}, r"initial.omega_offset: must have 3 entries, got 2"),
+    "omega_offset_nan": ({"initial": "[initial]\nomega_offset = [0.1, nan, 0]\n"}, r"initial.omega_offset\[1\]: must be a finite number"),
     "rpy_offset_bool": ({"initial": "[initial]\nrpy_offset = [true, 0, 0]\n"}, r"initial.rpy_offset\[0\]: must be a finite number, got True"),
     "joint_offset_count": ({"initial": "[initial]\njoint_offset = [0.1]\n"},
                            r"initial.joint_offset: expected 2 numbers \(joints shoulder, elbow\), got 1"),

@@ -134,7 +134,7 @@ class Experiment:
     plant: Plant | None  # the true vehicle, wind and noise where they differ from the model
     tip_ik: PlanarTwoLinkIK | TipIK | None
     branch: tuple[float, float] | None
-    initial_state_fn: ca.Function  # (com_offset, rpy_offset, joint_offset, reference values) -> x0
+    initial_state_fn: ca.Function  # (com_offset, rpy_offset, joint_offset, omega_offset, reference values) -> x0
 
     @property
     def notes(self) -> list[str]:
@@ -156,12 +156,13 @@ class Experiment:
         return np.array(initial.com_offset), np.array(initial.rpy_offset), joint
 
     def initial_state(self, initial: InitialSpec | None = None, reference_values=None) -> np.ndarray:
-        """Plant state at t = 0, at rest, offset from the reference by ``initial`` (default the
-        scenario's): the CoM, the attitude (XYZ angles (10) after R_d) and the joints (with tip
-        tracking, from the IK solution of the run's branch)."""
-        com, rpy, joint = self.offsets(initial or self.scenario.initial)
+        """Plant state at t = 0 offset from the reference by ``initial`` (default the scenario's):
+        the CoM, the attitude (XYZ angles (10) after R_d) and the joints (with tip tracking, from
+        the IK solution of the run's branch), at rest but for the base's angular velocity."""
+        initial = initial or self.scenario.initial
+        com, rpy, joint = self.offsets(initial)
         ref = self.reference.values if reference_values is None else reference_values
-        return np.array(self.initial_state_fn(com, rpy, joint, ref)).ravel()
+        return np.array(self.initial_state_fn(com, rpy, joint, np.array(initial.omega_offset), ref)).ravel()
 
     def run(self, initial: InitialSpec | None = None, reference_values=None) -> Result:
         """Simulate from ``initial`` (default the scenario's), optionally with other waypoint values
@@ -429,15 +430,19 @@ def _choose_branch(model, reference, gains, ik, c2_sign, elbow_sign) -> tuple[fl
 
 
 def _initial_state_fn(model, reference, gains, targets) -> ca.Function:
-    """CasADi function (com_offset, rpy_offset, joint_offset, reference values) -> plant state at t = 0."""
+    """CasADi function (com_offset, rpy_offset, joint_offset, omega_offset, reference values) ->
+    plant state at t = 0: the base turning at omega_offset (base frame) about the system CoM, whose
+    velocity ``R (v0 + omega x c)`` (28, joints at rest) is zero."""
     dc, drpy, dr = ca.SX.sym("com_offset", 3), ca.SX.sym("rpy_offset", 3), ca.SX.sym("joint_offset", model.n)
+    omega = ca.SX.sym("omega_offset", 3)
     com0 = reference.com_expr(ca.DM(0.0)) + dc
     R_d, r_d = target_fn(model, reference, gains, targets)(0.0, com0, ca.DM.zeros(3), reference.symbol)
     r0 = r_d + dr
     R0 = R_d @ rot_xyz(drpy)
-    p0 = com0 - R0 @ model.f_com(r0)
-    x0 = StateLayout(model.n).join(p0, R0, r0, ca.DM.zeros(model.nv))
-    return ca.Function("initial_state", [dc, drpy, dr, reference.symbol], [x0])
+    c = model.f_com(r0)
+    p0 = com0 - R0 @ c
+    x0 = StateLayout(model.n).join(p0, R0, r0, ca.vertcat(omega, -ca.cross(omega, c), ca.DM.zeros(model.n)))
+    return ca.Function("initial_state", [dc, drpy, dr, omega, reference.symbol], [x0])
 
 
 def simulate(scenario: Scenario) -> Result:

@@ -269,16 +269,19 @@ class ReferenceSpec:
 
 @dataclass(frozen=True)
 class InitialSpec:
-    """Offsets of the start from the reference at t = 0 (at rest): CoM (m, world), attitude (XYZ
-    angles after the desired attitude, rad) and joints (rad; default zeros)."""
+    """Offsets of the start from the reference at t = 0: CoM (m, world), attitude (XYZ angles after
+    the desired attitude, rad), joints (rad; default zeros) and the base's angular velocity
+    (rad/s, base frame; the vehicle turns about its CoM, which starts at rest, as do the joints)."""
 
     com_offset: Vec = (0.0, 0.0, 0.0)
     rpy_offset: Vec = (0.0, 0.0, 0.0)
     joint_offset: Vec | None = None
+    omega_offset: Vec = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
         object.__setattr__(self, "com_offset", vector(self.com_offset, "initial.com_offset", 3))
         object.__setattr__(self, "rpy_offset", vector(self.rpy_offset, "initial.rpy_offset", 3))
+        object.__setattr__(self, "omega_offset", vector(self.omega_offset, "initial.omega_offset", 3))
         if self.joint_offset is not None:
             object.__setattr__(self, "joint_offset", vector(self.joint_offset, "initial.joint_offset"))
 

@@ -22,7 +22,7 @@ _SECTIONS = {
     "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame", "tip_frame_axis"},
     "controller": {"kind", "retraction", "gains", "estimate", "joint_friction"},
     "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | {"c2_sign", "elbow_sign", "samples", "tip_axis"},
-    "initial": {"com_offset", "rpy_offset", "joint_offset"},
+    "initial": {"com_offset", "rpy_offset", "joint_offset", "omega_offset"},
     "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
     "plant": {"engine", "urdf", "mjcf", "mass_scale", "inertia_scale", "com_shift", "joint_friction", "wind", "payload"},
     "sensors": {*SENSOR_KEYS, "seed"},
