@@ -137,22 +137,28 @@ class MujocoPlant:
         d.qvel[:3], d.qvel[3:6], d.qvel[jv] = R @ xi[3:6], xi[0:3], xi[6:]
         flight.reset()
         Rm, force, wall = np.empty(9), np.zeros(m.nv), time.perf_counter()
+        # the recorder's input (X, t, ref, noise) and the measurement's (x, noise), written in place
+        nX, nx = X.size, loop.nx
+        rin = rec_fn.inp
+        rin[:nX], rin[nX + 1 : nX + 1 + ref.size] = X, ref  # the loop state's flag and plant parameters stay
+        x = rin[:nx]  # the plant state, a view of the recorder's input
         with mujoco_warnings() as warned:
             for k in range(periods):
                 t = k * self.period
                 mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
-                Rk = Rm.reshape(3, 3)
-                x = layout.join(d.qpos[:3], Rk, d.qpos[jq], np.r_[d.qvel[3:6], Rk.T @ d.qvel[:3], d.qvel[jv]])
+                Rk = Rm.reshape(3, 3)  # MuJoCo's row-major matrix; the state holds it column-major
+                x[0:3], x[3:12], x[12 : 12 + n] = d.qpos[:3], Rk.T.ravel(), d.qpos[jq]
+                x[12 + n : 15 + n], x[15 + n : 18 + n], x[18 + n :] = d.qvel[3:6], Rk.T @ d.qvel[:3], d.qvel[jv]
                 if loop.nnoise:
-                    self._measure.inp[:] = np.r_[x, noise[k]]
+                    self._measure.inp[:nx], self._measure.inp[nx:] = x, noise[k]
                     self._measure.call()
                     state = State.from_vector(self._measure.out)
                 else:
                     state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
                 cmd = flight.step(t, state)
-                X[: loop.nx], X[loop.nx : nz + loop.nobs] = x, flight.last_state
+                rin[nx : nz + loop.nobs] = flight.last_state
                 if k % every == 0:
-                    rec_fn.inp[:] = np.r_[X, t, ref, noise[k]]
+                    rin[nX], rin[nX + 1 + ref.size :] = t, noise[k]
                     rec_fn.call()
                     rec[k // every] = rec_fn.out
                 if k == periods - 1:
