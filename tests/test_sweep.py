@@ -173,15 +173,18 @@ def test_a_sweep_returns_the_full_trajectories_asked_for():
 def test_gaussian_offsets_spread_around_the_scenarios_initial_offsets():
     """As `aeromanip sweep` draws them: zero spreads give the scenario's [initial] offsets in every
     row; otherwise each column's mean is that offset and its standard deviation the spread (4000
-    runs: within 5 standard errors)."""
+    runs: within 5 standard errors), the initial spin too when asked for."""
     exp = build(load_scenario(shipped_scenario("reach")))
     own = exp.offsets(exp.scenario.initial)
     same = gaussian_offsets(exp, 5, 0.0, 0.0, 0.0, np.random.default_rng(1))
     for key, value in zip(("com_offsets", "rpy_offsets", "joint_offsets"), own):
         np.testing.assert_array_equal(same[key], np.tile(value, (5, 1)))
-    runs, sigmas = 4000, (0.05, 0.1, 0.02)
-    drawn = gaussian_offsets(exp, runs, *sigmas, np.random.default_rng(2))
-    for (key, a), value, sigma in zip(drawn.items(), own, sigmas):
+    runs, sigmas = 4000, (0.05, 0.1, 0.02, 0.3)
+    drawn = gaussian_offsets(exp, runs, *sigmas[:3], np.random.default_rng(2), omega_sigma=sigmas[3])
+    without = gaussian_offsets(exp, runs, *sigmas[:3], np.random.default_rng(2))
+    assert set(drawn) - set(without) == {"omega_offsets"}
+    assert all(np.array_equal(without[k], drawn[k]) for k in without)  # the spin is drawn last
+    for (key, a), value, sigma in zip(drawn.items(), [*own, exp.scenario.initial.omega_offset], sigmas):
         assert a.shape == (runs, np.size(value))
         assert np.all(np.abs(a.mean(axis=0) - value) < 5 * sigma / np.sqrt(runs)), key
         assert np.all(np.abs(a.std(axis=0) / sigma - 1) < 5 / np.sqrt(2 * runs)), key

@@ -47,6 +47,11 @@ def test_sweep_command(tmp_path):
     assert res.exit_code == 0, res.output
     assert "6 runs in" in res.output and "6 completed" in res.output
     assert len((out / "sweep.csv").read_text().splitlines()) == 7
+    res = CliRunner().invoke(app, ["sweep", str(sc), "--runs", "6", "--out", str(out), "--omega-sigma", "0.2"])
+    assert res.exit_code == 0 and "6 completed" in res.output, res.output
+    head, *rows = (out / "sweep.csv").read_text().splitlines()
+    spins = [[float(r.split(",")[head.split(",").index(f"omega_offset_{a}")]) for a in "xyz"] for r in rows]
+    assert len({tuple(s) for s in spins}) == 6 and all(0 < max(map(abs, s)) < 2.0 for s in spins)  # drawn, one per run
 
 
 def test_sweep_samples_the_plant(tmp_path):

@@ -238,6 +238,8 @@ def sweep(
     com_sigma: float = typer.Option(0.05, "--com-sigma", min=0.0, help="std. dev. of the CoM offset per axis, m"),
     rpy_sigma: float = typer.Option(0.1, "--rpy-sigma", min=0.0, help="std. dev. of the XYZ attitude offsets, rad"),
     joint_sigma: float = typer.Option(0.05, "--joint-sigma", min=0.0, help="std. dev. of the joint offsets, rad"),
+    omega_sigma: float = typer.Option(0.0, "--omega-sigma", min=0.0,
+                                      help="std. dev. of the initial base angular velocity per axis, rad/s, base frame"),
     mass_sigma: float = typer.Option(0.0, "--mass-sigma", min=0.0,
                                      help="relative std. dev. of each link's mass scale (the plant's; needs a [plant] table)"),
     inertia_sigma: float = typer.Option(0.0, "--inertia-sigma", min=0.0,
@@ -264,7 +266,7 @@ def sweep(
     _check_out(out, ["sweep.csv"])
     sc, exp = _load(scenario)
     rng = np.random.default_rng(seed)
-    offsets = gaussian_offsets(exp, runs, com_sigma, rpy_sigma, joint_sigma, rng)
+    offsets = gaussian_offsets(exp, runs, com_sigma, rpy_sigma, joint_sigma, rng, omega_sigma)
     spec, desc = sc.plant or PlantSpec(), exp.model.description if sc.plant is None else exp.plant_description
     links, plant, options = list(desc.bodies), {}, []
     for key, option, sigma in (("mass_scale", "--mass-sigma", mass_sigma), ("inertia_scale", "--inertia-sigma", inertia_sigma)):
