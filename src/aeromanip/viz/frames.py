@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.animation import FuncAnimation, PillowWriter
 
 import casadi as ca
 
@@ -113,7 +112,13 @@ def write_frames(model, result: Result, path, count: int = 7, title: str = "") -
 
 
 def write_animation(model, result: Result, path, fps: int = 12, seconds_per_second: float = 1.0, progress=None) -> None:
-    """Animated GIF of the run in real time (``seconds_per_second`` = 1), drawn to scale."""
+    """Animated GIF of the run in real time (``seconds_per_second`` = 1), drawn to scale.
+
+    The axes, paths and legend do not move: they are drawn once, and each frame restores that
+    image and draws the vehicle and the time on it (a full 3-D redraw per frame took most of
+    ``aeromanip reach``'s time)."""
+    from PIL import Image
+
     d = result.data
     t = d["t"]
     times = np.arange(t[0], t[-1] + 1e-12, seconds_per_second / fps)
@@ -123,23 +128,27 @@ def write_animation(model, result: Result, path, fps: int = 12, seconds_per_seco
     _setup(ax, result)
     _paths(ax, result)
     ax.legend(loc="upper left", fontsize=7)
-    drawn: list = []
-    label = ax.text2D(0.02, 0.02, "", transform=ax.transAxes)
-
-    def frame(i):
+    label = ax.text2D(0.02, 0.02, "", transform=ax.transAxes, animated=True)
+    canvas = fig.canvas
+    canvas.draw()  # the still part, and the projection the vehicle's lines use
+    background = canvas.copy_from_bbox(fig.bbox)
+    frames = []
+    for i, k in enumerate(ks):
+        canvas.restore_region(background)
+        p0, R, r = vehicle_pose(model, result, k)
+        drawn = draw_vehicle(ax, model, p0, R, r)
+        label.set_text(f"t = {t[k]:.2f} s")
+        for a in [*drawn, label]:
+            ax.draw_artist(a)
+        # opaque: RGB quantizes to the GIF's palette better than RGBA (as matplotlib's PillowWriter does)
+        frames.append(Image.frombuffer("RGBA", canvas.get_width_height(), bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1)
+                      .convert("RGB"))
         for a in drawn:
             a.remove()
-        drawn.clear()
-        p0, R, r = vehicle_pose(model, result, ks[i])
-        drawn.extend(draw_vehicle(ax, model, p0, R, r))
-        label.set_text(f"t = {t[ks[i]]:.2f} s")
         if progress:
             progress(i + 1, len(ks))
-        return drawn
-
-    anim = FuncAnimation(fig, frame, frames=len(ks), blit=False)
     with atomic_path(path) as tmp:
-        anim.save(tmp, writer=PillowWriter(fps=fps))
+        frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:], duration=int(1000 / fps), loop=0)
     plt.close(fig)
 
 
