@@ -29,25 +29,32 @@ def vehicle_pose(model, result: Result, k: int):
     return com - R @ model.com(r), R, r
 
 
-def draw_vehicle(ax, model, p0, R, r, color="k", alpha=1.0):
-    """Draw base spokes, rotor discs and the arm's links (joint to joint) in world coordinates."""
-    artists = []
-    w = lambda v: p0 + R @ v  # noqa: E731
+def vehicle_lines(model, p0, R, r, color="k", alpha=1.0) -> list:
+    """The polylines that draw the vehicle at base pose (p0, R) and joints r, in world coordinates:
+    (3 x k points, matplotlib line style) for the base spokes, rotor discs, the arm's links (joint
+    to joint) and the base origin."""
+    out = []
     rotors = model.rotors
     if rotors is not None:
         ang = np.linspace(0, 2 * np.pi, 40)
+        circle = np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)])
         for rot in rotors.rotors:
-            c = w(rot.position)
-            artists += ax.plot(*np.c_[p0, c], color="0.35", lw=2, alpha=alpha)
-            ring = np.array([rot.position + rot.radius * np.array([np.cos(a), np.sin(a), 0.0]) for a in ang])
-            artists += ax.plot(*np.array([w(v) for v in ring]).T, color="tab:blue", lw=0.8, alpha=alpha)
+            c = p0 + R @ rot.position
+            out.append((np.c_[p0, c], dict(color="0.35", lw=2, alpha=alpha)))
+            out.append((p0[:, None] + R @ (np.asarray(rot.position)[:, None] + rot.radius * circle),
+                        dict(color="tab:blue", lw=0.8, alpha=alpha)))
     desc = model.description
     for j in desc.joints:
         a = model.frame_pose(j.parent, r)[:3, 3] if j.parent != desc.base else np.zeros(3)
         b = model.frame_pose(j.child, r)[:3, 3]
-        artists += ax.plot(*np.c_[w(a), w(b)], color=color, lw=2.5, alpha=alpha, solid_capstyle="round")
-    artists += ax.plot(*w(np.zeros(3))[:, None], "o", color=color, ms=4, alpha=alpha)
-    return artists
+        out.append((p0[:, None] + R @ np.c_[a, b], dict(color=color, lw=2.5, alpha=alpha, solid_capstyle="round")))
+    out.append((p0[:, None], dict(marker="o", linestyle="", color=color, ms=4, alpha=alpha)))
+    return out
+
+
+def draw_vehicle(ax, model, p0, R, r, color="k", alpha=1.0):
+    """Draw the vehicle's lines (:func:`vehicle_lines`) on 3-D axes ``ax``; returns the artists."""
+    return [ax.plot(*pts, **style)[0] for pts, style in vehicle_lines(model, p0, R, r, color, alpha)]
 
 
 def _setup(ax, result: Result):
@@ -132,19 +139,21 @@ def write_animation(model, result: Result, path, fps: int = 12, seconds_per_seco
     canvas = fig.canvas
     canvas.draw()  # the still part, and the projection the vehicle's lines use
     background = canvas.copy_from_bbox(fig.bbox)
-    frames = []
+    frames, drawn = [], []
     for i, k in enumerate(ks):
         canvas.restore_region(background)
         p0, R, r = vehicle_pose(model, result, k)
-        drawn = draw_vehicle(ax, model, p0, R, r)
+        if drawn:  # the same lines, moved
+            for line, (pts, _) in zip(drawn, vehicle_lines(model, p0, R, r)):
+                line.set_data_3d(*pts)
+        else:
+            drawn = draw_vehicle(ax, model, p0, R, r)
         label.set_text(f"t = {t[k]:.2f} s")
         for a in [*drawn, label]:
             ax.draw_artist(a)
         # opaque: RGB quantizes to the GIF's palette better than RGBA (as matplotlib's PillowWriter does)
         frames.append(Image.frombuffer("RGBA", canvas.get_width_height(), bytes(canvas.buffer_rgba()), "raw", "RGBA", 0, 1)
                       .convert("RGB"))
-        for a in drawn:
-            a.remove()
         if progress:
             progress(i + 1, len(ks))
     with atomic_path(path) as tmp:
