@@ -28,10 +28,11 @@ def test_bad_held_values_are_refused_naming_the_reference():
         Hold([0.0, 0.0], "joints").expr(ca.SX.sym("t"), ca.SX.sym("P", 2, 2))
 
 
-def test_a_law_on_a_hold_equals_the_law_on_a_spline_through_equal_points_with_fewer_operations():
+@pytest.mark.parametrize("kind", ["geometric", "euler"])
+def test_a_law_on_a_hold_equals_the_law_on_a_spline_through_equal_points_with_fewer_operations(kind):
     """The jet of a Hold is its value alone (its derivatives are zeros in the law, not inputs);
-    the geometric law built on it gives the outputs of the law on a minimum-snap spline through
-    two equal points (whose derivatives are zero up to round-off) and has fewer operations."""
+    the law built on it gives the outputs of the law on a minimum-snap spline through two equal
+    points (whose derivatives are zero up to round-off) and has fewer operations."""
     from aeromanip.control import make_controller
     from aeromanip.control.core import Reference, ReferenceJet
     from aeromanip.model.presets import hexrotor_arm
@@ -45,7 +46,7 @@ def test_a_law_on_a_hold_equals_the_law_on_a_spline_through_equal_points_with_fe
     jet = ReferenceJet(held)
     assert jet.symbol.numel() == ReferenceJet(spline).symbol.numel() - 2  # the yaw's two derivatives
     np.testing.assert_array_equal(jet.part(np.zeros(jet.symbol.numel()), "yaw", 2), [0.0])
-    a, b = (make_controller(model, ref, "geometric", "cay") for ref in (held, spline))
+    a, b = (make_controller(model, ref, kind, "cay") for ref in (held, spline))
     assert a.jet_law.n_instructions() < b.jet_law.n_instructions()
     rng = np.random.default_rng(5)
     for t in (0.3, 0.9, 1.6):
