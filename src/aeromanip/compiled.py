@@ -47,7 +47,7 @@ from importlib.metadata import version
 
 CACHE_ENV = "AEROMANIP_CACHE_DIR"
 COMPILE_ENV = "AEROMANIP_COMPILE"
-# -O1: as fast as -O2 on these straight-line bodies in a randomized A/B, compiling ~40 % quicker; no FMA
+# -O1: as fast as -O2 on these straight-line bodies in a randomized A/B, and -O2 compiles ~40 % longer; no FMA
 # contraction (which gcc does from -O2 on with NATIVE): the same results with NATIVE as without
 CFLAGS = ["-O1", "-ffp-contract=off", "-fPIC", "-shared"]
 NATIVE = "-march=native"
