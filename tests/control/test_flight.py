@@ -166,6 +166,20 @@ def test_state_helpers_and_the_plant_state_vector(hexrotor):
         fc.step(0.0, State([0, 0, 0], [1, 0, 0, 0], [0, 0, 0], [0, 0, 0], [0.0], [0.0]))
 
 
+def test_the_law_vector_is_the_laws_outputs_at_the_measured_state(hexrotor):
+    """FlightController.law_vector after a step: every output of controller.law at that state,
+    lift and observer state, column-major and stacked in the law's order."""
+    fc = FlightController.from_model(hexrotor, hold_reference(hexrotor.n), 0.001, estimate=("force",))
+    s = State([0.02, -0.01, 0.03], quat_about_y(0.05), [0.1, 0, 0], [0, 0.2, 0], [0.1, -0.1], [0.0, 0.3])
+    fc.step(0.0, s)
+    fc.step(0.001, s)
+    u, u_dot, *obs = fc.last_state
+    c = fc.controller
+    expected = np.concatenate([np.ravel(o, order="F") for o in c.law(0.001, s.to_vector(), u, u_dot, c.reference.values, obs)])
+    np.testing.assert_allclose(fc.law_vector, expected, rtol=1e-12, atol=1e-12)
+    assert fc.law_vector.size == sum(c.law.nnz_out(i) for i in range(c.law.n_out()))
+
+
 def test_rotor_speeds_are_the_allocation_of_the_command(write_scenario):
     text = (TRACK.read_text().replace("duration = 4.0", "duration = 0.05") + "\n[actuators]\ntime_constant = 0.0\n")
     scenario = aeromanip.load_scenario(write_scenario(text))

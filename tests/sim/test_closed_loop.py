@@ -88,3 +88,29 @@ def test_a_second_simulation_with_other_offsets_builds_nothing(monkeypatch):
     res = aeromanip.simulate(other)
     assert made == []
     assert res.data["com_x"][0] == pytest.approx(res.data["com_ref_x"][0] + 0.05, abs=1e-12)
+
+
+@pytest.mark.parametrize("rotors", [False, True], ids=["lift", "Y6 rotors"])
+def test_record_from_the_laws_outputs_is_the_loops_own_record(rotors):
+    """ClosedLoop.record (what the MuJoCo engine records each period) at a loop state of a held
+    run, from the law's outputs there stacked as FlightController.law_vector gives them, equals
+    the compiled loop's own record of that sample."""
+    from aeromanip.experiment import ActuatorSpec
+
+    sc = dataclasses.replace(load_scenario(TRACK), duration=0.3, control_dt=0.002,
+                             actuators=ActuatorSpec(time_constant=0.02) if rotors else None)
+    exp = build(sc)
+    loop, c = exp.loop, exp.controller
+    jets, fill = loop._jet_feed(c.reference.values[None, :], None)
+    fill(0)
+    X_all, rec = (np.array(a) for a in loop._chunk().call([loop.loop_state(exp.initial_state()),
+                                                            np.arange(loop.chunk) * loop.period, *[j.T for j in jets]]))
+    nx, nz = loop.nx, loop.nx + 2 + loop.nv
+    for k in (0, 17, 90):
+        X = X_all[:, k - 1] if k else loop.loop_state(exp.initial_state())  # the state at sample k
+        t = k * loop.period
+        law = np.concatenate([np.ravel(o, order="F") for o in c.law(t, X[:nx], X[nx], X[nx + 1], c.reference.values,
+                                                                   X[nz : nz + loop.nobs])])
+        got = np.array(loop.record(X, t, law, c.reference.values)).ravel()
+        np.testing.assert_allclose(got, rec[:, k], rtol=1e-12, atol=1e-12, err_msg=f"sample {k}")
+    assert rotors == ("saturated" in loop.names)

@@ -192,7 +192,7 @@ class Command:
 def step_function(controller: Controller, period: float, rotors: RotorLayout | None = None):
     """CasADi function of one packed vector ``(t, State fields in their order, u, u_dot, obs,
     reference values)`` to one packed vector ``(tau, rotor_speeds, next, ok, margins, values,
-    obs_start, estimates)``, and the slices of that output by name.
+    obs_start, estimates, law)``, and the slices of that output by name.
 
     ``tau = (tau_R, tau_r)`` and ``u_ddot`` come from the law at the state; rotor speeds are
     ``rotors.f_allocate(u, tau_R)`` (none without rotors); ``next`` is the controller's state
@@ -200,7 +200,8 @@ def step_function(controller: Controller, period: float, rotors: RotorLayout | N
     ``(u + h u_dot + h^2/2 u_ddot, u_dot + h u_ddot)`` (what RK4 gives for a held input), and the
     observers by one step of their rate with the lift and torques the plant gets (the rotors'
     when there are rotors); ``ok`` is 1 when every check's margin is > 0; ``obs_start`` the
-    observer states that give zero estimates at this state (docs/ESTIMATION.md).
+    observer states that give zero estimates at this state (docs/ESTIMATION.md); ``law`` all the
+    law's outputs, stacked in their order.
     """
     n, h = controller.model.n, float(period)
     t, p, q, v, w = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("q", 4), ca.SX.sym("v", 3), ca.SX.sym("w", 3)
@@ -209,7 +210,8 @@ def step_function(controller: Controller, period: float, rotors: RotorLayout | N
     P = controller.reference.symbol
     R = rot_from_quat(q / ca.norm_2(q))
     x = StateLayout(n).join(p, R, r, ca.vertcat(w, R.T @ v, rdot))
-    law = dict(zip(controller.law.name_out(), controller.law(t, x, u, udot, P, obs)))
+    law_out = controller.law(t, x, u, udot, P, obs)
+    law = dict(zip(controller.law.name_out(), law_out))
     uddot, tau, margins = law["uddot"], law["tau"], law["margins"]
     if rotors is not None:
         speeds, _, wrench, _ = rotors.f_allocate(u, tau[:3])
@@ -226,6 +228,7 @@ def step_function(controller: Controller, period: float, rotors: RotorLayout | N
         "values": law["values"],
         "obs_start": controller.observer_start(x),
         "estimates": law["estimates"],
+        "law": ca.vertcat(*[ca.vec(o) for o in law_out]),
     }
     ends = np.cumsum([0] + [e.numel() for e in outs.values()])
     fn = ca.Function("flight_step", [ca.vertcat(t, p, q, v, w, r, rdot, u, udot, obs, P)], [ca.vertcat(*outs.values())],
@@ -264,7 +267,7 @@ class FlightController:
         self._next, self._ok = at["next"], at["ok"].start
         self._margins, self._values = out[at["margins"]], out[at["values"]]
         self._obs, self._obs_start = slice(16 + 2 * n, 16 + 2 * n + nobs), at["obs_start"]
-        self._estimates = out[at["estimates"]]
+        self._estimates, self._law = out[at["estimates"]], out[at["law"]]
         self._last = np.zeros(2 + nobs)
         self.reset()
 
@@ -295,6 +298,13 @@ class FlightController:
     def estimates(self) -> dict[str, float]:
         """The disturbance estimates of the last step (see ``controller.estimate_names``)."""
         return dict(zip(self.controller.estimate_names, self._estimates.tolist()))
+
+    @property
+    def law_vector(self) -> np.ndarray:
+        """The law's outputs at the last step, ``controller.law``'s (LAW_OUTPUTS: u_ddot, tau, V,
+        Vdot_design, ...) each column-major, stacked: a view, overwritten by the next step (what
+        :meth:`aeromanip.sim.closed_loop.ClosedLoop.record` takes to record a step)."""
+        return self._law
 
     @property
     def last_state(self) -> np.ndarray:

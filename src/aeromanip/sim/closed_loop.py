@@ -207,8 +207,9 @@ class ClosedLoop:
     ``record_dt`` (a whole multiple of the control period, default the period) is the interval of
     the recorded samples (noise needs a record every period). With a tip axis reference,
     ``tool_axis`` (a unit vector in the tip frame) records the tool's axis and its error.
-    ``channels`` lists what a run records; ``record(X, t, ref[, noise])`` computes them at a loop
-    state and the reference's waypoint values ``ref``.
+    ``channels`` lists what a run records; ``record(X, t, law, ref)`` computes them at a loop
+    state from the law's outputs there (as a flight controller stepping another plant has them)
+    and the reference's waypoint values ``ref``.
 
     ``step(X, t, jet, [jet_half, jet_end,] [noise])`` is one control period from X at time t,
     with the reference jets (:attr:`Controller.jet`) at the times the law is evaluated: t, and with
@@ -310,10 +311,7 @@ class ClosedLoop:
             # controller's command to an external plant); u itself is integrated on
             wrench, v_cmd = lift_wrench(u, tau[:3]), None
             if actuators is not None:
-                v_cmd, _, wrench, stage = actuators.layout.f_allocate(u, tau[:3])
-                rotor = [actuators.names, X[nx + 2 : nx + 2 + nv] if lag else v_cmd, stage > 1]
-                if lag:
-                    wrench = actuators.layout.f_wrench(X[nx + 2 : nx + 2 + nv])
+                v_cmd, wrench, rotor = self._allocated(X, u, tau[:3])
             z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta)
             z = ca.vertcat(z, controller.observer_step(x_seen, wrench[5], wrench[:3], tau[3:], out0[LOSSES], obs, self.period))
         stop = ca.logic_or(halted > 0, ca.mmin(out0[MARGINS]) <= 0)
@@ -323,11 +321,33 @@ class ClosedLoop:
         extra, extra_names = ([noise], ["noise"]) if noisy else ([], [])
         step = ca.Function("loop_step", [X, t, *jets, *extra], [X_next, rec], ["X", "t", *jet_names, *extra_names],
                            ["X_next", "rec"], {"cse": True})
-        P = controller.reference.symbol
-        at = ca.Function("record_at_jet", [X, t, jets[0], *extra], [rec], {"cse": True})
-        record = ca.Function("record", [X, t, P, *extra], [at(X, t, controller.jet(t, P), *extra)],
-                             ["X", "t", "ref", *extra_names], ["rec"], {"cse": True})
-        return step, record, [c for c, _ in rows]
+        return step, self._record_of_law(X, t, theta), [c for c, _ in rows]
+
+    def _allocated(self, X, u, tau_R):
+        """(v_cmd, wrench, rotor rows) of the actuators at loop state X for lift u (N) and base
+        torque tau_R (N m): the commanded rotor variables, the wrench the rotors produce (the
+        motors' own lagging state's, when they lag) and what the records show of them (names,
+        rotor variables, saturated)."""
+        layout, nx, nv = self.actuators.layout, self.nx, self.nv
+        v_cmd, _, wrench, stage = layout.f_allocate(u, tau_R)
+        v = X[nx + 2 : nx + 2 + nv] if nv else v_cmd
+        return v_cmd, layout.f_wrench(v) if nv else wrench, [self.actuators.names, v, stage > 1]
+
+    def _record_of_law(self, X, t, theta) -> ca.Function:
+        """(X, t, law, ref) -> the record at loop state X and time t from the law's outputs there
+        (``law``: LAW_OUTPUTS stacked, as :attr:`aeromanip.FlightController.law_vector` gives them;
+        with actuators the rotors as the held loop allocates them) and the waypoint values ``ref``."""
+        controller, nx = self.controller, self.nx
+        law = controller.law
+        L = ca.SX.sym("law", sum(law.nnz_out(i) for i in range(law.n_out())))
+        out = [ca.reshape(o, law.size_out(i)) for i, o in
+               enumerate(ca.vertsplit(L, np.cumsum([0] + [law.nnz_out(i) for i in range(law.n_out())]).tolist()))]
+        u, P = X[nx], controller.reference.symbol
+        rotor = [] if self.actuators is None else self._allocated(X, u, out[TAU][:3])[2]
+        rows = _channels(controller, self.tip_frame, t, X[:nx], u, out, rotor, controller.jet(t, P), self.plant, theta,
+                         self.tool_axis)
+        return ca.Function("record", [X, t, L, P], [ca.vertcat(*[e for _, e in rows])], ["X", "t", "law", "ref"], ["rec"],
+                           {"cse": True})
 
     def _hold(self, after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta):
         """The state after one control period of dt steps with the law's outputs (and the plant's

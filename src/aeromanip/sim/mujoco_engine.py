@@ -13,7 +13,8 @@ Every control period the loop reads the state, adds the sensors' noise, asks
 :class:`aeromanip.FlightController` for the command and holds it over the period: the lift along
 the current base z at the base origin, the base torque, the joint torques, and the wind (world
 frame) at the base origin. The records are the compiled closed loop's channels
-(:meth:`ClosedLoop.record`) at MuJoCo's state, so both engines give the same :class:`Result`.
+(:meth:`ClosedLoop.record`) at MuJoCo's state from the law's outputs the flight controller acted
+on, so both engines give the same :class:`Result`.
 """
 
 from __future__ import annotations
@@ -103,7 +104,7 @@ class MujocoPlant:
         self._record = None
 
     def _recorder(self, loop: ClosedLoop) -> BufferedCall:
-        """``loop.record`` of one packed vector (X, t, reference values, noise), compiled once."""
+        """``loop.record`` of one packed vector (X, t, the law's outputs, reference values), compiled once."""
         if self._record is None:
             v = ca.SX.sym("v", loop.record.nnz_in())
             sizes = np.cumsum([0] + [loop.record.nnz_in(i) for i in range(loop.record.n_in())]).tolist()
@@ -137,10 +138,10 @@ class MujocoPlant:
         d.qvel[:3], d.qvel[3:6], d.qvel[jv] = R @ xi[3:6], xi[0:3], xi[6:]
         flight.reset()
         Rm, force, wall = np.empty(9), np.zeros(m.nv), time.perf_counter()
-        # the recorder's input (X, t, ref, noise) and the measurement's (x, noise), written in place
-        nX, nx = X.size, loop.nx
+        # the recorder's input (X, t, law, ref) and the measurement's (x, noise), written in place
+        nX, nx, nlaw = X.size, loop.nx, flight.law_vector.size
         rin = rec_fn.inp
-        rin[:nX], rin[nX + 1 : nX + 1 + ref.size] = X, ref  # the loop state's flag and plant parameters stay
+        rin[:nX], rin[nX + 1 + nlaw :] = X, ref  # the loop state's flag and plant parameters stay
         x = rin[:nx]  # the plant state, a view of the recorder's input
         with mujoco_warnings() as warned:
             for k in range(periods):
@@ -158,7 +159,7 @@ class MujocoPlant:
                 cmd = flight.step(t, state)
                 rin[nx : nz + loop.nobs] = flight.last_state
                 if k % every == 0:
-                    rin[nX], rin[nX + 1 + ref.size :] = t, noise[k]
+                    rin[nX], rin[nX + 1 : nX + 1 + nlaw] = t, flight.law_vector
                     rec_fn.call()
                     rec[k // every] = rec_fn.out
                 if k == periods - 1:
