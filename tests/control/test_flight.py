@@ -175,7 +175,7 @@ def test_the_law_vector_is_the_laws_outputs_at_the_measured_state(hexrotor):
     fc.step(0.001, s)
     u, u_dot, *obs = fc.last_state
     c = fc.controller
-    expected = np.concatenate([np.ravel(o, order="F") for o in c.law(0.001, s.to_vector(), u, u_dot, c.reference.values, obs)])
+    expected = np.concatenate([np.array(o).ravel(order="F") for o in c.law(0.001, s.to_vector(), u, u_dot, c.reference.values, obs)])
     np.testing.assert_allclose(fc.law_vector, expected, rtol=1e-12, atol=1e-12)
     assert fc.law_vector.size == sum(c.law.nnz_out(i) for i in range(c.law.n_out()))
 
