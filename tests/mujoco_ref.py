@@ -1,7 +1,13 @@
 """MuJoCo's model of a URDF with a free base, set up to match our plant (shared by the tests)."""
 
+import casadi as ca
 import mujoco
 import numpy as np
+
+from aeromanip.lie import quat_from_rot
+
+_Rs = ca.SX.sym("R", 3, 3)
+_quat = ca.Function("quat", [_Rs], [quat_from_rot(_Rs)])
 
 
 def mj_setup(path, model, dt=1e-3):
@@ -23,3 +29,14 @@ def mj_setup(path, model, dt=1e-3):
     jq = np.array([m.jnt_qposadr[m.joint(n).id] for n in model.joint_names])
     jv = np.array([m.jnt_dofadr[m.joint(n).id] for n in model.joint_names])
     return m, d, jq, jv
+
+
+def set_state(m, d, jq, jv, p0, R, r, xi):
+    """MuJoCo's state ``d`` of our plant state (p0, R, r, xi = (omega0, v0, r_dot)): the free
+    joint's world-frame linear velocity of the body origin and local angular velocity."""
+    d.qpos[:3] = p0
+    d.qpos[3:7] = np.array(_quat(R)).ravel()
+    d.qpos[jq] = r
+    d.qvel[:3] = R @ xi[3:6]  # MuJoCo: world-frame linear velocity of the body origin
+    d.qvel[3:6] = xi[0:3]  # local angular velocity
+    d.qvel[jv] = xi[6:]

@@ -14,7 +14,7 @@ import pytest
 
 from aeromanip import ModelError, load_mjcf, load_model, load_urdf
 
-from test_reference_mujoco import set_state
+from mujoco_ref import set_state
 
 DATA = Path(__file__).parents[1] / "data"
 MJCF = DATA / "mjcf"

@@ -3,23 +3,8 @@
 import mujoco
 import numpy as np
 
-from aeromanip.lie import quat_from_rot
 from aeromanip.sim.plant import StateLayout, simulate_plant
-from mujoco_ref import mj_setup
-
-import casadi as ca
-
-_Rs = ca.SX.sym("R", 3, 3)
-_quat = ca.Function("quat", [_Rs], [quat_from_rot(_Rs)])
-
-
-def set_state(m, d, jq, jv, p0, R, r, xi):
-    d.qpos[:3] = p0
-    d.qpos[3:7] = np.array(_quat(R)).ravel()
-    d.qpos[jq] = r
-    d.qvel[:3] = R @ xi[3:6]  # MuJoCo: world-frame linear velocity of the body origin
-    d.qvel[3:6] = xi[0:3]  # local angular velocity
-    d.qvel[jv] = xi[6:]
+from mujoco_ref import mj_setup, set_state
 
 
 def test_free_flight_accelerations_match_mujoco(test_urdf):

@@ -227,7 +227,7 @@ def test_thrust_only_rotors_record_thrusts_equal_to_the_speed_rotors_run(tmp_pat
 def test_fast_path_gives_the_enumeration_result(name):
     """The minimum-norm fast path (taken when the request is within the limits) and the conditional
     enumeration give exactly what the enumeration alone gives, saturated or not."""
-    from test_tilted import tilted
+    from tilted_ref import tilted
 
     lay = tilted() if name == "tilted" else layout(name)
     f = lay.f_allocate

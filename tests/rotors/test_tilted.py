@@ -10,21 +10,10 @@ from scipy.optimize import linprog, minimize
 from aeromanip.lie import rot_from_quat
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
 from aeromanip.experiment import ScenarioError, build, load_scenario
+from tilted_ref import KM, KT, L, TILT, tilted
 
-KT, KM, L, TILT = 1.2e-5, 1.5e-7, 0.25, np.radians(20.0)
 URDF = Path(__file__).parents[1] / "data" / "tilted_hex_arm.urdf"
 KEPT = [5, 0, 1, 3, 4]  # wrench rows u (f_z), tau_x, tau_y, f_x, f_y
-
-
-def tilted(k=6):
-    """k rotors at L on 2 pi/k steps, each tilted about its arm by +-TILT alternately, spins alternating."""
-    rotors = []
-    for i in range(k):
-        phi, alpha = 2 * np.pi * i / k, TILT * (-1) ** i
-        tangential = np.array([-np.sin(phi), np.cos(phi), 0.0])
-        axis = np.cos(alpha) * np.array([0.0, 0.0, 1.0]) - np.sin(alpha) * tangential
-        rotors.append(Rotor(L * np.array([np.cos(phi), np.sin(phi), 0.0]), axis, -(-1) ** i, KT, KM, 100.0, 1000.0))
-    return RotorLayout(tuple(rotors))
 
 
 def by_priority(lay, u, tau):
