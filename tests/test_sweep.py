@@ -188,3 +188,35 @@ def test_gaussian_offsets_spread_around_the_scenarios_initial_offsets():
         assert a.shape == (runs, np.size(value))
         assert np.all(np.abs(a.mean(axis=0) - value) < 5 * sigma / np.sqrt(runs)), key
         assert np.all(np.abs(a.std(axis=0) / sigma - 1) < 5 / np.sqrt(2 * runs)), key
+
+
+def test_an_initial_spin_leaves_mujocos_system_com_at_rest_on_a_published_arm():
+    """On the published 5-joint Hextilt arm, MuJoCo (an independent model of the file) finds the
+    vehicle's CoM at rest at the initial state an [initial] omega_offset gives, the base turning
+    at that rate; flown on the MuJoCo engine the spin is taken out and the CoM tracks."""
+    import mujoco
+    from hextilt_plant import scenario
+    from mujoco_ref import set_state
+
+    from aeromanip.model.state import StateLayout
+
+    spin = (0.5, -0.4, 0.8)
+    sc = scenario("mujoco", estimate=())
+    sc = replace(sc, initial=InitialSpec(omega_offset=spin))
+    exp = build(sc)
+    model = exp.model
+    p0, R, r, xi = StateLayout(model.n).split(exp.initial_state())
+    _, m, jq, jv = exp.mujoco.models[0]  # MuJoCo's model of the file as the engine compiles it (meshes dropped)
+    d = mujoco.MjData(m)
+    set_state(m, d, jq, jv, p0, R, r, xi)
+    mujoco.mj_forward(m, d)
+    mujoco.mj_subtreeVel(m, d)
+    base = m.body(exp.model.description.base).id
+    # the whole vehicle's CoM velocity: zero at our CoM, so at MuJoCo's (1.3e-7 m off: it takes the
+    # file's rpy = 1.5708 literally where our loader reads pi/2) the spin's velocity of that offset
+    com = p0 + R @ model.com(r)
+    assert np.abs(d.subtree_com[base] - com).max() < 1e-6
+    np.testing.assert_allclose(d.subtree_linvel[base], np.cross(R @ np.array(spin), d.subtree_com[base] - com), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(d.qvel[3:6], spin, rtol=0, atol=0)
+    res = exp.run()
+    assert res.summary["final_com_error_m"] < 1e-4 and abs(res.data["omega_z"][-1]) < 1e-3
