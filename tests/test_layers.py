@@ -15,7 +15,7 @@ LAYERS = [
     {"errors", "io", "compiled", "lie", "reference"},
     {"model", "rotors"},
     {"dynamics"},
-    {"control"},
+    {"control", "px4"},
     {"sim"},
     {"sweep", "codegen", "experiment"},
     {"viz"},

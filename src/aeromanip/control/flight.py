@@ -139,6 +139,14 @@ class State:
         q = _quaternion(R)
         return cls(p0, q, R @ xi[3:6], xi[0:3], r, xi[6:])
 
+    @classmethod
+    def from_px4(cls, odometry, joints=(), joint_rates=()) -> "State":
+        """The state of a PX4 ``VehicleOdometry`` (NED, FRD) and the joints: see
+        :func:`aeromanip.px4.state_from_px4`."""
+        from aeromanip.px4 import state_from_px4
+
+        return state_from_px4(odometry, joints, joint_rates)
+
     def to_vector(self) -> np.ndarray:
         """The plant state vector ``x = (p0, vec(R), r, xi)``, ``xi = (omega0, v0, r_dot)`` with v0 in the base frame."""
         R = self.rotation
@@ -183,6 +191,17 @@ class Command:
                         ("rotor_speeds", None if rotor_speeds is None else rotor_speeds.copy())):
             object.__setattr__(cmd, name, v)
         return cmd
+
+    def to_px4(self, vehicle):
+        """PX4's normalized offboard setpoints (thrust and torque, FRD; with rotors the motor
+        commands) of this command on ``vehicle``, an :class:`aeromanip.px4.Px4Vehicle`: see its
+        :meth:`~aeromanip.px4.Px4Vehicle.setpoint`."""
+        from aeromanip.px4 import Px4Vehicle
+
+        if not isinstance(vehicle, Px4Vehicle):
+            raise ArgumentError(f"vehicle: expected an aeromanip.px4.Px4Vehicle (max thrust and torque), "
+                                f"got {type(vehicle).__name__}")
+        return vehicle.setpoint(self)
 
     def to_vector(self) -> np.ndarray:
         """The plant input ``w = (u, tau_R, tau_r)`` (see :mod:`aeromanip.sim.plant`)."""
