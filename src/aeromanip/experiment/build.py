@@ -11,18 +11,18 @@ from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass, replace
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from aeromanip.control import Controller, GainError, Gains, Reference, make_controller
-from aeromanip.control.core import target_fn
+from aeromanip.control.core import JET_ORDERS, ReferenceJet, target_fn
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.control.tipik import TipAxisError, TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
-from aeromanip.errors import ArgumentError, SimulationError
+from aeromanip.errors import ArgumentError, SimulationError, numbers
 from aeromanip.experiment.checks import check_times, likely_cause, step_stability
 from aeromanip.experiment.spec import (
     SENSOR_KEYS, ActuatorSpec, InitialSpec, ModelSpec, PlantSpec, Samples, Scenario, ScenarioError,
@@ -163,6 +163,26 @@ class Experiment:
         com, rpy, joint = self.offsets(initial)
         ref = self.reference.values if reference_values is None else reference_values
         return np.array(self.initial_state_fn(com, rpy, joint, np.array(initial.omega_offset), ref)).ravel()
+
+    def reference_at(self, t, order: int = 0, reference_values=None) -> dict[str, np.ndarray]:
+        """The reference at time ``t`` (s), or its ``order``-th time derivative: ``{"com": (3,)
+        world m, "yaw": (1,) rad, "joints": (n,) rad[, "tip": (3,) world m[, "tip_axis": (3,)]]}``
+        (per s^order), from the splines the law tracks, with the scenario's waypoint values or
+        ``reference_values``. A spline's derivatives are given to the order the laws use (4 for
+        the CoM, 2 for the others); a spline is left out beyond its order."""
+        t = float(numbers(t, "reference_at: t", size=1))
+        if isinstance(order, bool) or not isinstance(order, int) or not 0 <= order <= max(JET_ORDERS.values()):
+            raise ArgumentError(f"reference_at: order must be an integer from 0 to {max(JET_ORDERS.values())}, got {order!r}")
+        values = self.reference.values if reference_values is None else numbers(
+            reference_values, "reference_at: reference_values", size=self.reference.values.size)
+        jet, fn = self._jet
+        at = np.array(fn(t, values)).ravel()
+        return {name: np.array(jet.part(at, name, order)).ravel() for name in jet.symbols if order <= JET_ORDERS[name]}
+
+    @cached_property
+    def _jet(self) -> tuple[ReferenceJet, ca.Function]:
+        jet = ReferenceJet(self.reference)
+        return jet, jet.function()
 
     def run(self, initial: InitialSpec | None = None, reference_values=None) -> Result:
         """Simulate from ``initial`` (default the scenario's), optionally with other waypoint values
