@@ -79,7 +79,9 @@ def _actuators(spec: ActuatorSpec, model: Model, fail) -> Actuators:
                     position = np.array(rs.position)
                 if abs(np.linalg.norm(axis) - 1) > 1e-9:
                     axis = axis / np.linalg.norm(axis)
-                rotors.append(Rotor(position, axis, rs.spin, rs.kt, rs.km, rs.min_speed, rs.max_speed, rs.radius))
+                rotors.append(Rotor.from_thrust(position, axis, rs.torque_per_thrust, rs.min_thrust, rs.max_thrust, rs.radius)
+                              if rs.thrust_only else
+                              Rotor(position, axis, rs.spin, rs.kt, rs.km, rs.min_speed, rs.max_speed, rs.radius))
             layout = RotorLayout(tuple(rotors))
         elif isinstance(spec.layout, RotorLayout):
             layout = spec.layout

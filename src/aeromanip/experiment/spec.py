@@ -289,29 +289,61 @@ class InitialSpec:
 @dataclass(frozen=True)
 class RotorSpec:
     """One rotor: ``position`` (m, base frame) or a model ``frame`` (its origin at r = 0), thrust
-    ``axis`` (base frame, or in the frame's coordinates; default its z), spin (+1 counter-clockwise),
-    kt (N/(rad/s)^2), km (N m/(rad/s)^2), speed limits (rad/s), propeller radius (m)."""
+    ``axis`` (base frame, or in the frame's coordinates; default its z), propeller radius (m), and
+    either its speed model: spin (+1 counter-clockwise), kt (N/(rad/s)^2), km (N m/(rad/s)^2),
+    speed limits (rad/s); or only its thrust: ``min_thrust``, ``max_thrust`` (N) and the signed
+    drag torque about the axis per newton, ``torque_per_thrust`` (N m/N), as
+    :meth:`aeromanip.rotors.Rotor.from_thrust`."""
 
-    spin: int
-    kt: float
-    km: float
-    min_speed: float
-    max_speed: float
+    spin: int | None = None
+    kt: float | None = None
+    km: float | None = None
+    min_speed: float | None = None
+    max_speed: float | None = None
     position: Vec | None = None
     frame: str | None = None
     axis: Vec | None = None
     radius: float = 0.0
+    min_thrust: float | None = None
+    max_thrust: float | None = None
+    torque_per_thrust: float | None = None
+
+    SPEED_KEYS = ("spin", "kt", "km", "min_speed", "max_speed")
+    THRUST_KEYS = ("min_thrust", "max_thrust", "torque_per_thrust")
+
+    @property
+    def thrust_only(self) -> bool:
+        """True for a rotor known only by thrust."""
+        return any(getattr(self, k) is not None for k in self.THRUST_KEYS)
 
     def checked(self, key: str) -> "RotorSpec":
         if (self.position is None) == (self.frame is None):
             _fail(key, "give frame or position, not both" if self.position is not None else "missing key position (or frame)")
         if self.frame is not None:
             text(self.frame, f"{key}.frame")
+        given = [k for k in self.SPEED_KEYS if getattr(self, k) is not None]
+        if self.thrust_only and given:
+            _fail(key, f"give the speed model ({', '.join(self.SPEED_KEYS)}) or the thrust model "
+                       f"({', '.join(self.THRUST_KEYS)}), not both (got {', '.join(given)} with a thrust key)")
+        needed = self.THRUST_KEYS if self.thrust_only else self.SPEED_KEYS
+        for k in needed:
+            if getattr(self, k) is None:
+                _fail(f"{key}.{k}", "missing key" + ("" if self.thrust_only else
+                                                      f" (or a thrust-only rotor: {', '.join(self.THRUST_KEYS)})"))
+        where = dict(position=None if self.position is None else vector(self.position, f"{key}.position", 3),
+                     frame=self.frame, axis=None if self.axis is None else vector(self.axis, f"{key}.axis", 3),
+                     radius=number(self.radius, f"{key}.radius", minimum=0.0))
+        if self.thrust_only:
+            low = number(self.min_thrust, f"{key}.min_thrust", minimum=0.0)
+            high = number(self.max_thrust, f"{key}.max_thrust", positive=True)
+            if high <= low:
+                _fail(f"{key}.max_thrust", f"must be more than min_thrust ({low} N), got {high}")
+            return RotorSpec(**where, min_thrust=low, max_thrust=high,
+                             torque_per_thrust=number(self.torque_per_thrust, f"{key}.torque_per_thrust"))
         return RotorSpec(
             integer(self.spin, f"{key}.spin", (1, -1)), number(self.kt, f"{key}.kt", positive=True), number(self.km, f"{key}.km", minimum=0.0),
             number(self.min_speed, f"{key}.min_speed", minimum=0.0), number(self.max_speed, f"{key}.max_speed", positive=True),
-            None if self.position is None else vector(self.position, f"{key}.position", 3), self.frame,
-            None if self.axis is None else vector(self.axis, f"{key}.axis", 3), number(self.radius, f"{key}.radius", minimum=0.0),
+            **where,
         )
 
 

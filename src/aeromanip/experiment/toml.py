@@ -29,7 +29,8 @@ _SECTIONS = {
 }
 _WIND_KEYS = {"force", "turbulence", "drag", "seed"}
 _PAYLOAD_KEYS = {"frame", "mass", "time"}
-_ROTOR_KEYS = {"position", "frame", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius"}
+_ROTOR_KEYS = {"position", "frame", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius",
+               "min_thrust", "max_thrust", "torque_per_thrust"}
 
 
 def _table(data: dict, name: str, known: set[str]) -> dict:
@@ -115,8 +116,7 @@ def _tables(value, key: str, known, required) -> list[dict]:
 def _actuators(sec: dict) -> ActuatorSpec:
     rotors = sec.get("rotors")
     if rotors is not None:
-        rotors = tuple(RotorSpec(**r) for r in _tables(rotors, "actuators.rotors", _ROTOR_KEYS,
-                                                        ("spin", "kt", "km", "min_speed", "max_speed")))
+        rotors = tuple(RotorSpec(**r) for r in _tables(rotors, "actuators.rotors", _ROTOR_KEYS, ()))
     return ActuatorSpec(**{**sec, "rotors": rotors})
 
 
