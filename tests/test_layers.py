@@ -12,7 +12,7 @@ SRC = Path(__file__).parents[1] / "src" / "aeromanip"
 
 # lowest first; a module may import from its own layer and the ones before it
 LAYERS = [
-    {"errors", "io", "compiled", "lie", "reference"},
+    {"errors", "io", "compiled", "lie", "reference", "vocabulary"},
     {"model", "rotors"},
     {"dynamics"},
     {"control", "px4"},
@@ -52,6 +52,11 @@ def test_imports_point_down(path):
     if here not in LAYERS[-1]:  # the package root re-exports every layer
         up += [m for m in imports(path) if m == "aeromanip"]
     assert not up, f"{path.relative_to(SRC)} ({here}, layer {LEVEL[here]}) imports upwards: {up}"
+
+
+def test_the_schema_loads_no_casadi():
+    code = "import sys, aeromanip.experiment.spec, aeromanip.experiment.toml; print('casadi' in sys.modules)"
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "False"
 
 
 @pytest.mark.parametrize("package", ["aeromanip", "aeromanip.lie", "aeromanip.model"])

@@ -43,6 +43,7 @@ _PUBLIC = {
     "ScenarioError": "aeromanip.experiment",
     "Waypoints": "aeromanip.experiment",
     "build": "aeromanip.experiment",
+    "flight_controller": "aeromanip.experiment",
     "load_scenario": "aeromanip.experiment",
     "simulate": "aeromanip.experiment",
     "SimulationError": "aeromanip.errors",

@@ -80,7 +80,7 @@ STABILITY = {
 def test_an_unstable_step_is_refused_with_the_numbers(case, monkeypatch):
     changes, pattern = STABILITY[case]
     made = []
-    monkeypatch.setattr(sys.modules["aeromanip.experiment.build"], "make_controller", lambda *a, **k: made.append(1))
+    monkeypatch.setattr(sys.modules["aeromanip.experiment.builder"], "make_controller", lambda *a, **k: made.append(1))
     with pytest.raises(StabilityError, match=pattern):
         build(dataclasses.replace(SMALL, **changes))
     assert not made  # refused before any symbolic work on the law

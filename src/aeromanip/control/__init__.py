@@ -7,16 +7,15 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from aeromanip.control.core import ESTIMATES, Check, Reference, check_estimate, com_coordinates, has_joint_losses
+from aeromanip.control.core import Check, Reference, check_estimate, com_coordinates, has_joint_losses
 from aeromanip.control.gains import GainError, Gains
 from aeromanip.control.observer import momentum_observer
 from aeromanip.dynamics import euler as ed
 from aeromanip.errors import ArgumentError
 from aeromanip.model import Model
 from aeromanip.model.state import StateLayout
+from aeromanip.vocabulary import ESTIMATES, KINDS, RETRACTIONS
 
-KINDS = ("euler", "geometric")
-RETRACTION_NAMES = ("exp", "cay", "rod2")
 LAW_FIELDS = ["uddot", "tau", "V", "Vdot_design", "com", "com_ref", "joints_ref", "margins", "values"]  # a Law's, as they are
 LAW_OUTPUTS = [*LAW_FIELDS, "obs_rate", "estimates", "attitude_ref", "losses"]
 
@@ -145,8 +144,8 @@ def make_controller(
     p0, R, r, xi_s = L.split(x)
     p, pdot = com_coordinates(model, R, r, xi_s, p0)
     omega, rdot = xi_s[0:3], xi_s[6:]
-    if kind == "geometric" and retraction not in RETRACTION_NAMES:
-        raise ArgumentError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTION_NAMES)})")
+    if kind == "geometric" and retraction not in RETRACTIONS:
+        raise ArgumentError(f"controller.retraction: unknown retraction '{retraction}' (known: {', '.join(RETRACTIONS)})")
     with reference.on_jet() as jet:  # the law (and its targets) see the reference's jet, not its splines
         if kind == "geometric":
             _, sym, law = geometric_law(model, reference, gains, retraction, targets, cross_sign, estimate, joint_losses)
@@ -176,4 +175,4 @@ def make_controller(
     return Controller(kind, retraction, model, reference, gains, f, law.checks, estimate, obs.names, start, rate, jet_fn, jet_law)
 
 
-__all__ = ["Controller", "ESTIMATES", "GainError", "Gains", "KINDS", "RETRACTION_NAMES", "Reference", "make_controller"]
+__all__ = ["Controller", "ESTIMATES", "GainError", "Gains", "KINDS", "RETRACTIONS", "Reference", "make_controller"]

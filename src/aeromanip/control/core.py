@@ -25,6 +25,7 @@ from aeromanip.control.gains import Gains
 from aeromanip.errors import ArgumentError, UnknownName
 from aeromanip.model import Model
 from aeromanip.reference import MinSnap
+from aeromanip.vocabulary import ESTIMATES
 
 E3 = ca.DM([0.0, 0.0, 1.0])
 
@@ -274,7 +275,6 @@ def gather_checks(*groups):
     return [c for c, _, _ in items], ca.vertcat(*[m for _, m, _ in items]), ca.vertcat(*[v for _, _, v in items])
 
 
-ESTIMATES = ("force", "torque")
 
 
 def check_estimate(estimate) -> tuple[str, ...]:

@@ -300,10 +300,9 @@ class FlightController:
 
     @classmethod
     def from_scenario(cls, scenario) -> "FlightController":
-        """The scenario's controller, period (``control_dt``, else ``dt``) and actuators, as built
-        by :func:`aeromanip.build`."""
-        exp = scenario.build()
-        return cls(exp.controller, scenario.period, exp.actuators)
+        """The scenario's flight controller: an alias of :func:`aeromanip.experiment.flight_controller`
+        (the experiment layer builds it; the scenario reaches it through :meth:`Scenario.build`)."""
+        return scenario.build().flight_controller()
 
     def reset(self, t0: float = 0.0) -> None:
         """Start over at hover lift ``u = m g``, ``u_dot = 0``, the observers (if any) at zero

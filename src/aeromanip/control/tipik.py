@@ -91,6 +91,7 @@ from aeromanip.control.geometric import MIN_HEADING_SINE
 from aeromanip.control.tip import TipError
 from aeromanip.dynamics.euler import rot_z
 from aeromanip.model import Model
+from aeromanip.vocabulary import UNIT_TOL
 
 LIMIT_BAND = 0.2  # rad: the limit penalty acts within this distance of a joint limit
 LIMIT_WEIGHT = 10.0  # the penalty at the limit, in units of f (rad^2)
@@ -101,7 +102,6 @@ MAX_RESIDUAL = 1e-8  # |F|_inf above which the IK counts as failed (m, or rad fo
 MIN_SINGULAR = 0.01  # smallest singular value of J relative to the arm's reach (m/rad per m)
 MAX_STEP = 0.5  # rad: largest distance of a solution from its start (planned or predicted) before it counts as a jump
 PLAN_STEP = 0.01  # s: default spacing of the planning samples
-UNIT_TOL = 1e-3  # |norm - 1| accepted for a given unit vector (0.7071 is one); it is normalized
 MIN_AXIS_NORM = 0.5  # of the tip axis spline between unit vectors (before it is normalized)
 MIN_AXIS_BASIS = 0.5  # |k x d| along the planned path: the axis equations' basis (module docstring)
 GENERIC_DIRECTION = np.array([0.3, -0.5, 0.81]) / np.linalg.norm([0.3, -0.5, 0.81])  # k for the rank test

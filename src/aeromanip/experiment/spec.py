@@ -6,24 +6,24 @@ reference=ReferenceSpec(com=Waypoints(...)))``) or read one from TOML
 fields are the schema: SI units, radians, paths relative to ``base_dir``. Lists and arrays given to
 a constructor become tuples, so scenarios compare and hash by content. Every value is checked
 where it enters; a :class:`ScenarioError` names the key (and the file, for one read from TOML).
-:func:`aeromanip.experiment.build` turns a scenario into the runnable pieces.
+:func:`aeromanip.experiment.builder` turns a scenario into the runnable pieces.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from aeromanip.control.tipik import UNIT_TOL
 from aeromanip.errors import Error
-from aeromanip.rotors import RotorLayout
+from aeromanip.vocabulary import ENGINES, ESTIMATES, KINDS, RETRACTIONS, UNIT_TOL
+
+if TYPE_CHECKING:
+    from aeromanip.rotors import RotorLayout
 
 Vec = tuple[float, ...]
-KINDS = ("euler", "geometric")
-RETRACTIONS = ("exp", "cay", "rod2")
-ESTIMATES = ("force", "torque")
 GAIN_NAMES = ("kp", "kd", "eps", "k1", "k2", "ko", "ki", "friction_velocity")
 #: the references and their TOML keys (times, values)
 REFERENCE_KEYS = {"com": ("com_times", "com_points"), "yaw": ("yaw_times", "yaw_values"),
@@ -386,7 +386,6 @@ class ActuatorSpec:
                     _fail(f"actuators.{k}", "applies with actuators.layout only")
 
 
-ENGINES = ("aeromanip", "mujoco")
 
 
 def _per_link(value, key: str, kind: str) -> float | tuple[tuple[str, float | Vec], ...]:
@@ -585,7 +584,7 @@ class Scenario:
         return self.control_dt or self.dt
 
     def build(self):
-        """The runnable pieces (see :func:`aeromanip.experiment.build`)."""
-        from aeromanip.experiment.build import build
+        """The runnable pieces (see :func:`aeromanip.experiment.builder`)."""
+        from aeromanip.experiment.builder import build
 
         return build(self)

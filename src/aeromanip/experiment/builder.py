@@ -19,6 +19,7 @@ import numpy as np
 
 from aeromanip.control import Controller, GainError, Gains, Reference, make_controller
 from aeromanip.control.core import JET_ORDERS, ReferenceJet, target_fn
+from aeromanip.control.flight import FlightController
 from aeromanip.control.tip import PlanarTwoLinkIK, TipError, tip_targets
 from aeromanip.control.tipik import TipAxisError, TipIK, general_tip_targets
 from aeromanip.dynamics.euler import rot_xyz
@@ -185,6 +186,11 @@ class Experiment:
     def _jet(self) -> tuple[ReferenceJet, ca.Function]:
         jet = ReferenceJet(self.reference)
         return jet, jet.function()
+
+    def flight_controller(self) -> FlightController:
+        """A new :class:`aeromanip.FlightController` of the scenario's controller, period
+        (``control_dt``, else ``dt``) and actuators, reset to hover."""
+        return FlightController(self.controller, self.scenario.period, self.actuators)
 
     def run(self, initial: InitialSpec | None = None, reference_values=None) -> Result:
         """Simulate from ``initial`` (default the scenario's), optionally with other waypoint values
@@ -465,6 +471,12 @@ def _initial_state_fn(model, reference, gains, targets) -> ca.Function:
     p0 = com0 - R0 @ c
     x0 = StateLayout(model.n).join(p0, R0, r0, ca.vertcat(omega, -ca.cross(omega, c), ca.DM.zeros(model.n)))
     return ca.Function("initial_state", [dc, drpy, dr, omega, reference.symbol], [x0])
+
+
+def flight_controller(scenario: Scenario) -> FlightController:
+    """The scenario's controller as a :class:`aeromanip.FlightController`, to drive another plant
+    (see :meth:`Experiment.flight_controller`)."""
+    return build(scenario).flight_controller()
 
 
 def simulate(scenario: Scenario) -> Result:
