@@ -8,29 +8,37 @@ from __future__ import annotations
 
 import csv
 import tomllib
+from dataclasses import fields
 from pathlib import Path
 
 from aeromanip.experiment.spec import (
-    REFERENCE_KEYS, SENSOR_KEYS, ActuatorSpec, ControllerSpec, InitialSpec, ModelSpec, PayloadSpec, PlantSpec,
+    REFERENCE_KEYS, ActuatorSpec, ControllerSpec, InitialSpec, ModelSpec, PayloadSpec, PlantSpec,
     ReferenceSpec, RotorSpec, Samples, Scenario, ScenarioError, SensorSpec, WindSpec, Waypoints,
 )
 from aeromanip.io import read_text
 
-_TOP = {"duration", "dt", "control_dt", "record_dt", "model", "controller", "reference", "initial", "actuators", "plant",
-        "sensors"}
+
+
+def _keys(cls) -> set[str]:
+    """The TOML keys of a table: the fields of its dataclass."""
+    return {f.name for f in fields(cls)}
+
+
+_TOP = _keys(Scenario) - {"source", "base_dir"}  # those two are where the file is, not keys
 _SECTIONS = {
-    "model": {"preset", "urdf", "mjcf", "base_link", "tip_frame", "tip_frame_axis"},
-    "controller": {"kind", "retraction", "gains", "estimate", "joint_friction"},
-    "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | {"c2_sign", "elbow_sign", "samples", "tip_axis"},
-    "initial": {"com_offset", "rpy_offset", "joint_offset", "omega_offset"},
-    "actuators": {"layout", "rotors", "arm_length", "kt", "km", "min_speed", "max_speed", "radius", "time_constant"},
-    "plant": {"engine", "urdf", "mjcf", "mass_scale", "inertia_scale", "com_shift", "joint_friction", "wind", "payload"},
-    "sensors": {*SENSOR_KEYS, "seed"},
+    "model": _keys(ModelSpec),
+    "controller": _keys(ControllerSpec),
+    # the waypoint keys (com_times, com_points, ...) stand for the Waypoints fields com, yaw, joints, tip
+    "reference": {k for keys in REFERENCE_KEYS.values() for k in keys} | _keys(ReferenceSpec) - set(REFERENCE_KEYS)
+    | {"samples"},
+    "initial": _keys(InitialSpec),
+    "actuators": _keys(ActuatorSpec),
+    "plant": _keys(PlantSpec),
+    "sensors": _keys(SensorSpec),
 }
-_WIND_KEYS = {"force", "turbulence", "drag", "seed"}
-_PAYLOAD_KEYS = {"frame", "mass", "time"}
-_ROTOR_KEYS = {"position", "frame", "axis", "spin", "kt", "km", "min_speed", "max_speed", "radius",
-               "min_thrust", "max_thrust", "torque_per_thrust"}
+_WIND_KEYS = _keys(WindSpec)
+_PAYLOAD_KEYS = _keys(PayloadSpec)
+_ROTOR_KEYS = _keys(RotorSpec)
 
 
 def _table(data: dict, name: str, known: set[str]) -> dict:
