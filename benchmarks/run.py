@@ -210,7 +210,8 @@ def bench_sweep(runs: int = 1000) -> dict:
     loop compiled and the map created first (a sweep of two runs)."""
     from aeromanip.experiment import build as build_experiment
     from aeromanip.experiment import load_scenario, shipped_scenario
-    from aeromanip.sweep import gaussian_offsets, sweep
+    from aeromanip.experiment.sampling import gaussian_offsets
+    from aeromanip.sweep import sweep
 
     sc = load_scenario(shipped_scenario("reach"))
     kw = gaussian_offsets(build_experiment(sc), runs, 0.05, 0.1, 0.05, np.random.default_rng(0))

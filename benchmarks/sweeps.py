@@ -23,7 +23,8 @@ import numpy as np
 from distributed import Client, LocalCluster
 
 from aeromanip.experiment import build, load_scenario, shipped_scenario
-from aeromanip.sweep import gaussian_offsets, sweep
+from aeromanip.experiment.sampling import gaussian_offsets
+from aeromanip.sweep import sweep
 
 
 def same(a, b) -> bool:

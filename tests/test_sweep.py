@@ -8,7 +8,8 @@ import pytest
 
 from aeromanip.errors import ArgumentError
 from aeromanip.experiment import ControllerSpec, InitialSpec, Waypoints, build, load_scenario, shipped_scenario, simulate
-from aeromanip.sweep import gaussian_offsets, sweep
+from aeromanip.experiment.sampling import gaussian_offsets
+from aeromanip.sweep import sweep
 
 
 def test_sweep_runs_match_single_simulations():

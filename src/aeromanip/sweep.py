@@ -259,25 +259,6 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, refs: np.ndarray, chunk: i
             client.close()
 
 
-def gaussian_offsets(experiment, runs: int, com_sigma: float, rpy_sigma: float, joint_sigma: float,
-                     rng: np.random.Generator, omega_sigma: float = 0.0) -> dict:
-    """Initial offsets of ``runs`` runs drawn from ``rng``, Gaussian around the scenario's
-    ``[initial]`` ones with standard deviations ``com_sigma`` (m), ``rpy_sigma`` and ``joint_sigma``
-    (rad, or m for prismatic joints) per axis and joint, and with ``omega_sigma`` > 0 (rad/s) the
-    base's angular velocity: the ``com_offsets``, ``rpy_offsets``, ``joint_offsets`` [and
-    ``omega_offsets``] of :func:`sweep`, as ``aeromanip sweep`` draws them (``experiment``: the
-    scenario's :class:`aeromanip.experiment.Experiment`; the spin is drawn last, so a seed gives
-    the other offsets it gave without it)."""
-    initial = experiment.scenario.initial
-    com, rpy, joint = experiment.offsets(initial)
-    out = {"com_offsets": com + com_sigma * rng.standard_normal((runs, 3)),
-           "rpy_offsets": rpy + rpy_sigma * rng.standard_normal((runs, 3)),
-           "joint_offsets": joint + joint_sigma * rng.standard_normal((runs, experiment.model.n))}
-    if omega_sigma > 0:
-        out["omega_offsets"] = np.asarray(initial.omega_offset) + omega_sigma * rng.standard_normal((runs, 3))
-    return out
-
-
 def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,
           omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE, plant=None,
           trajectories=()) -> SweepResult:

@@ -258,35 +258,20 @@ def sweep(
     Writes sweep.csv (offsets, sampled plant values and outcome of every run) and prints a summary.
     """
     from aeromanip.errors import ArgumentError
-    from aeromanip.experiment import PlantSpec
-    from aeromanip.model.variant import per_link
-    from aeromanip.sweep import gaussian_offsets
+    from aeromanip.experiment.sampling import gaussian_offsets, gaussian_plant
     from aeromanip.sweep import sweep as run_sweep
 
     _check_out(out, ["sweep.csv"])
     sc, exp = _load(scenario)
     rng = np.random.default_rng(seed)
     offsets = gaussian_offsets(exp, runs, com_sigma, rpy_sigma, joint_sigma, rng, omega_sigma)
-    spec, desc = sc.plant or PlantSpec(), exp.model.description if sc.plant is None else exp.plant_description
-    links, plant, options = list(desc.bodies), {}, []
-    for key, option, sigma in (("mass_scale", "--mass-sigma", mass_sigma), ("inertia_scale", "--inertia-sigma", inertia_sigma)):
-        if sigma > 0:
-            own = per_link(getattr(spec, key), links)
-            plant[key] = np.array([own[k] for k in links]) * (1 + sigma * rng.standard_normal((runs, len(links))))
-            options.append(option)
-            if np.any(plant[key] <= 0):
-                i, j = np.argwhere(plant[key] <= 0)[0]
-                _fail(f"{option}: {sigma:g} draws a non-positive factor (run {i}, link {links[j]!r}); it is a relative "
-                      "standard deviation: use a smaller one (e.g. 0.1)")
-    if com_shift_sigma > 0:
-        own = dict(spec.com_shift)
-        plant["com_shift"] = own | {desc.base: np.asarray(own.get(desc.base, np.zeros(3)))
-                                    + com_shift_sigma * rng.standard_normal((runs, 3))}
-        options.append("--com-shift-sigma")
-    if wind_sigma > 0:
-        plant["wind"] = np.asarray(spec.wind.force) + wind_sigma * rng.standard_normal((runs, 3))
-        options.append("--wind-sigma")
-    with _failing_as(ArgumentError, "--scheduler", "scheduler", ", ".join(options), "plant"), _progress(runs) as progress:
+    sigmas = {"mass_sigma": mass_sigma, "inertia_sigma": inertia_sigma, "com_shift_sigma": com_shift_sigma,
+              "wind_sigma": wind_sigma}
+    options = {"--" + k.replace("_", "-"): k for k in sigmas}
+    with _failing_as(ArgumentError, *(x for pair in options.items() for x in pair)):
+        plant = gaussian_plant(exp, runs, rng, **sigmas)
+    drawn = ", ".join(o for o, k in options.items() if sigmas[k] > 0)
+    with _failing_as(ArgumentError, "--scheduler", "scheduler", drawn, "plant"), _progress(runs) as progress:
         res = run_sweep(sc, **offsets, scheduler=scheduler, progress=progress, plant=plant or None)
     res.to_csv(out / "sweep.csv")
     ok = ~res.stopped
