@@ -9,11 +9,16 @@ from pathlib import Path
 os.environ.setdefault("AEROMANIP_COMPILE", "0")
 
 import pytest
+from hypothesis import settings
 
 from dense_ref import ZOO_ROBOTS, zoo_model
 
 from aeromanip.model import load_urdf
 from aeromanip.model.presets import hexrotor_arm, quadrotor_arm
+
+# no deadline per example: the properties are about values, and time on a shared machine is not one
+settings.register_profile("aeromanip", deadline=None)
+settings.load_profile("aeromanip")
 
 DATA = Path(__file__).parent / "data"
 TEST_URDFS = {
