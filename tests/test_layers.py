@@ -65,3 +65,12 @@ def test_importing_a_layer_loads_nothing_above_it(package):
     loaded = eval(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
     top = 0 if package == "aeromanip" else LEVEL[unit(package)]
     assert all(LEVEL[unit(m)] <= top for m in loaded), loaded
+
+
+@pytest.mark.parametrize("module", ["aeromanip.sim.result", "aeromanip.viz.history", "aeromanip.viz.frames",
+                                    "aeromanip.viz.replay"])
+def test_results_and_figures_load_no_controller(module):
+    """A run's container, its files and figures need the channels, not the laws that made them."""
+    code = f"import sys, {module}; print(sorted(m for m in sys.modules if m.startswith('aeromanip.')))"
+    loaded = eval(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+    assert not [m for m in loaded if unit(m) == "control" or m == "aeromanip.sim.closed_loop"], loaded

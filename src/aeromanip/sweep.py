@@ -21,7 +21,7 @@ import numpy as np
 from aeromanip.errors import ArgumentError, numbers
 from aeromanip.experiment import Scenario, build
 from aeromanip.io import atomic_path
-from aeromanip.sim.closed_loop import Trajectory
+from aeromanip.sim.channels import Trajectory
 
 #: default settling tolerances: attitude and joint errors (rad), CoM error (m)
 SETTLE = (0.01, 0.01)
@@ -321,6 +321,6 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     if keep:
         with np.errstate(over="ignore", invalid="ignore"):
             rec = loop.run_batch(X0s[keep], scenario.duration, reference_values=refs[keep])
-        kept = {k: Trajectory(loop.names, dict(zip(loop.names, r))) for k, r in zip(keep, rec)}
+        kept = {k: Trajectory(loop.channels, dict(zip(loop.names, r))) for k, r in zip(keep, rec)}
     return SweepResult(dc, drpy, dr, omega, final_tip_error_m=tip, stop_check=sum((p["stop_check"] for p in parts), []),
                        wall_time_s=time.perf_counter() - t0, plant=columns, trajectories=kept, **out)

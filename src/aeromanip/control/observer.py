@@ -25,6 +25,7 @@ from aeromanip.control.core import E3
 from aeromanip.control.gains import Gains
 from aeromanip.dynamics import com
 from aeromanip.model import Model
+from aeromanip.model.names import joint_suffixes
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,7 +65,7 @@ def momentum_observer(model: Model, gains: Gains, estimate, R, r, xi, pdot) -> O
         Mxi = torque(r, zero, xi, 0)
         rates = ca.jtimes(Mxi, r, xi[3:])
         channels.append(("torque", Mxi, lambda u, tau: rates - torque(r, xi, zero, u) + tau, gains.ki,
-                         [f"dtau_{a}" for a in "xyz"] + [f"dtau_{j}" for j in model.joint_names]))
+                         [f"dtau_{a}" for a in "xyz"] + [f"dtau{s}" for s in joint_suffixes(model.joint_names).values()]))
     h = ca.vertcat(ca.SX.zeros(0, 1), *[c[1] for c in channels])
     q = ca.SX.sym("obs", h.numel())
     k = ca.DM(np.concatenate([np.zeros(0)] + [c[3] for c in channels]))

@@ -205,7 +205,7 @@ class Experiment:
                 traj = self.loop.run(x0, duration, ref)
         except SimulationError as e:
             raise likely_cause(e, self.scenario.period, *self.offsets(initial or self.scenario.initial)[:2]) from None
-        return Result.from_trajectory(traj, self.model.joints, time.perf_counter() - t0, self.meta, self.loop.channels)
+        return Result.from_trajectory(traj, self.model.joints, time.perf_counter() - t0, self.meta)
 
     @property
     def mujoco(self):

@@ -37,8 +37,6 @@ inside the compiled loop as extra loop state.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
-
 import casadi as ca
 import numpy as np
 
@@ -47,7 +45,9 @@ from aeromanip.control import LAW_OUTPUTS, Controller
 from aeromanip.control.core import ReferenceJet
 from aeromanip.errors import ArgumentError, ResourceError, SimulationError, numbers
 from aeromanip.lie import quat_from_rot
+from aeromanip.model.names import joint_suffixes
 from aeromanip.rotors import Actuators
+from aeromanip.sim.channels import Channel, Trajectory, check_unique, outcome_metrics, peak
 from aeromanip.sim.plant import Plant, StateLayout, joint_friction, lift_wrench, measure, plant_rates, rkmk4
 
 # positions of the law outputs the step uses
@@ -66,44 +66,6 @@ OUTCOMES = ("max_com_error_m", "peak_torque_nm", "last_outside_s", "stop_time_s"
             "final_joint_error_rad", "final_attitude_error_rad", "final_tip_error_m")
 
 
-def _isnan(e):
-    return ca.logic_not(ca.fabs(e) <= ca.inf)  # CasADi folds e != e to false
-
-
-def _peak(m, e):
-    """max(m, e), NaN once either is NaN, as numpy's max."""
-    return ca.if_else(ca.logic_or(e > m, _isnan(e)), e, m)
-
-
-def outcome_metrics(names, rec, tolerances):
-    """The per-sample quantities a run's outcomes come from, as expressions of a record ``rec``
-    (channels ``names``): CoM error (m), attitude error (rad, the angle of ``R_ref^T R`` from the
-    recorded quaternions, accurate near 0), largest joint error (rad or m; 0 without joints), tip
-    error (m, None without a tip reference), base torque norm (N m), whether the errors are within
-    ``tolerances`` = (attitude and joint, CoM), and the run-time checks' margins."""
-    ch = dict(zip(names, ca.vertsplit(rec)))
-
-    def dist(a, b):
-        return ca.sqrt(sum((ch[f"{a}{k}"] - ch[f"{b}{k}"]) ** 2 for k in "xyz"))
-
-    q, q_ref = [ch[f"q{k}"] for k in "wxyz"], [ch[f"q_ref_{k}"] for k in "wxyz"]
-    v, v_ref = ca.vertcat(*q[1:]), ca.vertcat(*q_ref[1:])
-    dv = q_ref[0] * v - q[0] * v_ref - ca.cross(v_ref, v)  # vector part of conj(q_ref) q
-    att = 2 * ca.atan2(ca.sqrt(dv[0] ** 2 + dv[1] ** 2 + dv[2] ** 2),
-                       ca.fabs(q[0] * q_ref[0] + q[1] * q_ref[1] + q[2] * q_ref[2] + q[3] * q_ref[3]))
-    joints = [n[2:] for n in names if n.startswith("r_") and not n.startswith("r_ref_")]
-    joint = ca.SX(0)
-    for k, j in enumerate(joints):
-        e = ca.fabs(ch[f"r_{j}"] - ch[f"r_ref_{j}"])
-        joint = e if k == 0 else _peak(joint, e)
-    com = dist("com_", "com_ref_")
-    tip = dist("tip_", "tip_ref_") if "tip_ref_x" in ch else None
-    torque = ca.sqrt(sum(ch[f"tau_{k}"] ** 2 for k in "xyz"))
-    inside = ca.logic_and(ca.logic_and(att < tolerances[0], joint < tolerances[0]), com < tolerances[1])
-    margins = [ch[n] for n in names if n.startswith("margin_")]
-    return com, att, joint, tip, torque, inside, margins
-
-
 def available_memory() -> int | None:
     """Memory (bytes) the system can give a process now without swapping (Linux MemAvailable,
     else the free physical pages), or None where neither is known."""
@@ -120,22 +82,6 @@ def available_memory() -> int | None:
         return None
 
 
-@dataclass(frozen=True)
-class Channel:
-    """A recorded quantity: column name and unit."""
-
-    name: str
-    unit: str
-
-
-@dataclass
-class Trajectory:
-    """Samples of a closed-loop run: ``data[name]`` arrays over time, columns as in ``names``."""
-
-    names: list[str]
-    data: dict[str, np.ndarray]
-
-
 def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, jet, plant: Plant | None = None, theta=None,
               tool_axis=None):
     """(Channel, expression) pairs of everything a run records, in column order, at the plant
@@ -149,48 +95,58 @@ def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, jet, plant
     p0, R, r, xi = StateLayout(model.n).split(x)
     o = dict(zip(controller.law.name_out(), out))
     R_ref = ca.reshape(o["attitude_ref"], 3, 3)
-    rows = [(Channel("t", "s"), t)]
+    rows = [(Channel("t", "s", "t"), t)]
 
-    def vector(prefix, unit, value, axes="xyz"):
-        rows.extend((Channel(f"{prefix}{a}", unit), value[i]) for i, a in enumerate(axes))
+    def vector(kind, unit, value, axes="xyz", prefix=None):
+        rows.extend((Channel(f"{prefix or kind + '_'}{a}", unit, kind, a), value[i]) for i, a in enumerate(axes))
 
-    vector("com_", "m", p0 + R @ model.f_com(r))
-    vector("com_ref_", "m", o["com_ref"])
+    def single(kind, unit, value, name=None, key=""):
+        rows.append((Channel(name or kind, unit, kind, key), value))
+
+    vector("com", "m", p0 + R @ model.f_com(r))
+    vector("com_ref", "m", o["com_ref"])
     if plant is not None and (plant.model is not model or plant.payloads or plant.parameters is not None):
-        vector("true_com_", "m", p0 + R @ plant.com(t, r, theta))
-    vector("p0_", "m", p0)
-    vector("q", "-", quat_from_rot(R), "wxyz")
-    vector("q_ref_", "-", quat_from_rot(R_ref), "wxyz")
-    vector("v_", "m/s", R @ xi[3:6])
-    vector("omega_", "rad/s", xi[0:3])
-    rows.append((Channel("u", "N"), u))
-    vector("tau_", "N m", o["tau"])
-    rows += [(Channel("V", "-"), o["V"]), (Channel("Vdot_design", "1/s"), o["Vdot_design"])]
+        vector("true_com", "m", p0 + R @ plant.com(t, r, theta))
+    vector("p0", "m", p0)
+    vector("q", "-", quat_from_rot(R), "wxyz", "q")
+    vector("q_ref", "-", quat_from_rot(R_ref), "wxyz")
+    vector("v", "m/s", R @ xi[3:6])
+    vector("omega", "rad/s", xi[0:3])
+    single("u", "N", u)
+    vector("tau", "N m", o["tau"])
+    single("V", "-", o["V"])
+    single("Vdot_design", "1/s", o["Vdot_design"])
+    suffixes = joint_suffixes(model.joint_names)
     for i, j in enumerate(model.joints):
-        unit, force = ("m", "N") if j.type == "prismatic" else ("rad", "N m")
-        rows += [(Channel(f"r_{j.name}", unit), r[i]), (Channel(f"r_ref_{j.name}", unit), o["joints_ref"][i]),
-                 (Channel(f"rdot_{j.name}", f"{unit}/s"), xi[6 + i]), (Channel(f"tau_{j.name}", force), o["tau"][3 + i])]
+        (unit, force), s = ("m", "N") if j.type == "prismatic" else ("rad", "N m"), suffixes[j.name]
+        for kind, quantity, u_, value in (("r", "r", unit, r[i]), ("r_ref", "r_ref", unit, o["joints_ref"][i]),
+                                          ("rdot", "rdot", f"{unit}/s", xi[6 + i]), ("joint_tau", "tau", force, o["tau"][3 + i])):
+            single(kind, u_, value, quantity + s, j.name)
     if tip_frame:
-        vector("tip_", "m", p0 + R @ model.f_frame_pose(tip_frame)(r)[:3, 3])
+        vector("tip", "m", p0 + R @ model.f_frame_pose(tip_frame)(r)[:3, 3])
     ref = controller.reference
     if ref.tip is not None:
-        vector("tip_ref_", "m", ReferenceJet(ref).part(jet, "tip"))
+        vector("tip_ref", "m", ReferenceJet(ref).part(jet, "tip"))
     if tip_frame and tool_axis is not None and ref.tip_axis is not None:
         axis = R @ model.f_frame_pose(tip_frame)(r)[:3, :3] @ ca.DM(tool_axis)
         d = ReferenceJet(ref).part(jet, "tip_axis")
         d = d / ca.norm_2(d)
-        vector("tip_axis_", "-", axis)
-        vector("tip_axis_ref_", "-", d)
-        rows.append((Channel("tip_axis_error", "rad"), ca.atan2(ca.norm_2(ca.cross(axis, d)), ca.dot(axis, d))))
-    for name, value in zip(controller.estimate_names, ca.vertsplit(o["estimates"])):
-        rows.append((Channel(name, "N" if name.startswith("d_") else "N m"), value))
+        vector("tip_axis", "-", axis)
+        vector("tip_axis_ref", "-", d)
+        single("tip_axis_error", "rad", ca.atan2(ca.norm_2(ca.cross(axis, d)), ca.dot(axis, d)))
+    kinds = ([("d", a) for a in "xyz"] if "force" in controller.estimate else []) + (
+        [("dtau", a) for a in "xyz"] + [("joint_dtau", j) for j in model.joint_names] if "torque" in controller.estimate else [])
+    for name, (kind, key), value in zip(controller.estimate_names, kinds, ca.vertsplit(o["estimates"])):
+        single(kind, "N" if kind == "d" else "N m", value, name, key)
     if rotor:
-        names = rotor[0]
-        unit = "rad/s" if names[0].startswith("w") else "N"
-        rows += [(Channel(n, unit), v) for n, v in zip(names, ca.vertsplit(rotor[1]))]
-        rows.append((Channel("saturated", "-"), rotor[2]))
+        names, values, saturated, unit = rotor
+        for i, (n, v) in enumerate(zip(names, ca.vertsplit(values))):
+            single("rotor", unit, v, n, str(i + 1))
+        single("saturated", "-", saturated)
     for c, m, v in zip(controller.checks, ca.vertsplit(o["margins"]), ca.vertsplit(o["values"])):
-        rows += [(Channel(f"margin_{c.name}", "-"), m), (Channel(f"value_{c.name}", "-"), v)]
+        single("margin", "-", m, f"margin_{c.name}", c.name)
+        single("value", "-", v, f"value_{c.name}", c.name)
+    check_unique(c for c, _ in rows)
     return rows
 
 
@@ -331,7 +287,8 @@ class ClosedLoop:
         layout, nx, nv = self.actuators.layout, self.nx, self.nv
         v_cmd, _, wrench, stage = layout.f_allocate(u, tau_R)
         v = X[nx + 2 : nx + 2 + nv] if nv else v_cmd
-        return v_cmd, layout.f_wrench(v) if nv else wrench, [self.actuators.names, v, stage > 1]
+        unit = "rad/s" if layout.speed_based else "N"
+        return v_cmd, layout.f_wrench(v) if nv else wrench, [self.actuators.names, v, stage > 1, unit]
 
     def _record_of_law(self, X, t, theta) -> ca.Function:
         """(X, t, law, ref) -> the record at loop state X and time t from the law's outputs there
@@ -590,7 +547,7 @@ class ClosedLoop:
                 break
         data = {k: rec[:samples, i] for i, k in enumerate(self.names)}
         self.raise_on_failed_check(data)
-        return Trajectory(self.names, data)
+        return Trajectory(self.channels, data)
 
     def _batch(self, fn: ca.Function, kind: str, runs: int, shared_jets: bool, threads: int | None) -> ca.Function:
         """``fn`` (a compiled chunk) mapped over ``runs`` runs on ``threads`` threads (default all
@@ -632,13 +589,13 @@ class ClosedLoop:
         X, A, prm = XA[:nX], XA[nX : nX + nA], XA[nX + nA :]
         ins = [ca.SX.sym(step.name_in(i), step.sparsity_in(i)) for i in range(2, step.n_in())]
         X_next, rec = step(X, t, *ins)
-        com, att, joint, tip, torque, inside, margins = outcome_metrics(self.names, rec, prm)
+        com, att, joint, tip, torque, inside, margins = outcome_metrics(self.channels, rec, prm)
         failed, first = ca.SX(0), ca.SX(0)
         for k in reversed(range(len(margins))):  # the first check in order among those failing now
             bad = ca.logic_not(margins[k] > 0)
             failed, first = ca.logic_or(failed, bad), ca.if_else(bad, k, first)
         new = A[3] < 0
-        A_next = ca.vertcat(_peak(A[0], com), _peak(A[1], torque), ca.if_else(inside, A[2], t),
+        A_next = ca.vertcat(peak(A[0], com), peak(A[1], torque), ca.if_else(inside, A[2], t),
                             ca.if_else(ca.logic_and(new, failed), t, A[3]), ca.if_else(ca.logic_and(new, failed), first, A[4]),
                             com, joint, att, 0 if tip is None else tip)
         A_next = ca.if_else(t >= 0, A_next, A)  # padding past the run's end (see _looped)
@@ -668,7 +625,7 @@ class ClosedLoop:
         settled = (last < samples - 1) & ~stopped
         res = {k: A[k] for k in ("max_com_error_m", "peak_torque_nm", "final_com_error_m", "final_joint_error_rad",
                                  "final_attitude_error_rad")}
-        res["final_tip_error_m"] = A["final_tip_error_m"] if "tip_ref_x" in self.names else None
+        res["final_tip_error_m"] = A["final_tip_error_m"] if any(c.kind == "tip_ref" for c in self.channels) else None
         res["settle_time_s"] = np.where(settled, np.maximum(last + 1, 0) * self.record_dt, np.nan)
         res["stop_time_s"] = np.where(stopped, A["stop_time_s"], np.nan)
         checks = self.controller.checks

@@ -34,7 +34,8 @@ from aeromanip.errors import SimulationError
 from aeromanip.model.description import ModelDescription, ModelError, describe_file, read_text, root_tag
 from aeromanip.model.mjcf import mujoco_warnings
 from aeromanip.model.state import StateLayout
-from aeromanip.sim.closed_loop import ClosedLoop, Trajectory
+from aeromanip.sim.channels import Trajectory
+from aeromanip.sim.closed_loop import ClosedLoop
 from aeromanip.sim.plant import Plant, measure
 
 POINT_INERTIA = 1e-12  # kg m^2, the inertia MuJoCo gets for a point mass (it needs a positive one)
@@ -184,4 +185,4 @@ class MujocoPlant:
         self.wall_time_per_step = (time.perf_counter() - wall) / max(1, (periods - 1) * sub)
         data = {name: rec[:, i] for i, name in enumerate(loop.names)}
         loop.raise_on_failed_check(data)
-        return Trajectory(loop.names, data)
+        return Trajectory(loop.channels, data)

@@ -10,16 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from aeromanip.io import atomic_path
-from aeromanip.sim.closed_loop import Trajectory
-
-
-def rotor_columns(data) -> tuple[list[np.ndarray], str]:
-    """Recorded rotor variables ``w_1..w_k`` (speeds) or ``f_1..f_k`` (thrust rotors) and their axis label."""
-    prefix, label = ("w", "rotor speed [rad/s]") if "w_1" in data else ("f", "rotor thrust [N]")
-    values = []
-    while f"{prefix}_{len(values) + 1}" in data:
-        values.append(data[f"{prefix}_{len(values) + 1}"])
-    return values, label
+from aeromanip.sim.channels import NUMERIC, Channel, Samples, Trajectory, com_error, joint_errors, tilt, tip_error, true_com_error
 
 
 def strict_json(value):
@@ -35,23 +26,30 @@ def strict_json(value):
 
 @dataclass
 class Result:
-    """A run's samples (``data[column]``), the CSV column order, the columns' units and a summary."""
+    """A run's samples (``data[column]``), the CSV column order, the columns' units, a summary and
+    the recorded channels (kind and key of each column, see :mod:`aeromanip.sim.channels`)."""
 
     columns: list[str]
     data: dict[str, np.ndarray]
     summary: dict
     meta: dict = field(default_factory=dict)
     units: dict[str, str] = field(default_factory=dict)
+    channels: list[Channel] = field(default_factory=list)
+
+    def of_kind(self, *kinds: str) -> list[str]:
+        """The columns of the channels of ``kinds`` (see :data:`aeromanip.sim.channels.KINDS`), in record order."""
+        return [c.name for c in self.channels if c.kind in kinds and c.name in self.data]
 
     @classmethod
     def from_trajectory(cls, traj: Trajectory, joints, wall_time: float, meta: dict | None = None,
-                        channels=()) -> "Result":
+                        channels=None) -> "Result":
         """Summarize a run; ``joints`` are the model's moving joints (names, effort limits),
-        ``channels`` the loop's recorded channels (names and units)."""
+        ``channels`` the recorded channels (default the trajectory's)."""
         d = traj.data
-        joint_names = [j.name for j in joints]
-        columns = [c for c in traj.names if not c.startswith(("margin_", "value_")) and c != "saturated"]
-        com_err = np.sqrt(sum((d[f"com_{a}"] - d[f"com_ref_{a}"]) ** 2 for a in "xyz"))
+        channels = list(traj.channels if channels is None else channels)
+        s = Samples(channels, [d[c.name] for c in channels])
+        columns = [c.name for c in channels if c.kind not in ("margin", "value", "saturated")]
+        com_err = com_error(s, NUMERIC)
         tail = slice(len(com_err) - max(1, len(com_err) // 10), None)  # the last 10 % of the run
         summary = {
             "final_com_error_m": float(com_err[-1]),
@@ -59,48 +57,47 @@ class Result:
             "rms_com_error_m": float(np.sqrt(np.mean(com_err**2))),
             "steady_com_error_m": float(com_err[tail].max()),  # the largest over the last 10 %
         }
-        if "true_com_x" in d:  # the plant's own CoM, which a CoM the model does not know moves
-            true_err = np.sqrt(sum((d[f"true_com_{a}"] - d[f"com_ref_{a}"]) ** 2 for a in "xyz"))
+        true_err = true_com_error(s, NUMERIC)
+        if true_err is not None:  # the plant's own CoM, which a CoM the model does not know moves
             summary["final_true_com_error_m"] = float(true_err[-1])
             summary["steady_true_com_error_m"] = float(true_err[tail].max())
-        if joint_names:
-            jerr = np.abs(np.stack([d[f"r_{j}"] - d[f"r_ref_{j}"] for j in joint_names]))
+        if joints:
+            jerr = np.stack(joint_errors(s, NUMERIC))
             summary["final_joint_error_rad"] = float(jerr[:, -1].max())
             summary["max_joint_error_rad"] = float(jerr.max())
             summary["rms_joint_error_rad"] = float(np.sqrt(np.mean(jerr**2, axis=1)).max())  # of the worst joint
             summary["steady_joint_error_rad"] = float(jerr[:, tail].max())
             limited = [j for j in joints if np.isfinite(j.effort)]
             if limited:
-                frac = {j.name: float(np.abs(d[f"tau_{j.name}"]).max() / j.effort) for j in limited}
+                frac = {j.name: float(np.abs(s["joint_tau", j.name]).max() / j.effort) for j in limited}
                 worst = max(frac, key=frac.get)
                 summary["max_joint_torque_fraction"] = frac[worst]  # of the description's effort limit
                 summary["max_joint_torque_fraction_joint"] = worst
-        if "tip_ref_x" in d:
-            terr = np.sqrt(sum((d[f"tip_{a}"] - d[f"tip_ref_{a}"]) ** 2 for a in "xyz"))
+        terr = tip_error(s, NUMERIC)
+        if terr is not None:
             summary["final_tip_error_m"] = float(terr[-1])
             summary["max_tip_error_m"] = float(terr.max())
-        if "tip_axis_error" in d:
-            summary["final_tip_axis_error_rad"] = float(d["tip_axis_error"][-1])
-            summary["max_tip_axis_error_rad"] = float(d["tip_axis_error"].max())
-        estimates = [c for c in traj.names if c.startswith(("d_", "dtau_"))]
+        if s.has("tip_axis_error"):
+            summary["final_tip_axis_error_rad"] = float(s["tip_axis_error", ""][-1])
+            summary["max_tip_axis_error_rad"] = float(s["tip_axis_error", ""].max())
+        estimates = [c.name for c in channels if c.kind in ("d", "dtau", "joint_dtau")]
         if estimates:  # N (force on the CoM, world), N m (generalized torques)
             summary["final_estimates"] = {c: float(d[c][-1]) for c in estimates}
-        quat = np.stack([d["qw"], d["qx"], d["qy"], d["qz"]])
-        # tilt: angle between base z and world z, cos = 1 - 2 (qx^2 + qy^2)
-        tilt = np.arccos(np.clip(1 - 2 * (quat[1] ** 2 + quat[2] ** 2), -1, 1))
-        summary["peak_tilt_rad"] = float(tilt.max())
-        if "saturated" in d:
-            summary["saturated_fraction"] = float(np.mean(d["saturated"] > 0))
-            first = np.flatnonzero(d["saturated"] > 0)
+        summary["peak_tilt_rad"] = float(tilt(s, NUMERIC).max())
+        if s.has("saturated"):
+            saturated = s["saturated", ""]
+            summary["saturated_fraction"] = float(np.mean(saturated > 0))
+            first = np.flatnonzero(saturated > 0)
             summary["first_saturation_s"] = float(d["t"][first[0]]) if first.size else None
-            values, label = rotor_columns(d)
-            unit = "speed_rad_s" if label.startswith("rotor speed") else "thrust_n"
+            rotors = [c for c in channels if c.kind == "rotor"]
+            unit = "speed_rad_s" if rotors[0].unit == "rad/s" else "thrust_n"
+            values = [d[c.name] for c in rotors]
             summary[f"min_rotor_{unit}"] = float(np.min(values))
             summary[f"max_rotor_{unit}"] = float(np.max(values))
         summary["samples"] = int(len(d["t"]))
         summary["wall_time_s"] = float(wall_time)
         units = {c.name: c.unit for c in channels if c.name in columns}
-        return cls(columns, {c: d[c] for c in columns}, summary, dict(meta or {}), units)
+        return cls(columns, {c: d[c] for c in columns}, summary, dict(meta or {}), units, channels)
 
     def to_csv(self, path) -> None:
         """Write the trajectory as CSV with a header row; SI units, radians."""

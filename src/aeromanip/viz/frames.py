@@ -9,6 +9,7 @@ import casadi as ca
 
 from aeromanip.io import atomic_path
 from aeromanip.lie import rot_from_quat
+from aeromanip.model.names import joint_suffixes
 from aeromanip.sim.result import Result
 
 
@@ -24,7 +25,7 @@ def vehicle_pose(model, result: Result, k: int):
     """(p0, R, r) of the base at sample k, from the recorded CoM, quaternion and joints."""
     d = result.data
     R = _rot([d[c][k] for c in ("qw", "qx", "qy", "qz")])
-    r = np.array([d[f"r_{j}"][k] for j in model.joint_names])
+    r = np.array([d[f"r{s}"][k] for s in joint_suffixes(model.joint_names).values()])
     com = np.array([d[f"com_{a}"][k] for a in "xyz"])
     return com - R @ model.com(r), R, r
 

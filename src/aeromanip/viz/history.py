@@ -10,7 +10,8 @@ import casadi as ca
 from aeromanip.dynamics.euler import euler_angles
 from aeromanip.io import atomic_path
 from aeromanip.lie import rot_from_quat
-from aeromanip.sim.result import Result, rotor_columns
+from aeromanip.model.names import joint_suffixes
+from aeromanip.sim.result import Result
 
 _COLORS = {"x": "tab:red", "y": "tab:green", "z": "tab:blue"}
 
@@ -29,9 +30,10 @@ def history_figure(result: Result, joint_names, title: str = ""):
     """Return a matplotlib figure: CoM (and tip), attitude, joints, lift, torques, V, and when
     recorded the rotors and the disturbance estimates."""
     d, t = result.data, result.data["t"]
-    extra = [c for c in ("w_1", "f_1") if c in d]
-    forces, torques = [c for c in d if c.startswith("d_")], [c for c in d if c.startswith("dtau_")]
-    rows = 4 + bool(extra) + bool(forces or torques)
+    rotors, suffix = result.of_kind("rotor"), joint_suffixes(joint_names)
+    forces = [c for c in result.channels if c.kind == "d" and c.name in d]
+    torques = [c for c in result.channels if c.kind in ("dtau", "joint_dtau") and c.name in d]
+    rows = 4 + bool(rotors) + bool(forces or torques)
     fig, ax = plt.subplots(rows, 2, figsize=(12, 2.6 * rows), sharex=True, constrained_layout=True)
     a = ax[0, 0]
     for k in "xyz":
@@ -55,8 +57,8 @@ def history_figure(result: Result, joint_names, title: str = ""):
     a = ax[1, 1]
     for i, j in enumerate(joint_names):
         c = f"C{i}"
-        a.plot(t, d[f"r_{j}"], color=c, label=j)
-        a.plot(t, d[f"r_ref_{j}"], color=c, ls="--", lw=1, label=f"{j} ref")
+        a.plot(t, d[f"r{suffix[j]}"], color=c, label=j)
+        a.plot(t, d[f"r_ref{suffix[j]}"], color=c, ls="--", lw=1, label=f"{j} ref")
     a.set_ylabel("joint angles [rad]")
     if joint_names:
         a.legend(ncol=2, fontsize=7)
@@ -70,7 +72,7 @@ def history_figure(result: Result, joint_names, title: str = ""):
     a.legend(ncol=3, fontsize=7)
     a = ax[3, 0]
     for i, j in enumerate(joint_names):
-        a.plot(t, d[f"tau_{j}"], color=f"C{i}", label=j)
+        a.plot(t, d[f"tau{suffix[j]}"], color=f"C{i}", label=j)
     a.set_ylabel("joint torque [N m]")
     if joint_names:
         a.legend(fontsize=7)
@@ -79,12 +81,11 @@ def history_figure(result: Result, joint_names, title: str = ""):
     a.semilogy(t, np.maximum(-d["Vdot_design"], 1e-300), color="tab:orange", ls="--", label="−V̇ (design)")
     a.set_ylabel("Lyapunov function")
     a.legend(fontsize=7)
-    if extra:
+    if rotors:
         a = ax[4, 0]
-        values, label = rotor_columns(d)
-        for k, v in enumerate(values, 1):
-            a.plot(t, v, label=f"rotor {k}")
-        a.set_ylabel(label)
+        for k, c in enumerate(rotors, 1):
+            a.plot(t, d[c], label=f"rotor {k}")
+        a.set_ylabel("rotor speed [rad/s]" if result.units[rotors[0]] == "rad/s" else "rotor thrust [N]")
         a.legend(ncol=3, fontsize=7)
         ax[4, 1].axis("off")
     if forces or torques:  # the disturbance observers' estimates (docs/ESTIMATION.md)
@@ -93,8 +94,8 @@ def history_figure(result: Result, joint_names, title: str = ""):
             if not names:
                 a.axis("off")
                 continue
-            for i, c in enumerate(names):
-                a.plot(t, d[c], color=_COLORS.get(c[-1], f"C{i}") if c[-2] == "_" else f"C{i}", label=c)
+            for i, c in enumerate(names):  # the base's axes in their colours
+                a.plot(t, d[c.name], color=f"C{i}" if c.kind == "joint_dtau" else _COLORS[c.key], label=c.name)
             a.set_ylabel(label)
             a.legend(ncol=3, fontsize=6)
     for a in ax[-1]:
