@@ -85,7 +85,7 @@ def _write_controller(scenario: Scenario, c_file: Path, h_file: Path, example: P
         _EXAMPLE.format(
             name=NAME, t=0.0, nx=len(x0), x=", ".join(repr(float(v)) for v in x0), u=m.total_mass * m.gravity,
             nref=max(1, c.reference.values.size), ref=", ".join(repr(float(v)) for v in c.reference.values),
-            nobs=max(1, f.nnz_in(5)), obs=", ".join(repr(float(v)) for v in np.array(c.observer_start(x0)).ravel()) or "0.0",
+            nobs=max(1, c.inputs.size_of("obs")), obs=", ".join(repr(float(v)) for v in np.array(c.observer_start(x0)).ravel()) or "0.0",
             nout=int(offsets[-1]), n_in=f.n_in(), n_res=f.n_out(), res_setup=res_setup,
         )
     )
@@ -105,7 +105,7 @@ def _write_controller(scenario: Scenario, c_file: Path, h_file: Path, example: P
         + ", ".join(f"{k} points (column-major {getattr(c.reference, k).points.shape[0]} x {getattr(c.reference, k).points.shape[1]})"
                     for k in ("com", "yaw", "joints", "tip", "tip_axis") if getattr(c.reference, k) is not None)
         + " at the scenario's times; example.c holds the scenario's own",
-        f"  arg[5] obs    observer states ({f.nnz_in(5)}; docs/ESTIMATION.md): integrate obs_rate, start from"
+        f"  arg[5] obs    observer states ({c.inputs.size_of('obs')}; docs/ESTIMATION.md): integrate obs_rate, start from"
         " the momenta of x(0) (example.c's)",
         "Outputs:",
     ]

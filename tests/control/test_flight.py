@@ -13,7 +13,7 @@ import pytest
 import aeromanip
 from aeromanip import Command, FlightController, SignalError, SimulationError, State
 from aeromanip.compiled import compile_function
-from aeromanip.control import Reference
+from aeromanip.control import LAW_OUTPUTS, Reference
 from aeromanip.reference import Hold
 from aeromanip.sim.plant import StateLayout, plant_step
 from mujoco_ref import mj_setup
@@ -177,7 +177,14 @@ def test_the_law_vector_is_the_laws_outputs_at_the_measured_state(hexrotor):
     c = fc.controller
     expected = np.concatenate([np.array(o).ravel(order="F") for o in c.law(0.001, s.to_vector(), u, u_dot, c.reference.values, obs)])
     np.testing.assert_allclose(fc.law_vector, expected, rtol=1e-12, atol=1e-12)
-    assert fc.law_vector.size == sum(c.law.nnz_out(i) for i in range(c.law.n_out()))
+    assert fc.law_vector.size == sum(c.law.nnz_out(i) for i in range(c.law.n_out())) == c.outputs.size
+    # by name: the same numbers, views of the law vector
+    law = c(0.001, s.to_vector(), u, u_dot, obs)
+    assert list(fc.outputs) == LAW_OUTPUTS
+    for name in LAW_OUTPUTS:
+        np.testing.assert_allclose(fc.outputs[name], np.ravel(law[name], order="F"), rtol=1e-12, atol=1e-12, err_msg=name)
+    assert np.shares_memory(fc.outputs["com_ref"], fc.law_vector)
+    np.testing.assert_array_equal(fc.outputs["com_ref"], fc.law_vector[c.outputs["com_ref"]])
 
 
 def test_rotor_speeds_are_the_allocation_of_the_command(write_scenario):

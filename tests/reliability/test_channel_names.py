@@ -21,7 +21,7 @@ def arm(names) -> str:
     links += [LINK.format(name=f"l{k}", com="0.05 0 0", mass=0.1, i=1e-4) for k in range(3)]
     joints = [JOINT.format(name=n, parent="base" if k == 0 else f"l{k - 1}", child=f"l{k}", xyz="0 0 -0.05" if k == 0 else "0.1 0 0",
                            axis=("0 1 0", "0 0 1", "0 1 0")[k], effort=(2.0, 3.0, 0.5)[k]) for k, n in enumerate(names)]
-    return f'<?xml version="1.0"?>\n<robot name="arm">\n' + "\n".join(links + joints) + "\n</robot>\n"
+    return '<?xml version="1.0"?>\n<robot name="arm">\n' + "\n".join(links + joints) + "\n</robot>\n"
 
 
 PLAIN, ODD = ("j1", "j2", "j3"), ("x", "ref_e", "r_ref_a")

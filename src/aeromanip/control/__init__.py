@@ -5,13 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import casadi as ca
-import numpy as np
 
 from aeromanip.control.core import Check, Reference, check_estimate, com_coordinates, has_joint_losses
 from aeromanip.control.gains import GainError, Gains
 from aeromanip.control.observer import momentum_observer
 from aeromanip.dynamics import euler as ed
 from aeromanip.errors import ArgumentError
+from aeromanip.layout import Layout
 from aeromanip.model import Model
 from aeromanip.model.state import StateLayout
 from aeromanip.vocabulary import ESTIMATES, KINDS, RETRACTIONS
@@ -58,6 +58,18 @@ class Controller:
     jet_law: ca.Function | None = None
     _evaluate: object = field(default=None, repr=False)
 
+    @property
+    def inputs(self) -> Layout:
+        """The law's inputs stacked, by name: ``inputs["obs"]`` is the slice of the observer states."""
+        return Layout.of_inputs(self.law)
+
+    @property
+    def outputs(self) -> Layout:
+        """The law's outputs (:data:`LAW_OUTPUTS`) stacked, each column-major, by name:
+        ``outputs["com_ref"]`` is the slice of the CoM reference in such a vector (as
+        :attr:`aeromanip.FlightController.law_vector`)."""
+        return Layout.of_outputs(self.law)
+
     def observer_step(self, x, lift, base_torque, joint_torques, losses, obs, period: float):
         """The observer states ``obs`` after one control period of ``period`` s in which the plant at
         ``x`` got ``lift`` (N), ``base_torque`` and ``joint_torques`` (N m, or N), held, and the law
@@ -82,26 +94,25 @@ class Controller:
         """
         from aeromanip.compiled import BufferedCall, compile_function
 
-        law = self.law
-        v = ca.SX.sym("v", law.nnz_in())
-        args = ca.vertsplit(v, np.cumsum([0] + [law.nnz_in(i) for i in range(law.n_in())]).tolist())
+        law, ins = self.law, self.inputs
+        v = ca.SX.sym("v", ins.size)
+        args = ca.vertsplit(v, ins.offsets())
         packed = ca.Function(f"{self.kind}_packed", [v], [ca.vertcat(*[ca.vec(o) for o in law.call(args)])], {"cse": True})
         b = BufferedCall.of(compile_function(packed))
         inp, out, trigger = b.inp, b.out, b.call
-        ends = np.cumsum([law.nnz_out(i) for i in range(law.n_out())])
-        views = {k: out[a:b] for k, a, b in zip(LAW_OUTPUTS, np.r_[0, ends[:-1]], ends)}
-        nx, nobs = law.nnz_in(1), law.nnz_in(5)
-        inp[3 + nx : inp.size - nobs] = self.reference.values
+        views = self.outputs.split(out)
+        ti, xs, ui, udi, obs_at = ins.index("t"), ins["x"], ins.index("u"), ins.index("udot"), ins["obs"]
+        inp[ins["ref"]] = self.reference.values
 
         def evaluate(t, x, u, udot, obs=None):
-            inp[0] = t
-            inp[1 : 1 + nx] = x
-            inp[1 + nx] = u
-            inp[2 + nx] = udot
-            if nobs:
+            inp[ti] = t
+            inp[xs] = x
+            inp[ui] = u
+            inp[udi] = udot
+            if obs_at.stop > obs_at.start:
                 if obs is None:
                     raise ArgumentError(f"this controller estimates {' and '.join(self.estimate)}: pass its observer states obs")
-                inp[inp.size - nobs :] = obs
+                inp[obs_at] = obs
             trigger()
             return views
 

@@ -24,7 +24,9 @@ import numpy as np
 
 from aeromanip.compiled import BufferedCall, compile_function
 from aeromanip.control import Controller, Gains, Reference, make_controller
+from aeromanip.control.hold import held_period
 from aeromanip.errors import ArgumentError, Error, SimulationError
+from aeromanip.layout import Layout
 from aeromanip.lie import quat_from_rot, rot_from_quat
 from aeromanip.model import Model
 from aeromanip.model.state import StateLayout
@@ -208,51 +210,52 @@ class Command:
         return np.concatenate([[self.lift], self.torque, self.joint_torques])
 
 
-def step_function(controller: Controller, period: float, rotors: RotorLayout | None = None):
-    """CasADi function of one packed vector ``(t, State fields in their order, u, u_dot, obs,
-    reference values)`` to one packed vector ``(tau, rotor_speeds, next, ok, margins, values,
-    obs_start, estimates, law)``, and the slices of that output by name.
+def step_layouts(controller: Controller, rotors: RotorLayout | None = None) -> tuple[Layout, Layout]:
+    """The layouts of :func:`step_function`'s packed input ``(t, State fields in their order, u,
+    u_dot, obs, reference values)`` and output ``(tau, rotor_speeds, next, ok, margins, values,
+    obs_start, estimates, law)``."""
+    n, ins = controller.model.n, controller.inputs
+    nobs, nref = (ins[k].stop - ins[k].start for k in ("obs", "ref"))
+    k = 0 if rotors is None else len(rotors.rotors)
+    inputs = Layout([("t", 1), *zip(_STATE_FIELDS, (3, 4, 3, 3, n, n)), ("u", 1), ("u_dot", 1), ("obs", nobs), ("ref", nref)])
+    outputs = Layout([("tau", 3 + n), ("rotor_speeds", k), ("next", 2 + nobs), ("ok", 1), ("margins", len(controller.checks)),
+                      ("values", len(controller.checks)), ("obs_start", nobs),
+                      ("estimates", len(controller.estimate_names)), ("law", controller.outputs.size)])
+    return inputs, outputs
 
-    ``tau = (tau_R, tau_r)`` and ``u_ddot`` come from the law at the state; rotor speeds are
-    ``rotors.f_allocate(u, tau_R)`` (none without rotors); ``next`` is the controller's state
-    advanced over ``period`` s: the dynamic extension with u_ddot held,
-    ``(u + h u_dot + h^2/2 u_ddot, u_dot + h u_ddot)`` (what RK4 gives for a held input), and the
-    observers by one step of their rate with the lift and torques the plant gets (the rotors'
-    when there are rotors); ``ok`` is 1 when every check's margin is > 0; ``obs_start`` the
-    observer states that give zero estimates at this state (docs/ESTIMATION.md); ``law`` all the
-    law's outputs, stacked in their order.
+
+def step_function(controller: Controller, period: float, rotors: RotorLayout | None = None) -> ca.Function:
+    """CasADi function of one packed vector to one packed vector (:func:`step_layouts`).
+
+    ``tau = (tau_R, tau_r)`` and ``u_ddot`` come from the law at the state; ``rotor_speeds`` and
+    ``next``, the controller's state ``(u, u_dot, obs)`` after ``period`` s, are the held control
+    period's (:func:`aeromanip.control.hold.held_period`: the allocation, the dynamic extension
+    with u_ddot held, the observers' step); ``ok`` is 1 when every check's margin is > 0;
+    ``obs_start`` the observer states that give zero estimates at this state
+    (docs/ESTIMATION.md); ``law`` all the law's outputs, stacked in their order.
     """
-    n, h = controller.model.n, float(period)
-    t, p, q, v, w = ca.SX.sym("t"), ca.SX.sym("p", 3), ca.SX.sym("q", 4), ca.SX.sym("v", 3), ca.SX.sym("w", 3)
-    r, rdot, u, udot = ca.SX.sym("r", n), ca.SX.sym("rdot", n), ca.SX.sym("u"), ca.SX.sym("udot")
-    obs = ca.SX.sym("obs", controller.law.nnz_in(5))
-    P = controller.reference.symbol
+    n = controller.model.n
+    ins, outs = step_layouts(controller, rotors)
+    packed = ca.SX.sym("in", ins.size)
+    i = ins.split(packed)
+    q = i["quaternion"]
     R = rot_from_quat(q / ca.norm_2(q))
-    x = StateLayout(n).join(p, R, r, ca.vertcat(w, R.T @ v, rdot))
-    law_out = controller.law(t, x, u, udot, P, obs)
+    x = StateLayout(n).join(i["position"], R, i["joints"], ca.vertcat(i["angular_velocity"], R.T @ i["velocity"], i["joint_rates"]))
+    law_out = controller.law(i["t"], x, i["u"], i["u_dot"], i["ref"], i["obs"])
     law = dict(zip(controller.law.name_out(), law_out))
-    uddot, tau, margins = law["uddot"], law["tau"], law["margins"]
-    if rotors is not None:
-        speeds, _, wrench, _ = rotors.f_allocate(u, tau[:3])
-        lift, torque = wrench[5], wrench[:3]
-    else:
-        speeds, lift, torque = ca.SX.zeros(0, 1), u, tau[:3]
-    obs_next = controller.observer_step(x, lift, torque, tau[3:], law["losses"], obs, h)
-    outs = {
-        "tau": tau,
-        "rotor_speeds": speeds,
-        "next": ca.vertcat(u + h * udot + h * h / 2 * uddot, udot + h * uddot, obs_next),
-        "ok": ca.logic_all(margins > 0),
-        "margins": margins,
+    held = held_period(controller, x, i["u"], i["u_dot"], i["obs"], law, period, rotors)
+    out = {
+        "tau": law["tau"],
+        "rotor_speeds": held.commanded,
+        "next": ca.vertcat(held.extension, held.obs),
+        "ok": ca.logic_all(law["margins"] > 0),
+        "margins": law["margins"],
         "values": law["values"],
         "obs_start": controller.observer_start(x),
         "estimates": law["estimates"],
         "law": ca.vertcat(*[ca.vec(o) for o in law_out]),
     }
-    ends = np.cumsum([0] + [e.numel() for e in outs.values()])
-    fn = ca.Function("flight_step", [ca.vertcat(t, p, q, v, w, r, rdot, u, udot, obs, P)], [ca.vertcat(*outs.values())],
-                     {"cse": True})
-    return fn, {k: slice(a, b) for k, a, b in zip(outs, ends[:-1], ends[1:])}
+    return ca.Function("flight_step", [packed], [ca.vertcat(*[out[k] for k in outs.names])], {"cse": True})
 
 
 class FlightController:
@@ -275,19 +278,20 @@ class FlightController:
         self.controller, self.model = controller, controller.model
         self.control_dt, self.actuators = float(control_dt), actuators
         layout = actuators.layout if actuators is not None else None
-        fn, at = step_function(controller, self.control_dt, layout)
-        self._fn = BufferedCall.of(compile_function(fn))
-        n, out, nobs = self.model.n, self._fn.out, controller.law.nnz_in(5)
+        self._fn = BufferedCall.of(compile_function(step_function(controller, self.control_dt, layout)))
+        ins, at = step_layouts(controller, layout)
+        inp, out = self._fn.inp, self._fn.out
         # State._packed; the controller's own states (u, u_dot, obs)
-        self._state, self._ext = slice(1, 14 + 2 * n), slice(14 + 2 * n, 16 + 2 * n + nobs)
-        self._fn.inp[16 + 2 * n + nobs :] = controller.reference.values
+        self._state, self._ext = slice(ins["position"].start, ins["joint_rates"].stop), slice(ins["u"].start, ins["obs"].stop)
+        inp[ins["ref"]] = controller.reference.values
         tau = out[at["tau"]]
         self._views = (tau[:3], tau[3:], out[at["rotor_speeds"]] if layout is not None else None)
-        self._next, self._ok = at["next"], at["ok"].start
+        self._t, self._next, self._ok = ins.index("t"), at["next"], at.index("ok")
         self._margins, self._values = out[at["margins"]], out[at["values"]]
-        self._obs, self._obs_start = slice(16 + 2 * n, 16 + 2 * n + nobs), at["obs_start"]
+        self._obs, self._obs_start = ins["obs"], at["obs_start"]
         self._estimates, self._law = out[at["estimates"]], out[at["law"]]
-        self._last = np.zeros(2 + nobs)
+        self._outputs = controller.outputs.split(self._law)
+        self._last = np.zeros(self._ext.stop - self._ext.start)
         self.reset()
 
     @classmethod
@@ -325,6 +329,13 @@ class FlightController:
         return self._law
 
     @property
+    def outputs(self) -> dict[str, np.ndarray]:
+        """The law's outputs at the last step by name (:data:`aeromanip.control.LAW_OUTPUTS`:
+        ``outputs["com_ref"]``, ``outputs["V"]``, ...; ``attitude_ref`` column-major): views of
+        :attr:`law_vector`, overwritten by the next step."""
+        return self._outputs
+
+    @property
     def last_state(self) -> np.ndarray:
         """The controller's state ``(u, u_dot, obs)`` at which the last step evaluated the law (a copy)."""
         return self._last.copy()
@@ -351,7 +362,7 @@ class FlightController:
                               f"({', '.join(self.model.joint_names)}), got {state.joints.size}")
         fn = self._fn
         inp = fn.inp
-        inp[0] = t - self._t0
+        inp[self._t] = t - self._t0
         inp[self._state] = state._packed
         fn.call()
         if not self._started:  # observers start at the first measured state, at zero estimates

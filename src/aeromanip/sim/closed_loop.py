@@ -43,15 +43,15 @@ import numpy as np
 import aeromanip.compiled as compiled
 from aeromanip.control import LAW_OUTPUTS, Controller
 from aeromanip.control.core import ReferenceJet
+from aeromanip.control.hold import HeldPeriod, held_period
 from aeromanip.errors import ArgumentError, ResourceError, SimulationError, numbers
+from aeromanip.layout import Layout
 from aeromanip.lie import quat_from_rot
 from aeromanip.model.names import joint_suffixes
 from aeromanip.rotors import Actuators
 from aeromanip.sim.channels import Channel, Trajectory, check_unique, outcome_metrics, peak
 from aeromanip.sim.plant import Plant, StateLayout, joint_friction, lift_wrench, measure, plant_rates, rkmk4
 
-# positions of the law outputs the step uses
-UDDOT, TAU, MARGINS, OBS_RATE, LOSSES = (LAW_OUTPUTS.index(k) for k in ("uddot", "tau", "margins", "obs_rate", "losses"))
 CHUNK = 500  # steps per call of the compiled loop (CHUNK // record_every records, at least one)
 # Plant rates longer than this (operations) are one call node for the four stages of a held step:
 # gcc's time grows faster than linearly with a function's length, and the step keeps to the
@@ -82,10 +82,10 @@ def available_memory() -> int | None:
         return None
 
 
-def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, jet, plant: Plant | None = None, theta=None,
+def _channels(controller: Controller, tip_frame, t, x, u, o, rotor, jet, plant: Plant | None = None, theta=None,
               tool_axis=None):
     """(Channel, expression) pairs of everything a run records, in column order, at the plant
-    state ``x`` and the reference jet ``jet`` at ``t`` (the law's outputs ``out`` may come from a
+    state ``x`` and the reference jet ``jet`` at ``t`` (the law's outputs ``o``, by name, may come from a
     measured state): ``com_*`` is the
     controller's model's CoM there, what the law tracks; ``true_com_*`` the plant's own, when its
     bodies differ or may (a parametric plant of parameters ``theta``); with a tip axis reference
@@ -93,7 +93,6 @@ def _channels(controller: Controller, tip_frame, t, x, u, out, rotor, jet, plant
     ``tip_axis_ref_*`` and the angle ``tip_axis_error`` (rad) between them."""
     model = controller.model
     p0, R, r, xi = StateLayout(model.n).split(x)
-    o = dict(zip(controller.law.name_out(), out))
     R_ref = ca.reshape(o["attitude_ref"], 3, 3)
     rows = [(Channel("t", "s", "t"), t)]
 
@@ -189,13 +188,16 @@ class ClosedLoop:
         model = controller.model
         self.nx = StateLayout(model.n).size
         self.nv = actuators.k if actuators is not None and actuators.time_constant > 0 else 0
-        self.nobs = controller.law.nnz_in(5)
+        self.nobs = controller.inputs.size_of("obs")
         self.nref = controller.reference.symbol.numel()
         self.nplant = plant.nparameters if plant is not None else 0
         self.live = actuators is None and self.control_dt is None
         self.njet = controller.jet.nnz_out(0)
         self.jet_inputs = 3 if self.live else 1  # jets at the period's start, [its half step, its end]
         self.chunk = max(1, CHUNK // self.record_every)  # records per call of the compiled loop
+        #: the loop state's parts (see :meth:`loop_state`)
+        self.layout = Layout([("x", self.nx), ("u", 1), ("u_dot", 1), ("v", self.nv), ("obs", self.nobs), ("halted", 1),
+                              ("theta", self.nplant)])
         self.step, self.record, self.channels = self._build()
         self.names = [c.name for c in self.channels]
         self._compiled: dict[tuple, ca.Function] = {}  # by compile settings and kind
@@ -205,13 +207,12 @@ class ClosedLoop:
 
     def _build(self):
         controller, model = self.controller, self.controller.model
-        nx, nv, nobs, dt, nj = self.nx, self.nv, self.nobs, self.dt, self.njet
+        nx, nv, dt, nj = self.nx, self.nv, self.dt, self.njet
         actuators, losses, live = self.actuators, self.joint_losses, self.live
         lag = nv > 0
-        nz = nx + 2 + nv
-        X, t = ca.SX.sym("X", nz + nobs + 1 + self.nplant), ca.SX.sym("t")
-        z0, obs, halted, theta = X[:nz], X[nz : nz + nobs], X[nz + nobs], X[nz + nobs + 1 :]
-        x, u, udot = X[:nx], X[nx], X[nx + 1]
+        X, t = ca.SX.sym("X", self.layout.size), ca.SX.sym("t")
+        x, u, udot, v, obs, halted, theta = self.layout.split(X).values()
+        moving = X[: self.layout["obs"].stop]  # what a step advances: all but the halt flag and the plant's parameters
         jet_names = ["jet", "jet_half", "jet_end"][: self.jet_inputs]
         jets = [ca.SX.sym(name, nj) for name in jet_names]
         plant, noise = self.plant, ca.SX.sym("noise", self.nnoise)
@@ -225,19 +226,20 @@ class ClosedLoop:
                 return plant_rates(model, xx, wrench, tau_r, losses)
             return plant.rates(tt, xx, wrench, tau_r, losses, th)
 
-        def rates_with(uddot, tau, th, wrench=None, v_cmd=None, obs_rate=None):
-            def rates(tt, z):
-                dv = ca.DM.zeros(0, 1)
-                if wrench is None:  # the law at every stage: the plant gets the integrated lift
-                    wrench_now = lift_wrench(z[nx], tau[:3])
-                elif lag:
-                    v = z[nx + 2 : nx + 2 + nv]
-                    wrench_now = actuators.layout.f_wrench(v)
-                    dv = (v_cmd - v) / actuators.time_constant
-                else:
-                    wrench_now = wrench
-                xdot = true_rates(tt, z[:nx], wrench_now, tau[3:], th)
-                return ca.vertcat(xdot, z[nx + 1], uddot, dv, ca.DM.zeros(0, 1) if obs_rate is None else obs_rate)
+        def live_rates(uddot, tau, th, obs_rate):
+            def rates(tt, z):  # z = (x, u, u_dot, obs): the plant gets the integrated lift
+                xdot = true_rates(tt, z[:nx], lift_wrench(z[nx], tau[:3]), tau[3:], th)
+                return ca.vertcat(xdot, z[nx + 1], uddot, obs_rate)
+
+            return rates
+
+        def held_rates(tau, th, wrench, v_cmd):
+            def rates(tt, z):  # z = (x, v): the plant gets the held wrench, or the lagging motors'
+                if not lag:
+                    return true_rates(tt, z, wrench, tau[3:], th)
+                vv = z[nx:]
+                xdot = true_rates(tt, z[:nx], actuators.layout.f_wrench(vv), tau[3:], th)
+                return ca.vertcat(xdot, (v_cmd - vv) / actuators.time_constant)
 
             return rates
 
@@ -249,29 +251,29 @@ class ClosedLoop:
 
         rotor = []
         if live:
-            tt, zz, JJ, NN = ca.SX.sym("t"), ca.SX.sym("z", nz + nobs), ca.SX.sym("jet", nj), ca.SX.sym("noise", self.nnoise)
+            tt, zz, JJ, NN = ca.SX.sym("t"), ca.SX.sym("z", moving.numel()), ca.SX.sym("jet", nj), ca.SX.sym("noise", self.nnoise)
             TH = ca.SX.sym("theta", self.nplant)
-            o = controller.jet_law(tt, sensed(zz[:nx], NN), zz[nx], zz[nx + 1], JJ, zz[nz:])
+            zs = Layout((k, self.layout.size_of(k)) for k in ("x", "u", "u_dot", "obs")).split(zz)  # no motors here
+            o = dict(zip(LAW_OUTPUTS, controller.jet_law(tt, sensed(zs["x"], NN), zs["u"], zs["u_dot"], JJ, zs["obs"])))
             # one call node per stage: generated C holds the law once rather than four times
-            rates_fn = ca.Function("stage", [tt, zz, JJ, NN, TH], [rates_with(o[UDDOT], o[TAU], TH, obs_rate=o[OBS_RATE])(tt, zz), *o],
+            rates_fn = ca.Function("stage", [tt, zz, JJ, NN, TH],
+                                   [live_rates(o["uddot"], o["tau"], TH, o["obs_rate"])(tt, zz), *o.values()],
                                    {"cse": True, "never_inline": True})
-            first = rates_fn(t, X[: nz + nobs], jets[0], noise, theta)  # the measurement held over the step
-            out0 = first[1:]
+            first = rates_fn(t, moving, jets[0], noise, theta)  # the measurement held over the step
+            out0 = dict(zip(LAW_OUTPUTS, first[1:]))
             stages = [lambda t_, z_, j=j: rates_fn(t_, z_, j, noise, theta)[0] for j in jets]
-            z = after_step(rkmk4(X[: nz + nobs], t, dt, stages, k1=first[0]), t, theta)
+            z = after_step(rkmk4(moving, t, dt, stages, k1=first[0]), t, theta)
         else:
             x_seen = sensed(x, noise)
-            out0 = controller.jet_law(t, x_seen, u, udot, jets[0], obs)
-            uddot, tau = out0[UDDOT], out0[TAU]
-            # the lift held at its value at the start of the period, like the torques (and like a flight
-            # controller's command to an external plant); u itself is integrated on
-            wrench, v_cmd = lift_wrench(u, tau[:3]), None
-            if actuators is not None:
-                v_cmd, wrench, rotor = self._allocated(X, u, tau[:3])
-            z = self._hold(after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta)
-            z = ca.vertcat(z, controller.observer_step(x_seen, wrench[5], wrench[:3], tau[3:], out0[LOSSES], obs, self.period))
-        stop = ca.logic_or(halted > 0, ca.mmin(out0[MARGINS]) <= 0)
-        X_next = ca.vertcat(ca.if_else(stop, X[: nz + nobs], z), stop, theta)
+            out0 = dict(zip(LAW_OUTPUTS, controller.jet_law(t, x_seen, u, udot, jets[0], obs)))
+            # the command held over the period (like a flight controller's to an external plant)
+            held = self._held(x_seen, X, out0)
+            wrench = lift_wrench(u, out0["tau"][:3]) if held.wrench is None else held.wrench
+            rotor = self._rotor_rows(held)
+            zh = self._hold(after_step, held_rates, ca.vertcat(x, v), t, out0["tau"], wrench, held.commanded if lag else None, theta)
+            z = ca.vertcat(zh[:nx], held.extension, zh[nx:], held.obs)
+        stop = ca.logic_or(halted > 0, ca.mmin(out0["margins"]) <= 0)
+        X_next = ca.vertcat(ca.if_else(stop, moving, z), stop, theta)
         rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, jets[0], plant, theta, self.tool_axis)
         rec = ca.vertcat(*[e for _, e in rows])
         extra, extra_names = ([noise], ["noise"]) if noisy else ([], [])
@@ -279,43 +281,44 @@ class ClosedLoop:
                            ["X_next", "rec"], {"cse": True})
         return step, self._record_of_law(X, t, theta), [c for c, _ in rows]
 
-    def _allocated(self, X, u, tau_R):
-        """(v_cmd, wrench, rotor rows) of the actuators at loop state X for lift u (N) and base
-        torque tau_R (N m): the commanded rotor variables, the wrench the rotors produce (the
-        motors' own lagging state's, when they lag) and what the records show of them (names,
-        rotor variables, saturated)."""
-        layout, nx, nv = self.actuators.layout, self.nx, self.nv
-        v_cmd, _, wrench, stage = layout.f_allocate(u, tau_R)
-        v = X[nx + 2 : nx + 2 + nv] if nv else v_cmd
-        unit = "rad/s" if layout.speed_based else "N"
-        return v_cmd, layout.f_wrench(v) if nv else wrench, [self.actuators.names, v, stage > 1, unit]
+    def _held(self, x_seen, X, law: dict) -> HeldPeriod:
+        """The held control period (:func:`aeromanip.control.hold.held_period`) at loop state X,
+        the plant state the law sees ``x_seen`` and the law's outputs there by name."""
+        parts = self.layout.split(X)
+        return held_period(self.controller, x_seen, parts["u"], parts["u_dot"], parts["obs"], law, self.period,
+                           None if self.actuators is None else self.actuators.layout, parts["v"] if self.nv else None)
+
+    def _rotor_rows(self, held: HeldPeriod) -> list:
+        """What the records show of the rotors in a held period (names, rotor variables, saturated,
+        unit): none without rotors."""
+        if self.actuators is None:
+            return []
+        return [self.actuators.names, held.rotors, held.saturated, "rad/s" if self.actuators.layout.speed_based else "N"]
 
     def _record_of_law(self, X, t, theta) -> ca.Function:
         """(X, t, law, ref) -> the record at loop state X and time t from the law's outputs there
         (``law``: LAW_OUTPUTS stacked, as :attr:`aeromanip.FlightController.law_vector` gives them;
         with actuators the rotors as the held loop allocates them) and the waypoint values ``ref``."""
-        controller, nx = self.controller, self.nx
-        law = controller.law
-        L = ca.SX.sym("law", sum(law.nnz_out(i) for i in range(law.n_out())))
-        out = [ca.reshape(o, law.size_out(i)) for i, o in
-               enumerate(ca.vertsplit(L, np.cumsum([0] + [law.nnz_out(i) for i in range(law.n_out())]).tolist()))]
-        u, P = X[nx], controller.reference.symbol
-        rotor = [] if self.actuators is None else self._allocated(X, u, out[TAU][:3])[2]
-        rows = _channels(controller, self.tip_frame, t, X[:nx], u, out, rotor, controller.jet(t, P), self.plant, theta,
+        controller, law = self.controller, self.controller.law
+        L = ca.SX.sym("law", controller.outputs.size)
+        out = {k: ca.reshape(o, law.size_out(i)) for i, (k, o) in enumerate(zip(LAW_OUTPUTS, ca.vertsplit(L, controller.outputs.offsets())))}
+        x, u, P = X[self.layout["x"]], X[self.layout.index("u")], controller.reference.symbol
+        rotor = self._rotor_rows(self._held(x, X, out))
+        rows = _channels(controller, self.tip_frame, t, x, u, out, rotor, controller.jet(t, P), self.plant, theta,
                          self.tool_axis)
         return ca.Function("record", [X, t, L, P], [ca.vertcat(*[e for _, e in rows])], ["X", "t", "law", "ref"], ["rec"],
                            {"cse": True})
 
-    def _hold(self, after_step, rates_with, z0, t, uddot, tau, wrench, v_cmd, theta):
-        """The state after one control period of dt steps with the law's outputs (and the plant's
-        parameters ``theta``) held: one dt step as a function, folded over the period by a mapaccum
-        kept as one call node, so the graph (and its build time) does not grow with control_dt / dt."""
-        held = [uddot, tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd, theta]
+    def _hold(self, after_step, held_rates, z0, t, tau, wrench, v_cmd, theta):
+        """The plant state and the motors' (``z0``) after one control period of dt steps with the
+        torques, the wrench, the motors' command (and the plant's parameters ``theta``) held: one dt
+        step as a function, folded over the period by a mapaccum kept as one call node, so the
+        graph (and its build time) does not grow with control_dt / dt."""
+        held = [tau, wrench, ca.DM.zeros(0, 1) if v_cmd is None else v_cmd, theta]
         syms = [ca.SX.sym(f"h{i}", h.numel()) for i, h in enumerate(held)]
         zt = ca.SX.sym("zt", z0.numel() + 1)  # the state and its time, both accumulated
         tt, zz = ca.SX.sym("t"), ca.SX.sym("z", z0.numel())
-        rates_fn = ca.Function("held_rates", [tt, zz, *syms],
-                               [rates_with(syms[0], syms[1], syms[4], syms[2], syms[3] if v_cmd is not None else None)(tt, zz)],
+        rates_fn = ca.Function("held_rates", [tt, zz, *syms], [held_rates(syms[0], syms[3], syms[1], syms[2])(tt, zz)],
                                {"cse": True})
         if rates_fn.n_instructions() > SPLIT:  # one call node for the four stages
             rates_fn = ca.Function("held_rates", rates_fn.sx_in(), rates_fn.call(rates_fn.sx_in()), {"cse": True, "never_inline": True})
@@ -324,7 +327,7 @@ class ClosedLoop:
             return rates_fn(t_, z_, *syms)
 
         one = ca.Function("hold_step", [zt, *syms], [ca.vertcat(after_step(rkmk4(zt[:-1], zt[-1], self.dt, rates), zt[-1],
-                                                                           syms[4]), zt[-1] + self.dt)], {"cse": True})
+                                                                           syms[3]), zt[-1] + self.dt)], {"cse": True})
         steps = int(round(self.period / self.dt))
         fold = one if steps == 1 else one.mapaccum("hold_period", steps, {"never_inline": True})
         return fold(ca.vertcat(z0, t), *held)[:-1, -1]
@@ -538,7 +541,7 @@ class ClosedLoop:
         """As :meth:`run`, from a loop state (see :meth:`loop_state`)."""
         samples = self._steps(duration) + 1
         self.check_memory(duration)
-        rec, halt = np.empty((-(-samples // self.chunk) * self.chunk, len(self.names))), self.nx + 2 + self.nv + self.nobs
+        rec, halt = np.empty((-(-samples // self.chunk) * self.chunk, len(self.names))), self.layout.index("halted")
         refs = self._reference_rows(reference_values, 1)
         for done, (X_all, r) in self._chunks(self._chunk(), np.atleast_2d(X0), duration, refs, None, rec):
             end = done + self.chunk

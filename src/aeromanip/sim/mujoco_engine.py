@@ -127,7 +127,7 @@ class MujocoPlant:
         periods = (samples - 1) * every + 1  # control periods flown, one sample every ``every``
         noise = self.plant.noise_samples(periods) if loop.nnoise else np.zeros((periods, 0))
         X = loop.loop_state(x0)
-        nz = loop.nx + 2 + loop.nv
+        own = slice(loop.layout["u"].start, loop.layout["obs"].stop)  # the controller's states (no motors here)
         rec = np.empty((samples, len(loop.names)))
         sub, switch = round(self.period / self.dt), 1
         m, jq, jv = self.models[0][1:]
@@ -158,7 +158,7 @@ class MujocoPlant:
                 else:
                     state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
                 cmd = flight.step(t, state)
-                rin[nx : nz + loop.nobs] = flight.last_state
+                rin[own] = flight.last_state
                 if k % every == 0:
                     rin[nX], rin[nX + 1 : nX + 1 + nlaw] = t, flight.law_vector
                     rec_fn.call()
