@@ -147,8 +147,14 @@ def settings() -> tuple:
 
 def function_key(fn: ca.Function, compiler: list[str]) -> str:
     """Hex key of ``fn`` compiled by ``compiler`` on this platform with these versions, flags and CPU target."""
+    return source_key(fn.serialize(), compiler)
+
+
+def source_key(payload: str, compiler: list[str]) -> str:
+    """Hex key of code ``payload`` (a serialized function or C source) compiled by ``compiler`` on
+    this platform with these versions, flags and CPU target."""
     h = hashlib.sha256()
-    parts = (fn.serialize(), ca.__version__, version("aeromanip"), sys.platform, platform.machine(),
+    parts = (payload, ca.__version__, version("aeromanip"), sys.platform, platform.machine(),
              shlex.join(compiler), compiler_version(tuple(compiler)), " ".join(compile_flags(compiler)),
              native_target(tuple(compiler)) or "")
     for part in parts:
@@ -254,16 +260,22 @@ def _discard(entry: Path) -> None:
     shutil.rmtree(trash, ignore_errors=True)
 
 
-def _build(fn: ca.Function, name: str, compiler: list[str], folder: Path) -> None:
-    """Generate and compile ``fn`` as ``name`` and commit it as the entry ``folder/name`` (unless
-    a concurrent run committed a good one first). Raises _Unusable if the compiler fails."""
+def _write_casadi(fn: ca.Function, name: str, folder: Path) -> None:
+    """Write CasADi's C code of ``fn``, exported as ``name``, to ``folder/name.c``."""
+    args = fn.mx_in()
+    wrapped = ca.Function(name, args, fn.call(args), fn.name_in(), fn.name_out())
+    gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+    gen.add(wrapped)
+    gen.generate(str(folder) + os.sep)
+
+
+def _build(write, name: str, symbol: str, compiler: list[str], folder: Path) -> None:
+    """Compile the C file ``write(tmp)`` writes as ``tmp/name.c`` into ``name.so`` exporting
+    ``symbol`` and commit it as the entry ``folder/name`` (unless a concurrent run committed a good
+    one first). Raises _Unusable if the compiler fails."""
     tmp = Path(tempfile.mkdtemp(prefix=TMP_PREFIX, dir=folder))
     try:
-        args = fn.mx_in()
-        wrapped = ca.Function(name, args, fn.call(args), fn.name_in(), fn.name_out())
-        gen = ca.CodeGenerator(f"{name}.c", {"with_header": False})
-        gen.add(wrapped)
-        gen.generate(str(tmp) + os.sep)
+        write(tmp)
         lib = tmp / f"{name}.so"
         cmd = [*compiler, *compile_flags(compiler), "-o", lib.name, f"{name}.c", "-lm"]
         # relative names: the library's bytes do not depend on the build folder's name
@@ -276,18 +288,41 @@ def _build(fn: ca.Function, name: str, compiler: list[str], folder: Path) -> Non
             first = next((ln for ln in lines if "error" in ln), lines[-1])
             raise _Unusable(f"compiling {name}.c with {shlex.join(compiler)} failed (exit code {proc.returncode}: {first})")
         data = lib.read_bytes() if lib.is_file() else b""
-        if sys.platform != "darwin" and not elf_exports(data, name):
-            raise _Unusable(f"{shlex.join(compiler)} made no shared library exporting {name}")
+        if sys.platform != "darwin" and not elf_exports(data, symbol):
+            raise _Unusable(f"{shlex.join(compiler)} made no shared library exporting {symbol}")
         (tmp / f"{name}.so.sha256").write_text(hashlib.sha256(data).hexdigest() + "\n")
         (tmp / f"{name}.c").unlink()
         entry = folder / name
         try:
             os.rename(tmp, entry)  # atomic; fails if a concurrent run committed the entry first
         except OSError:
-            if _problem(entry / lib.name, name) is not None:
+            if _problem(entry / lib.name, symbol) is not None:
                 raise _Unusable(f"the cache entry {entry} is damaged and cannot be replaced") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _entry(prefix: str, payload: str, symbol, write) -> Path:
+    """The verified cached library of code ``payload`` (built by ``write(tmp, name)`` as
+    ``tmp/name.c`` on a miss), named ``prefix_<key>``, exporting ``symbol`` (a name, or a function
+    of the entry's name). Raises _Unusable when no compiler or cache folder works."""
+    compiler = c_compiler()
+    if compiler is None:
+        cc = os.environ.get("CC")
+        raise _Unusable(f"no C compiler found ({f'$CC = {cc!r}' if cc else 'cc, gcc, clang or $CC'})")
+    name = f"{prefix}_{source_key(payload, compiler)}"
+    symbol = symbol(name) if callable(symbol) else symbol
+    folder = _usable_folder(cache_dir())
+    entry = folder / name
+    lib = entry / f"{name}.so"
+    build = not entry.exists()
+    if not build and (problem := _problem(lib, symbol)):
+        warnings.warn(f"compile cache: {problem}; rebuilding it", stacklevel=3)
+        _discard(entry)
+        build = True
+    if build:
+        _build(lambda tmp: write(tmp, name), name, symbol, compiler, folder)
+    return lib
 
 
 def compile_function(fn: ca.Function) -> ca.Function:
@@ -296,29 +331,29 @@ def compile_function(fn: ca.Function) -> ca.Function:
     if not enabled():
         return fn
     try:
-        compiler = c_compiler()
-        if compiler is None:
-            cc = os.environ.get("CC")
-            raise _Unusable(f"no C compiler found ({f'$CC = {cc!r}' if cc else 'cc, gcc, clang or $CC'})")
-        name = f"{fn.name()}_{function_key(fn, compiler)}"
-        folder = _usable_folder(cache_dir())
-        entry = folder / name
-        lib = entry / f"{name}.so"
-        build = not entry.exists()
-        if not build and (problem := _problem(lib, name)):
-            warnings.warn(f"compile cache: {problem}; rebuilding it", stacklevel=2)
-            _discard(entry)
-            build = True
-        if build:
-            _build(fn, name, compiler, folder)
+        lib = _entry(fn.name(), fn.serialize(), lambda name: name, lambda tmp, name: _write_casadi(fn, name, tmp))
+        name = lib.parent.name
         try:
             return ca.external(name, str(lib))
         except RuntimeError as e:
-            _discard(entry)
+            _discard(lib.parent)
             raise _Unusable(f"{lib} does not load ({str(e).strip().splitlines()[-1]})") from None
     except _Unusable as e:
         _warn_once("vm", f"{e}: using CasADi's virtual machine, which is slower", 2)
         return fn
+
+
+def compile_source(prefix: str, source: str, symbol: str) -> Path | None:
+    """The cached shared library (path, checksum and ``symbol`` verified) of the C ``source``,
+    compiled as :func:`compile_function` compiles; None when compilation is off or, with a
+    warning, when no compiler or cache folder works (the caller then uses another path)."""
+    if not enabled():
+        return None
+    try:
+        return _entry(prefix, source, symbol, lambda tmp, name: (tmp / f"{name}.c").write_text(source))
+    except _Unusable as e:
+        _warn_once("source", f"{e}: {prefix} is not compiled", 2)
+        return None
 
 
 @dataclass(frozen=True, eq=False)

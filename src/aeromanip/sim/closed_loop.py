@@ -41,6 +41,7 @@ import casadi as ca
 import numpy as np
 
 import aeromanip.compiled as compiled
+import aeromanip.simd as simd
 from aeromanip.control import LAW_OUTPUTS, Controller
 from aeromanip.control.core import ReferenceJet
 from aeromanip.control.hold import HeldPeriod, held_period
@@ -618,11 +619,16 @@ class ClosedLoop:
         runs, samples, nX = len(X), self._steps(duration) + 1, X.shape[1]
         A0 = np.array([-np.inf, -np.inf, -1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
         XA = np.hstack([X, np.tile(np.r_[A0, settle], (runs, 1))])
-        fn = self._compiled_fn("outcomes",
-                               lambda: self._looped(self._outcome_step(), "closed_loop_outcomes"))
-        for _, (XA_all,) in self._batch_chunks(fn, "outcomes", XA, duration, threads, reference_values):
-            pass
-        A = dict(zip(OUTCOMES, XA_all.reshape(runs, self.chunk, -1)[:, -1, nX : nX + len(OUTCOMES)].T))
+        lanes = self._lanes() if runs > 1 else None
+        if lanes is not None:
+            XA_end = self._lane_chunks(lanes, XA, duration, threads, reference_values)
+        else:
+            fn = self._compiled_fn("outcomes",
+                                   lambda: self._looped(self._outcome_step(), "closed_loop_outcomes"))
+            for _, (XA_all,) in self._batch_chunks(fn, "outcomes", XA, duration, threads, reference_values):
+                pass
+            XA_end = XA_all.reshape(runs, self.chunk, -1)[:, -1]
+        A = dict(zip(OUTCOMES, XA_end[:, nX : nX + len(OUTCOMES)].T))
         stopped = A["stop_time_s"] >= 0
         last = np.rint(A["last_outside_s"] / self.record_dt).astype(int)  # sample index, -1 if always inside
         settled = (last < samples - 1) & ~stopped
@@ -634,6 +640,31 @@ class ClosedLoop:
         checks = self.controller.checks
         res["stop_check"] = [checks[int(c)].name if s else "" for s, c in zip(stopped, A["stop_check"])]
         return res
+
+    def _lanes(self):
+        """The outcomes' step as a lanes kernel (:class:`aeromanip.simd.LaneKernel`: runs in the
+        vector unit's lanes), or None where there is none or the step has no lane form."""
+        key = ("lanes", compiled.settings(), simd.lanes_available())
+        if key not in self._compiled:
+            step = self._outcome_step()
+            self._compiled[key] = simd.LaneKernel.of(step, [step.nnz_in(i) for i in range(2, step.n_in())])
+        return self._compiled[key]
+
+    def _lane_chunks(self, kernel, X, duration: float, threads: int | None, reference_values) -> np.ndarray:
+        """The loop states ``X`` (runs x size) after ``duration``, stepped chunk by chunk by the
+        lanes ``kernel`` with the inputs :meth:`_chunks` gives the scalar loop."""
+        refs = self._reference_rows(reference_values, len(X))
+        samples, c = self._steps(duration) + 1, self.chunk
+        X, ts = np.array(X, float), np.empty(c)
+        jets, fill = self._jet_feed(refs, threads)
+        noise = self.plant.noise_samples(-(-samples // c) * c) if self.nnoise else None
+        shared = [len(refs) == 1] * len(jets) + ([True] if noise is not None else [])
+        for done in range(0, samples, c):
+            k = np.arange(done, done + c)
+            ts[:] = np.where(k < samples, k * self.record_dt, -1.0)  # past the end: not stepped
+            fill(done)
+            kernel(X, ts, [*jets, *([] if noise is None else [noise[done : done + c]])], shared, threads)
+        return X
 
     def first_failed_check(self, data):
         """(sample index, check) of the first failed run-time check in ``data``, or None."""
