@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 
 import aeromanip.compiled as compiled
+from aeromanip.sxpass import call_target
 
 SIMD_ENV = "AEROMANIP_SIMD"  # "0": no lanes; "1", "4" or "8": that many lanes (default: the CPU's widest)
 SYMBOL = "lanes_run"
@@ -87,7 +88,7 @@ def prelude(lanes: int) -> str:
     GCC/Clang vector of ``lanes`` doubles, or a plain double for ``lanes = 1``."""
     # CasADi's helpers, not inlined: gcc takes fmin and fmax for commutative and may swap their
     # arguments at a call it sees, which changes the sign of a zero result (fmin(0., -0.))
-    head = "#include <math.h>\n#include <string.h>\n" + "".join(
+    head = "#define _GNU_SOURCE\n#include <math.h>\n#include <string.h>\n" + "".join(
         f"static __attribute__((noinline)) double lane_{name}({args}) {{ return {body}; }}\n" for name, args, body in (
             ("sign", "double x", "x<0 ? -1 : x>0 ? 1 : x"), ("fmin", "double x, double y", "fmin(x, y)"),
             ("fmax", "double x, double y", "fmax(x, y)"), ("hypot", "double x, double y", "hypot(x, y)")))
@@ -107,6 +108,7 @@ def prelude(lanes: int) -> str:
 #define VFABS(a) fabs(a)
 #define VMAP1(f,a) f(a)
 #define VMAP2(f,a,b) f(a,b)
+#define VSINCOS(a,s,c) sincos(a, &(s), &(c))
 #define VSET(c) (c)
 """
     return head + f"""typedef double V __attribute__((vector_size({8 * lanes})));
@@ -128,6 +130,8 @@ static inline V vmask(VI m) { return (V)(m & 0x3FF0000000000000LL); }
 #define VSET(c) ((V){0} + (c))
 #define VMAP1(f,a) ({ V a_ = (a), r_; for (int l_ = 0; l_ < LANES; ++l_) r_[l_] = f(a_[l_]); r_; })
 #define VMAP2(f,a,b) ({ V a_ = (a), b_ = (b), r_; for (int l_ = 0; l_ < LANES; ++l_) r_[l_] = f(a_[l_], b_[l_]); r_; })
+#define VSINCOS(a,s,c) do { V a_ = (a); for (int l_ = 0; l_ < LANES; ++l_) { double s_, c_; sincos(a_[l_], &s_, &c_); \
+  (s)[l_] = s_; (c)[l_] = c_; } } while (0)
 #if defined(__AVX512F__) && LANES == 8
 #include <immintrin.h>
 #define VSQRT(a) ((V)_mm512_sqrt_pd((__m512d)(a)))  /* IEEE, correctly rounded: libm's sqrt */
@@ -150,31 +154,32 @@ def _functions(fn: ca.Function) -> list[ca.Function]:
     return out + [fn]
 
 
-def _callee(fn: ca.Function, k: int) -> ca.Function:
-    """The function instruction ``k`` (a call) of ``fn`` calls, known by its inputs' and outputs' sizes."""
-    nin, nout = len(fn.instruction_input(k)), len(fn.instruction_output(k))
-    found = [g for g in fn.find_functions(0) if g.nnz_in() == nin and g.nnz_out() == nout]
-    if len({g.name() for g in found}) != 1:
-        raise Unsupported(f"{fn.name()}: its call at instruction {k} cannot be told apart from its other callees")
-    return found[0]
-
-
 def _body(fn: ca.Function) -> str:
     """C of ``fn`` on lanes: ``static void <name>(const V* in, V* out)``, ``in`` and ``out`` its
     inputs' and outputs' nonzeros one after the other."""
     offs_in = np.r_[0, np.cumsum([fn.nnz_in(i) for i in range(fn.n_in())])].astype(int)
     offs_out = np.r_[0, np.cumsum([fn.nnz_out(i) for i in range(fn.n_out())])].astype(int)
-    lines = []
+    lines, pairs = [], _sincos_pairs(fn)
     for k in range(fn.n_instructions()):
         op, i, o = fn.instruction_id(k), fn.instruction_input(k), fn.instruction_output(k)
-        if op == ca.OP_CONST:
+        if k in pairs:  # sin and cos of one value: one sincos per lane (glibc's gives sin's and cos's bits)
+            first, second = pairs[k]
+            if k == first:
+                lines.append(f"VSINCOS(w{i[0]}, {'w%d' % o[0] if op == ca.OP_SIN else f'p{k}'}, "
+                             f"{'w%d' % o[0] if op == ca.OP_COS else f'p{k}'});")
+            else:
+                lines.append(f"w{o[0]}=p{first};")
+        elif op == ca.OP_CONST:
             lines.append(f"w{o[0]}=VSET({_literal(fn.instruction_constant(k))});")
         elif op == ca.OP_INPUT:
             lines.append(f"w{o[0]}=in[{offs_in[i[0]] + i[1]}];")
         elif op == ca.OP_OUTPUT:
             lines.append(f"out[{offs_out[o[0]] + o[1]}]=w{i[0]};")
         elif op == ca.OP_CALL:
-            g = _callee(fn, k)
+            try:
+                g = call_target(fn, k, fn.find_functions(0))
+            except ValueError as e:
+                raise Unsupported(str(e)) from None
             args = ", ".join(f"w{a}" if a >= 0 else "VSET(0.)" for a in i)
             lines.append(f"{{ V ci[{max(1, len(i))}] = {{{args}}}, co[{max(1, len(o))}]; {_cname(g)}(ci, co);")
             lines += [f"  w{r}=co[{j}];" for j, r in enumerate(o) if r >= 0]
@@ -185,9 +190,29 @@ def _body(fn: ca.Function) -> str:
             lines.append(f"w{o[0]}={_UNARY[op].format(f'w{i[0]}')};")
         else:
             raise Unsupported(f"{fn.name()}: instruction {k} is CasADi operation {op}, which has no lane form here")
-    decl = f"  V {', '.join(f'w{j}' for j in range(fn.sz_w()))};\n" if fn.sz_w() else ""
+    names = [f"w{j}" for j in range(fn.sz_w())] + sorted({f"p{a}" for a, _ in pairs.values()})
+    decl = f"  V {', '.join(names)};\n" if names else ""
     return (f"static __attribute__((noinline)) void {_cname(fn)}(const V* restrict in, V* restrict out) {{\n{decl}"
             + "".join(f"  {ln}\n" for ln in lines) + "}\n")
+
+
+def _sincos_pairs(fn: ca.Function) -> dict:
+    """{instruction: (first, second)} for the sine and the cosine of one value in ``fn``, each
+    pair by the instructions computing them (the first defines the other's result ``p<first>``)."""
+    slot, seen, pairs = {}, {}, {}
+    for k in range(fn.n_instructions()):
+        op, i, o = fn.instruction_id(k), fn.instruction_input(k), fn.instruction_output(k)
+        if op in (ca.OP_SIN, ca.OP_COS):
+            key = (slot[i[0]], op == ca.OP_SIN)
+            partner = seen.get((key[0], not key[1]))
+            if partner is not None and partner not in pairs:
+                pairs[partner] = pairs[k] = (partner, k)
+            seen.setdefault(key, k)
+        if op == ca.OP_CALL:
+            slot.update({r: (k, j) for j, r in enumerate(o) if r >= 0})
+        elif op != ca.OP_OUTPUT:
+            slot[o[0]] = (k, 0)
+    return pairs
 
 
 def _literal(c: float) -> str:

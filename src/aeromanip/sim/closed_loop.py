@@ -42,6 +42,7 @@ import numpy as np
 
 import aeromanip.compiled as compiled
 import aeromanip.simd as simd
+import aeromanip.sxpass as sxpass
 from aeromanip.control import LAW_OUTPUTS, Controller
 from aeromanip.control.core import ReferenceJet
 from aeromanip.control.hold import HeldPeriod, held_period
@@ -278,8 +279,8 @@ class ClosedLoop:
         rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, jets[0], plant, theta, self.tool_axis)
         rec = ca.vertcat(*[e for _, e in rows])
         extra, extra_names = ([noise], ["noise"]) if noisy else ([], [])
-        step = ca.Function("loop_step", [X, t, *jets, *extra], [X_next, rec], ["X", "t", *jet_names, *extra_names],
-                           ["X_next", "rec"], {"cse": True})
+        step = sxpass.shared_reciprocals(ca.Function("loop_step", [X, t, *jets, *extra], [X_next, rec],
+                                                     ["X", "t", *jet_names, *extra_names], ["X_next", "rec"], {"cse": True}))
         return step, self._record_of_law(X, t, theta), [c for c, _ in rows]
 
     def _held(self, x_seen, X, law: dict) -> HeldPeriod:

@@ -1,0 +1,100 @@
+"""Rewrites of a CasADi SX function's instruction list that keep its values to round-off.
+
+:func:`shared_reciprocals`: a division is the slowest arithmetic operation (a scalar divide costs
+about four multiplies of throughput, a vector one more), and AD writes many quotients by the same
+divisor (the derivatives of ``b / |b|`` divide a dozen times by ``|b|``); the rewrite computes each
+such divisor's reciprocal once and multiplies by it.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import casadi as ca
+
+
+def shared_reciprocals(fn: ca.Function) -> ca.Function:
+    """``fn`` (an SX function; its calls to SX functions rewritten alike, other callees kept) with
+    every quotient ``x / d`` whose divisor is a constant or divides (or is inverted) more than once
+    computed as ``x * (1 / d)``, the reciprocal once: the same values to one rounding of the
+    reciprocal per quotient (bit for bit where ``d`` is a power of two)."""
+    return _rewrite(fn, {}, False)
+
+
+def _rewrite(fn: ca.Function, done: dict, inner: bool) -> ca.Function:
+    """:func:`shared_reciprocals` of ``fn``, its rewritten callees kept in ``done`` by name;
+    ``inner``: ``fn`` is called by another (and stays a call node: never inlined)."""
+    if not fn.is_a("SXFunction"):
+        return fn
+    if fn.name() in done:
+        return done[fn.name()]
+    n = fn.n_instructions()
+    ops = [fn.instruction_id(k) for k in range(n)]
+    ins = [fn.instruction_input(k) for k in range(n)]
+    outs = [fn.instruction_output(k) for k in range(n)]
+    callees = [_rewrite(g, done, True) for g in fn.find_functions(0)]
+    # pass 1: which value each division divides by, how often, and which are constants
+    slot, uses, const = {}, Counter(), {}
+    for k in range(n):
+        if ops[k] in (ca.OP_DIV, ca.OP_INV):
+            uses[slot[ins[k][-1]]] += 1
+        if ops[k] == ca.OP_CALL:
+            slot.update({r: (k, j) for j, r in enumerate(outs[k]) if r >= 0})
+        elif ops[k] != ca.OP_OUTPUT:
+            slot[outs[k][0]] = (k, 0)
+            if ops[k] == ca.OP_CONST:
+                const[(k, 0)] = float(fn.instruction_constant(k))
+    # pass 2: the same instructions on new symbols, quotients by shared divisors as products
+    args = [ca.SX.sym(fn.name_in(i), fn.sparsity_in(i)) for i in range(fn.n_in())]
+    res = [ca.SX(fn.sparsity_out(i)) for i in range(fn.n_out())]
+    w, ids, recip = {}, {}, {}
+    for k in range(n):
+        op, i, o = ops[k], ins[k], outs[k]
+        if op == ca.OP_OUTPUT:
+            res[o[0]].nz[o[1]] = w[i[0]]
+            continue
+        if op == ca.OP_CALL:
+            g = call_target(fn, k, callees)
+            flat = [w[a] if a >= 0 else ca.SX(0) for a in i]
+            call_args, at = [], 0
+            for j in range(g.n_in()):
+                a = ca.SX(g.sparsity_in(j))
+                for q in range(g.nnz_in(j)):
+                    a.nz[q] = flat[at + q]
+                call_args.append(a)
+                at += g.nnz_in(j)
+            values = [v.nz[q] for v in g.call(call_args) for q in range(v.nnz())]
+            for j, r in enumerate(o):
+                if r >= 0:
+                    w[r], ids[r] = values[j], (k, j)
+            continue
+        if op == ca.OP_CONST:
+            value = ca.SX(fn.instruction_constant(k))
+        elif op == ca.OP_INPUT:
+            value = args[i[0]].nz[i[1]]
+        elif op in (ca.OP_DIV, ca.OP_INV) and (ids[i[-1]] in const or uses[ids[i[-1]]] > 1):
+            d = ids[i[-1]]
+            if d not in recip:
+                # 0.5 (2 / d) is 1 / d exactly (|d| within 1e-308..4e307); CasADi would fold x (1 / d) back into x / d
+                recip[d] = ca.SX(1.0 / const[d]) if d in const else 0.5 * (2 / w[i[-1]])
+            value = recip[d] if op == ca.OP_INV else w[i[0]] * recip[d]
+        elif len(i) == 2:
+            value = ca.SX.binary(op, w[i[0]], w[i[1]])
+        else:
+            value = ca.SX.unary(op, w[i[0]])
+        w[o[0]], ids[o[0]] = value, (k, 0)
+    opts = {"cse": True} | ({"never_inline": True} if inner else {})
+    out = ca.Function(fn.name(), args, res, fn.name_in(), fn.name_out(), opts)
+    done[fn.name()] = out
+    return out
+
+
+def call_target(fn: ca.Function, k: int, functions: list[ca.Function]) -> ca.Function:
+    """The one of ``functions`` (``fn``'s callees, or versions of them) that the call at
+    instruction ``k`` of ``fn`` calls, known by its inputs' and outputs' sizes (an SX function's
+    instruction list does not name its callees); ValueError if that is ambiguous."""
+    nin, nout = len(fn.instruction_input(k)), len(fn.instruction_output(k))
+    found = {g.name(): g for g in functions if g.nnz_in() == nin and g.nnz_out() == nout}
+    if len(found) != 1:
+        raise ValueError(f"{fn.name()}: its call at instruction {k} cannot be told apart from its other callees")
+    return next(iter(found.values()))

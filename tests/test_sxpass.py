@@ -1,0 +1,34 @@
+"""Shared reciprocals: the rewritten step divides once per shared divisor and gives the same
+values to round-off (bit for bit for powers of two); its stage calls stay call nodes."""
+
+import casadi as ca
+import numpy as np
+
+from aeromanip.experiment import build, load_scenario, shipped_scenario
+from aeromanip.sxpass import shared_reciprocals
+
+
+def _divisions(fn):
+    return sum(fn.instruction_id(k) in (ca.OP_DIV, ca.OP_INV) for k in range(fn.n_instructions()))
+
+
+def test_quotients_by_a_shared_divisor_divide_once():
+    x = ca.SX.sym("x", 4)
+    d = ca.sqrt(x[0] ** 2 + x[1] ** 2)
+    f = ca.Function("f", [x], [ca.vertcat(x[2] / d, x[3] / d, 1 / d, x[1] / x[2], x[0] / 4, x[1] / 3)])
+    g = shared_reciprocals(f)
+    assert (_divisions(f), _divisions(g)) == (6, 2)  # 1/d once, x1/x2 as it was; the constants multiply
+    rng = np.random.default_rng(0)
+    for v in rng.standard_normal((50, 4)) * 10.0 ** rng.integers(-3, 4, (50, 1)):
+        a, b = np.array(f(v)).ravel(), np.array(g(v)).ravel()
+        np.testing.assert_allclose(b, a, rtol=2.3e-16, atol=0)  # one rounding of the reciprocal
+        assert a[4] == b[4] and a[2] == b[2]  # x / 4 = x * 0.25, and 1 / d itself, bit for bit
+
+
+def test_the_loop_step_is_rewritten_through_its_stage_calls():
+    loop = build(load_scenario(shipped_scenario("reach"))).loop
+    step = loop.step
+    (stage,) = step.find_functions(0)
+    assert stage.name() == "stage" and _divisions(stage) <= 25  # of 127 before: AD divides by |b_d| and |n| 21 times each
+    calls = [step.instruction_id(k) for k in range(step.n_instructions())].count(ca.OP_CALL)
+    assert calls == 4
