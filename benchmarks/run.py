@@ -204,20 +204,70 @@ def bench_allocation() -> dict:
     return res
 
 
-def bench_sweep(runs: int = 1000) -> dict:
+def _lanes(setting: str):
+    """Set ``$AEROMANIP_SIMD`` (runs in SIMD lanes: "" the CPU's widest, "0" the scalar loop)."""
+    if setting:
+        os.environ["AEROMANIP_SIMD"] = setting
+    else:
+        os.environ.pop("AEROMANIP_SIMD", None)
+
+
+def _outcomes_equal(a, b) -> bool:
+    """Whether two SweepResults hold the same outcomes bit for bit (NaN equal to NaN)."""
+    keys = ("final_com_error_m", "max_com_error_m", "final_joint_error_rad", "final_tip_error_m", "final_attitude_error_rad",
+            "peak_torque_nm", "settle_time_s", "stop_time_s")
+    return a.stop_check == b.stop_check and all(
+        np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True) for k in keys if getattr(a, k) is not None)
+
+
+def bench_sweep(runs: int = 1000, rounds: int = 3) -> dict:
     """A sweep of the reach manoeuvre (4 s at 1 ms, hexrotor preset, closed-form tip IK) from
-    ``runs`` Gaussian offsets as `aeromanip sweep` draws them, outcomes only, on all cores; the
-    loop compiled and the map created first (a sweep of two runs)."""
+    ``runs`` Gaussian offsets as `aeromanip sweep` draws them, outcomes only, on all cores, in SIMD
+    lanes and on the scalar loop in alternation (``rounds`` each; median wall times, the median of
+    the rounds' ratios) and whether both gave the same outcomes; each loop compiled and its map
+    created first (a sweep of two runs)."""
     from aeromanip.experiment import build as build_experiment
     from aeromanip.experiment import load_scenario, shipped_scenario
     from aeromanip.experiment.sampling import gaussian_offsets
+    from aeromanip.simd import lanes_available
     from aeromanip.sweep import sweep
 
     sc = load_scenario(shipped_scenario("reach"))
     kw = gaussian_offsets(build_experiment(sc), runs, 0.05, 0.1, 0.05, np.random.default_rng(0))
-    sweep(sc, **{k: v[:2] for k, v in kw.items()})
-    res = sweep(sc, **kw)
-    return {"runs": runs, "steps": runs * round(sc.duration / sc.dt), "wall": res.wall_time_s, "stopped": int(res.stopped.sum())}
+    walls, results = {"lanes": [], "scalar": []}, {}
+    for _ in range(rounds):
+        for kind, setting in (("scalar", "0"), ("lanes", "")):
+            _lanes(setting)
+            if kind not in results:
+                sweep(sc, **{k: v[:2] for k, v in kw.items()})
+            results[kind] = sweep(sc, **kw)
+            walls[kind].append(results[kind].wall_time_s)
+    _lanes("")
+    return {"runs": runs, "steps": runs * round(sc.duration / sc.dt), "lanes": lanes_available(),
+            "wall": float(np.median(walls["lanes"])), "wall_scalar": float(np.median(walls["scalar"])),
+            "spread": (min(walls["lanes"]), max(walls["lanes"])),
+            "ratio": float(np.median(np.array(walls["scalar"]) / walls["lanes"])),
+            "equal": _outcomes_equal(results["lanes"], results["scalar"]), "stopped": int(results["lanes"].stopped.sum())}
+
+
+def bench_roa(runs_per_law: int) -> dict:
+    """The README's region-of-attraction study (examples/roa.toml, four laws) with
+    ``runs_per_law`` runs per law, in SIMD lanes and on the scalar loop (wall times, s, after a
+    study of two runs per law has compiled the loops), and whether both found the same outcomes."""
+    import aeromanip
+    from aeromanip.study import study_roa
+
+    sc = aeromanip.load_scenario(Path(__file__).parents[1] / "examples" / "roa.toml")
+    res, studies = {}, {}
+    for kind, setting in (("scalar", "0"), ("lanes", "")):
+        _lanes(setting)
+        study_roa(sc, runs_per_law=2)
+        t0 = time.perf_counter()
+        studies[kind] = study_roa(sc, runs_per_law=runs_per_law)
+        res[kind] = time.perf_counter() - t0
+    _lanes("")
+    res["equal"] = all(_outcomes_equal(a, b) for a, b in zip(studies["lanes"].results, studies["scalar"].results))
+    return res
 
 
 def bench_flight(controller, x0) -> dict:
@@ -330,6 +380,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scaling", nargs="*", type=int, default=[2, 5, 10, 20], help="joint counts for the scaling run")
     ap.add_argument("--ops", action="store_true", help="print only the instruction counts of the pieces")
+    ap.add_argument("--roa-runs", type=int, default=2000, help="runs per law of the ROA study (the README's: 2000)")
     args = ap.parse_args()
     # an empty cache, so that "build + compile" is the cold cost; repeated timings then run warm
     os.environ["AEROMANIP_CACHE_DIR"] = tempfile.mkdtemp(prefix="aeromanip-bench-cache-")
@@ -383,8 +434,14 @@ def main() -> None:
         print(f"  {k:48s} {fmt(v)}")
     sw = bench_sweep()
     print(f"\nsweep: {sw['runs']:,d} runs of the reach manoeuvre (4 s at 1 ms), outcomes only, {os.cpu_count()} cores")
-    print(f"  {sw['wall']:.2f} s, {sw['steps'] / sw['wall']:.3g} steps/s, {sw['runs'] / sw['wall']:.0f} runs/s"
-          f" ({sw['stopped']} stopped by a check)")
+    print(f"  in {sw['lanes']} SIMD lanes  {sw['wall']:.2f} s ({sw['spread'][0]:.2f}-{sw['spread'][1]:.2f}), "
+          f"{sw['steps'] / sw['wall']:.3g} steps/s, {sw['runs'] / sw['wall']:.0f} runs/s ({sw['stopped']} stopped by a check)")
+    print(f"  scalar loop     {sw['wall_scalar']:.2f} s, {sw['steps'] / sw['wall_scalar']:.3g} steps/s; lanes "
+          f"{sw['ratio']:.2f}x faster (median of the rounds' ratios), outcomes bit for bit equal: {sw['equal']}")
+    roa = bench_roa(args.roa_runs)
+    print(f"\nROA study (examples/roa.toml, 4 laws x {args.roa_runs:,d} runs of 4 s at 1 ms), {os.cpu_count()} cores")
+    print(f"  in SIMD lanes {roa['lanes']:.1f} s, scalar loop {roa['scalar']:.1f} s: {roa['scalar'] / roa['lanes']:.2f}x faster,"
+          f" outcomes bit for bit equal: {roa['equal']}")
     print("\nscaling: closed-loop step (law at every stage) against the number of joints, each compiled cold")
     ns, ts = [], []
     for n in args.scaling:

@@ -132,12 +132,12 @@ static inline V vmask(VI m) { return (V)(m & 0x3FF0000000000000LL); }
 #define VMAP2(f,a,b) ({ V a_ = (a), b_ = (b), r_; for (int l_ = 0; l_ < LANES; ++l_) r_[l_] = f(a_[l_], b_[l_]); r_; })
 #define VSINCOS(a,s,c) do { V a_ = (a); for (int l_ = 0; l_ < LANES; ++l_) { double s_, c_; sincos(a_[l_], &s_, &c_); \
   (s)[l_] = s_; (c)[l_] = c_; } } while (0)
-#if defined(__AVX512F__) && LANES == 8
-#include <immintrin.h>
-#define VSQRT(a) ((V)_mm512_sqrt_pd((__m512d)(a)))  /* IEEE, correctly rounded: libm's sqrt */
-#elif defined(__AVX__) && LANES == 4
-#include <immintrin.h>
-#define VSQRT(a) ((V)_mm256_sqrt_pd((__m256d)(a)))
+/* sqrt is IEEE, correctly rounded: the vector instruction gives libm's bits (gcc's own builtins:
+   <immintrin.h> would take longer to parse than the kernel to compile) */
+#if defined(__AVX512F__) && LANES == 8 && defined(__GNUC__) && !defined(__clang__)
+#define VSQRT(a) __builtin_ia32_sqrtpd512_mask((a), (a), (unsigned char)-1, 4)
+#elif defined(__AVX__) && LANES == 4 && defined(__GNUC__) && !defined(__clang__)
+#define VSQRT(a) __builtin_ia32_sqrtpd256(a)
 #else
 #define VSQRT(a) VMAP1(sqrt,a)
 #endif
