@@ -46,6 +46,8 @@ _PUBLIC = {
     "flight_controller": "aeromanip.experiment",
     "load_scenario": "aeromanip.experiment",
     "simulate": "aeromanip.experiment",
+    "retime": "aeromanip.experiment.feasibility",
+    "rotor_margins": "aeromanip.experiment.feasibility",
     "SimulationError": "aeromanip.errors",
     "SweepResult": "aeromanip.sweep",
     "sweep": "aeromanip.sweep",

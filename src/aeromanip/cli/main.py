@@ -173,10 +173,13 @@ def track(
     typer.echo(f"{sc.controller.kind} controller on {exp.model!r}: {sc.duration:g} s at dt = {sc.dt:g} s", err=True)
     for note in exp.notes:
         typer.echo(f"note: {note}", err=True)
+    margins = _margins(exp) if exp.actuators is not None or exp.model.rotors is not None else None
     try:
         result = exp.run(sc.initial)
     except SimulationError as e:
         _fail(str(e), 1)
+    if margins is not None:
+        result.meta["rotor_margins"] = margins.as_dict()
     with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path, replay_path):
         result.to_csv(csv_path)
         result.write_summary(summary_path)
@@ -184,6 +187,69 @@ def track(
         write_replay(exp.model, result, replay_path, title=f"{scenario.name}: {sc.controller.kind}")
     _print_summary(result.summary)
     typer.echo(f"wrote {out}/{', '.join(names)}")
+
+
+_MARGIN = typer.Option(None, "--margin", min=0.0, max=0.5,
+                       help="fraction of each rotor's thrust range to keep free at both limits for the feedback (default 0.05)")
+
+
+def _margins(exp, margin: float | None = None, err: bool = True):
+    """The rotor margins of the built scenario's feed-forward, printed (to standard error unless ``err`` is False)."""
+    from aeromanip.experiment.feasibility import rotor_margins
+
+    margins = rotor_margins(exp, margin)
+    for line in margins.lines():
+        typer.echo(line, err=err)
+    return margins
+
+
+@_command
+def check(
+    scenario: Path = typer.Argument(..., help="scenario TOML file, or a shipped one by name: reach, touch"),
+    margin: float = _MARGIN,
+):
+    """Rotor margins before flight, without flying: the feed-forward (the law at zero error along
+    the reference) allocated to the scenario's rotors (its [actuators], else the model's own); the
+    smallest margin to each thrust limit, when and which rotor. Exit code 1 when the rotors'
+    limits, or the margin for the feedback, are not kept."""
+    _, exp = _load(scenario)
+    margins = _margins(exp, margin, err=False)
+    if not margins.room:
+        raise typer.Exit(1)
+
+
+@_command
+def retime(
+    scenario: Path = typer.Argument(..., help="scenario TOML file, or a shipped one by name: reach, touch"),
+    out: Path = typer.Option(..., "--out", help="the retimed scenario file to write (TOML)"),
+    margin: float = _MARGIN,
+    uniform: bool = typer.Option(False, "--uniform", help="one time scale for every segment (default: per segment)"),
+):
+    """The shortest timing of the scenario's path whose feed-forward keeps every rotor within its
+    limits with the margin: the waypoint times scaled (uniformly, then per segment) by bisection;
+    writes the scenario with the new times (and duration) to OUT, everything else as written."""
+    from aeromanip.experiment.feasibility import retime as find_timing
+    from aeromanip.experiment.feasibility import write_retimed
+    from aeromanip.io import atomic_path, read_text
+    from aeromanip.experiment import ScenarioError
+
+    _check_out(out.parent, [out.name])
+    sc, exp = _load(scenario)
+    files = [k for k, v in (("model.urdf", sc.model.urdf), ("model.mjcf", sc.model.mjcf),
+                            ("plant.urdf", sc.plant and sc.plant.urdf), ("plant.mjcf", sc.plant and sc.plant.mjcf)) if v]
+    if files and out.parent.resolve() != Path(sc.base_dir).resolve():
+        _fail(f"--out {out}: the scenario's {files[0]} is relative to {sc.base_dir}; write the retimed file there")
+    source = read_text(Path(sc.source), ScenarioError, "a scenario file")
+    found = find_timing(sc, margin, per_segment=not uniform)
+    text = write_retimed(source, sc, found.scenario)
+    for a, b, k in zip(found.knots[:-1], found.knots[1:], range(len(found.scales))):
+        typer.echo(f"segment {a:g}..{b:g} s: {b - a:.4g} s -> {found.times[k + 1] - found.times[k]:.4g} s "
+                   f"(x {found.scales[k]:.4f})")
+    for line in found.margins.lines():
+        typer.echo(line)
+    with atomic_path(out) as tmp:
+        tmp.write_text(text)
+    typer.echo(f"wrote {out} (duration {found.scenario.duration:g} s)")
 
 
 @_command

@@ -26,7 +26,7 @@ from aeromanip.dynamics.euler import rot_xyz
 from aeromanip.errors import ArgumentError, SimulationError, numbers
 from aeromanip.experiment.checks import check_times, likely_cause, step_stability
 from aeromanip.experiment.spec import (
-    SENSOR_KEYS, ActuatorSpec, InitialSpec, ModelSpec, PlantSpec, Samples, Scenario, ScenarioError,
+    SENSOR_KEYS, ActuatorSpec, InitialSpec, ModelSpec, PlantSpec, ReferenceSpec, Samples, Scenario, ScenarioError,
 )
 from aeromanip.model import Model, ModelError, load_mjcf, load_urdf
 from aeromanip.model.description import ModelDescription
@@ -59,6 +59,19 @@ def _spline(path, name: str):
     if isinstance(path, Samples):
         return Sampled(path.times, path.values, name)
     return MinSnap(path.times, path.points, name)
+
+
+def reference_of(spec: ReferenceSpec, n: int) -> Reference:
+    """The splines of ``spec`` for a model with ``n`` joints: minimum-snap through waypoints or
+    B-splines through samples, held (yaw 0, joints 0) where not given."""
+    yaw = _spline(spec.yaw, "yaw") if spec.yaw is not None else Hold([0.0], "yaw")
+    joints = _spline(spec.joints, "joints") if spec.joints is not None else Hold(np.zeros(n), "joints")
+    tip = _spline(spec.tip, "tip") if spec.tip is not None else None
+    tip_axis = None
+    if spec.tip_axis is not None:
+        axes = np.array(spec.tip_axis) / np.linalg.norm(spec.tip_axis, axis=1, keepdims=True)
+        tip_axis = Hold(axes[0], "tip_axis") if len(axes) == 1 else MinSnap(spec.tip.times, axes, "tip_axis")
+    return Reference(_spline(spec.com, "com"), yaw, joints, tip, tip_axis)
 
 
 def _sample(spline, times) -> np.ndarray:
@@ -293,15 +306,8 @@ def _build(sc: Scenario) -> Experiment:
         width = len((spec.joints.points if hasattr(spec.joints, "points") else spec.joints.values)[0])
         if width != n:
             fail("reference.joint_values", f"expected rows of {n} values (joints {', '.join(model.joint_names)}), got {width}")
-    com = _spline(spec.com, "com")
-    yaw = _spline(spec.yaw, "yaw") if spec.yaw is not None else Hold([0.0], "yaw")
-    joints = _spline(spec.joints, "joints") if spec.joints is not None else Hold(np.zeros(n), "joints")
-    tip = _spline(spec.tip, "tip") if spec.tip is not None else None
-    tip_axis = None
-    if spec.tip_axis is not None:
-        axes = np.array(spec.tip_axis) / np.linalg.norm(spec.tip_axis, axis=1, keepdims=True)
-        tip_axis = Hold(axes[0], "tip_axis") if len(axes) == 1 else MinSnap(spec.tip.times, axes, "tip_axis")
-    reference = Reference(com, yaw, joints, tip, tip_axis)
+    reference = reference_of(spec, n)
+    joints, tip, com, tip_axis = reference.joints, reference.tip, reference.com, reference.tip_axis
     ts = check_times([p.times for p in (spec.com, spec.joints, spec.tip) if p is not None], sc.duration, sc.dt)
     if spec.joints is not None and n:
         _check_joint_limits(model, _sample(joints, ts), ts, fail)
