@@ -209,7 +209,7 @@ def check(
     margin: float = _MARGIN,
 ):
     """Rotor margins before flight, without flying: the feed-forward (the law at zero error along
-    the reference) allocated to the scenario's rotors (its [actuators], else the model's own); the
+    the reference) allocated to the scenario's rotors (its actuators table, else the model's own); the
     smallest margin to each thrust limit, when and which rotor. Exit code 1 when the rotors'
     limits, or the margin for the feedback, are not kept."""
     _, exp = _load(scenario)
