@@ -256,11 +256,133 @@ class Allocation:
 
 _FEAS_TOL = 1e-12
 _TILT_TOL = 1e-9  # lateral axis components below this are round-off (axes read from rotated frames)
-MAX_ALLOCATION_ROTORS = 8
+#: layouts of up to this many rotors are allocated exactly by enumeration; larger ones by the
+#: bounded active-set method (:func:`_bounded`), whose size grows as k^3 instead of 2^k
+ENUMERATED_ROTORS = 6
+# the bounded method (:func:`_bounded`): weights of the rows (each normalized) by priority, lift and
+# lateral force, roll and pitch torque, yaw torque; and a tie-break toward mid-range
+_LIFT_WEIGHT, _ROLL_PITCH_WEIGHT, _YAW_WEIGHT, _TIE = 100.0, 30.0, 1.0, 1e-10
+
+
+def _bounded_iterations(k: int) -> int:
+    """Active-set iterations of the bounded allocation for k rotors: each adds or releases one
+    bound, starting from mid-range with none active."""
+    return 2 * k
+
+
+def _chol_solve(M, b):
+    """Solve M x = b for a symmetric positive definite SX matrix M by a Cholesky factorization
+    written out (no pivoting: M is SPD by construction), as SX expressions."""
+    n = M.shape[0]
+    Lc = [[None] * n for _ in range(n)]
+    for j in range(n):
+        Lc[j][j] = ca.sqrt(M[j, j] - sum((Lc[j][p] ** 2 for p in range(j)), ca.SX(0)))
+        for i in range(j + 1, n):
+            Lc[i][j] = (M[i, j] - sum((Lc[i][p] * Lc[j][p] for p in range(j)), ca.SX(0))) / Lc[j][j]
+    z = [None] * n
+    for i in range(n):
+        z[i] = (b[i] - sum((Lc[i][p] * z[p] for p in range(i)), ca.SX(0))) / Lc[i][i]
+    x = [None] * n
+    for i in reversed(range(n)):
+        x[i] = (z[i] - sum((Lc[p][i] * x[p] for p in range(i + 1, n)), ca.SX(0))) / Lc[i][i]
+    return ca.vertcat(*x)
+
+
+def _bounded(layout: "RotorLayout", B: np.ndarray, request: ca.Function, mk: int, lift_rows: list[int]) -> ca.Function:
+    """``allocate_bounded``: (u, tau_R) -> the packed allocation outputs, for larger layouts, in a
+    fixed number of operations: a weighted least-squares allocation over the box ``|y| <= 1/2``
+    (rows of B normalized, weighted by priority: lift and lateral force, roll and pitch, yaw),
+
+        min_y  |W (B y - c)|^2 + tie |y|^2,
+
+    solved by a fixed number of primal active-set iterations from mid-range (Härkegård's method
+    for control allocation: each iteration solves the free variables' k x k system by Cholesky,
+    then steps to the first bound it meets, adding it, or releases the bound whose multiplier has
+    the wrong sign), then polished for the bounds it left active: stage 1, the exact
+    minimum-norm solution of all rows (the enumeration's stage 1 when the active set is right);
+    else stage 2, the kept rows (all but yaw) made exact by the least change of the free
+    variables (yaw given up about as little as the limits allow); else stage 3, lift and lateral
+    force made exact that way (roll/pitch given up in the weighted least-squares sense, not
+    scaled along their direction as by the enumeration); else 4, the weighted fit.
+
+    ``request``: (u, tau_R) -> (c, u_c), the scaled right-hand side and the lift clipped to its
+    range. The iteration is one function folded by a ``mapaccum``: generated C holds it once, in
+    a loop, so the code (and its compile time) grows as k^3, not with the iterations."""
+    k, m = B.shape[1], B.shape[0]
+    scale = 1 / np.linalg.norm(B, axis=1)
+    weight = np.full(m, _ROLL_PITCH_WEIGHT)
+    weight[lift_rows], weight[m - 1] = _LIFT_WEIGHT, _YAW_WEIGHT
+    w = weight * scale
+    Bw = B * w[:, None]
+    Hd = ca.DM(Bw.T @ Bw + _TIE * np.eye(k))
+
+    z, g = ca.SX.sym("z", 3 * k), ca.SX.sym("g", k)  # (y, upper bound active, lower bound active)
+    y, up, low = z[:k], z[k : 2 * k], z[2 * k :]
+    free = 1 - up - low
+    fixed = 0.5 * up - 0.5 * low
+    target = _chol_solve(Hd * (free @ free.T) + ca.diag(1 - free), free * (g - Hd @ fixed) + fixed)
+    p = target - y
+    # the step to the first bound met along p (1: none met)
+    room = ca.if_else(p > 0, (0.5 - y) / ca.fmax(p, 1e-300), ca.if_else(p < 0, (-0.5 - y) / ca.fmin(p, -1e-300), ca.inf))
+    room = ca.if_else(free > 0, ca.fmax(room, 0), ca.inf)
+    alpha = ca.fmin(ca.mmin(room), 1)
+    blocked = alpha < 1
+    hits = ca.logic_and(room <= alpha, blocked)
+    # at the target: the bound whose multiplier has the wrong sign (the gradient points inward)
+    grad = Hd @ target - g
+    wrong = ca.if_else(up > 0, grad, ca.if_else(low > 0, -grad, -ca.inf))
+    worst = ca.mmax(wrong)
+    release = ca.logic_and(ca.logic_and(wrong >= worst, worst > 0), ca.logic_not(blocked))
+    y_next = ca.fmin(ca.fmax(ca.if_else(blocked, y + alpha * p, target), -0.5), 0.5)
+    up_next = ca.if_else(release, 0, ca.if_else(ca.logic_and(hits, p > 0), 1, up))
+    low_next = ca.if_else(release, 0, ca.if_else(ca.logic_and(hits, p < 0), 1, low))
+    iteration = ca.Function("allocation_iteration", [z, g], [ca.vertcat(y_next, up_next, low_next)], {"cse": True})
+    iterations = _bounded_iterations(k)
+
+    u, tau = ca.SX.sym("u"), ca.SX.sym("tau", 3)
+    c, u_c = request(u, tau)
+    gradient = ca.Function("allocation_gradient", [u, tau], [ca.DM(Bw.T) @ (w * c)])
+    Bd = ca.DM(B)
+
+    def projected(rows, start):
+        """``start`` moved by the least change of the free variables onto ``B[rows] y = c[rows]``."""
+        Br = Bd[rows, :]
+        M = (Br * ca.repmat(free.T, len(rows), 1)) @ Br.T
+        M = M + 1e-13 * ca.trace(M) * ca.DM.eye(len(rows))  # positive definite when too few are free
+        return start + free * (Br.T @ _chol_solve(M, c[rows] - Br @ start))
+
+    def met(yy, rows):
+        ok = ca.mmax(ca.fabs(yy)) <= 0.5 + 1e-9
+        return ca.logic_and(ok, ca.mmax(ca.fabs(Bd[rows, :] @ yy - c[rows]) * ca.DM(scale[rows])) <= 1e-9)
+
+    levels = [list(range(m)), list(range(mk)), lift_rows]
+    starts = [fixed, y, y]  # stage 1 from the bounds alone: the exact minimum-norm solution
+    y_out, stage = y, ca.SX(4)
+    for level in (2, 1, 0):
+        yl = projected(levels[level], starts[level])
+        ok = met(yl, levels[level])
+        y_out, stage = ca.if_else(ok, yl, y_out), ca.if_else(ok, level + 1, stage)
+    stage = ca.if_else(ca.logic_and(stage == 1, u_c != u), 2, stage)  # lift clipped: not met exactly
+    polish = ca.Function("allocation_polish", [z, u, tau], [_packed(layout, y_out, stage)], {"cse": True})
+
+    U, T = ca.MX.sym("u"), ca.MX.sym("tau", 3)
+    Z = iteration.mapaccum("allocation_iterations", iterations)(ca.DM.zeros(3 * k), ca.repmat(gradient(U, T), 1, iterations))
+    return ca.Function("allocate_bounded", [U, T], [polish(Z[:, -1], U, T)])
+
+
+def _packed(layout: "RotorLayout", y, stage):
+    """The allocation's outputs stacked (rotor variables, thrusts N, wrench, stage) from the
+    scaled thrusts ``y`` (SX or MX)."""
+    lo, hi = layout.thrust_bounds
+    thrusts = (lo + hi) / 2 + (hi - lo) * y
+    rotor = ca.sqrt(ca.fmax(thrusts / ca.DM([r.kt for r in layout.rotors]), 0)) if layout.speed_based else thrusts
+    return ca.vertcat(rotor, thrusts, ca.DM(layout.wrench_matrix()) @ thrusts, stage)
 
 
 def _allocation_function(layout: RotorLayout) -> ca.Function:
-    """Prioritized allocation as one CasADi expression, exact by enumeration of active sets.
+    """Prioritized allocation as one CasADi expression: exact by enumeration of active sets for
+    layouts of up to :data:`ENUMERATED_ROTORS` rotors, by the bounded method (:func:`_bounded`)
+    for larger ones.
 
     Rows: lift u, roll and pitch torque, lateral force (f_x, f_y, tilted layouts only: for parallel
     axes these rows are zero), then yaw torque; m = 4 or 6 rows, the first m - 1 "kept". In scaled
@@ -275,9 +397,12 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     4. else the least-squares y over all rows, clipped to the box.
 
     Candidates: stage 1 sum_{s <= k-m} C(k, s) 2^s, stage 2 C(k, m-1) 2^(k-m+1), stage 3
-    C(k, m-2) 2^(k-m+2) plus stage 2's count. At most 8 rotors: 7073 candidates for 8 parallel
-    rotors, 2145 for 8 tilted ones, 85 for a tilted hexarotor (its 6 x 6 system is square: one
-    exact candidate, and the stage 2 and 3 vertices of a line and a plane in the box).
+    C(k, m-2) 2^(k-m+2) plus stage 2's count: 85 for a tilted hexarotor (its 6 x 6 system is
+    square: one exact candidate, and the stage 2 and 3 vertices of a line and a plane in the box),
+    633 for six parallel rotors, but 2145 for 8 tilted ones and 7073 for 8 parallel ones, whose
+    generated C gcc could not compile in minutes: past :data:`ENUMERATED_ROTORS` rotors the
+    bounded method :func:`_bounded` takes over (exact for feasible requests and, in practice,
+    for the yaw priority; roll/pitch given up in the weighted least-squares sense).
     The layout is fixed, so every candidate's linear solve is a constant matrix computed here
     (stage 3's request-dependent column is eliminated with a left null vector); the expression
     is a few multiplications per candidate and a selection.
@@ -285,12 +410,10 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     When B has full row rank, a request whose minimum-norm solution (stage 1 with no bound active,
     ``y = B^T (B B^T)^{-1} c``) is within the box and whose lift is within range is answered by it
     alone: the returned function (an MX function, kept as a call when called on SX) evaluates the
-    enumeration, ``allocate_enumerated``, only for the other requests.
+    enumeration, ``allocate_enumerated`` (or ``allocate_bounded``), only for the other requests.
     """
     W = layout.wrench_matrix()
     k = W.shape[1]
-    if k > MAX_ALLOCATION_ROTORS:
-        raise LayoutError(f"allocation supports up to {MAX_ALLOCATION_ROTORS} rotors (the active-set enumeration grows as 2^k); this layout has {k}")
     rows = [5, 0, 1, 3, 4, 2] if layout.tilted else [5, 0, 1, 2]
     A, m = W[rows], len(rows)
     mk = m - 1  # kept rows
@@ -322,6 +445,16 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
             y[i] = 0.5 * sg
         return y
 
+    free0 = None
+    if np.linalg.matrix_rank(B) == m:  # the minimum-norm solution, no bound active
+        free0 = ca.DM(B.T @ np.linalg.inv(B @ B.T)) @ c
+    fast = None
+    if free0 is not None:
+        fast = ca.Function("allocate_unsaturated", [u, tau], [_packed(layout, free0, 1), ca.logic_and(feasible(free0), u_c == u)])
+    if k > ENUMERATED_ROTORS:
+        request = ca.Function("allocation_request", [u, tau], [c, u_c])
+        return _with_fast_path(k, _bounded(layout, B, request, mk, [0, 3, 4] if layout.tilted else [0]), fast)
+
     # stage 1
     cands = []
     for size in range(0, k - m + 1):
@@ -336,7 +469,6 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
                 rhs = c - (B[:, list(S)] @ (0.5 * np.array(signs)) if S else 0)
                 y[F] = K @ rhs
                 cands.append((y, feasible(y), ca.dot(y, y)))
-    free0 = cands[0][0] if np.linalg.matrix_rank(B) == m else None  # the candidate with no bound active
     y1, ok1 = select(cands)
 
     # stage 2: kept rows exact; yaw as close as possible
@@ -388,24 +520,24 @@ def _allocation_function(layout: RotorLayout) -> ca.Function:
     y = ca.if_else(ok1, y1, ca.if_else(ok2, y2, ca.if_else(ok3, y3, fallback)))
     stage = ca.if_else(ok1, 1, ca.if_else(ok2, 2, ca.if_else(ok3, 3, 4)))
     stage = ca.if_else(ca.logic_and(stage == 1, u_c != u), 2, stage)  # lift clipped: not met exactly
+    return _with_fast_path(k, ca.Function("allocate_enumerated", [u, tau], [_packed(layout, y, stage)]), fast)
 
-    def outputs(y, stage):
-        thrusts = mid + span * y
-        rotor = ca.sqrt(ca.fmax(thrusts / ca.DM([r.kt for r in layout.rotors]), 0)) if layout.speed_based else thrusts
-        return ca.vertcat(rotor, thrusts, ca.DM(W) @ thrusts, stage)
 
+def _with_fast_path(k: int, saturated: ca.Function, fast: ca.Function | None) -> ca.Function:
+    """The allocation function ``allocate`` (u, tau_R) -> (rotor, thrusts, wrench, stage) of k
+    rotors from ``saturated`` (u, tau_R) -> its packed outputs, and the fast path ``fast``
+    (u, tau_R) -> (packed outputs of the minimum-norm solution, whether it is the answer): when it
+    is, ``saturated`` is a conditional call skipped at run time."""
     names = (["u", "tau_R"], ["rotor", "thrusts", "wrench", "stage"])
     sizes = np.cumsum([0, k, k, 6, 1]).tolist()
-    if free0 is None:  # no exact unconstrained solution: every request needs the enumeration
-        return ca.Function("allocate", [u, tau], ca.vertsplit(outputs(y, stage), sizes), *names)
+    U, T, packed = ca.MX.sym("u"), ca.MX.sym("tau", 3), ca.MX.sym("packed", sizes[-1])
+    if fast is None:  # no exact unconstrained solution: every request needs the saturated branch
+        return ca.Function("allocate", [U, T], ca.vertsplit(saturated(U, T), sizes), *names, {"never_inline": True})
     # Fast path: the first stage-1 candidate (no bound active) is the minimum of |y|^2 over B y = c,
     # so when it is within the box and the lift within its range it is the allocation; only
-    # otherwise does the enumeration run (a conditional call, skipped at run time).
-    fast = ca.Function("allocate_unsaturated", [u, tau], [outputs(free0, 1), ca.logic_and(feasible(free0), u_c == u)])
-    enumerated = ca.Function("allocate_enumerated", [u, tau], [outputs(y, stage)])
-    U, T, packed = ca.MX.sym("u"), ca.MX.sym("tau", 3), ca.MX.sym("packed", sizes[-1])
+    # otherwise does the saturated branch run (a conditional call, skipped at run time).
     keep = ca.Function("keep", [U, T, packed], [packed])
-    switch = ca.Function.conditional("allocate_switch", [keep], ca.Function("saturated", [U, T, packed], [enumerated(U, T)]))
+    switch = ca.Function.conditional("allocate_switch", [keep], ca.Function("saturated", [U, T, packed], [saturated(U, T)]))
     out, ok = fast(U, T)
     return ca.Function("allocate", [U, T], ca.vertsplit(switch(1 - ok, U, T, out), sizes), *names, {"never_inline": True})
 

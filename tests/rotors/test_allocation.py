@@ -173,10 +173,53 @@ def test_bad_actuators_are_named(tmp_path, table, msg):
         build(load_scenario(with_actuators(tmp_path, table)))
 
 
-def test_too_many_rotors_for_the_allocation_is_reported():
-    rotors = [rotor(np.cos(a), np.sin(a), 1 if i % 2 else -1) for i, a in enumerate(np.arange(10) * 2 * np.pi / 10)]
-    with pytest.raises(LayoutError, match="allocation supports up to 8 rotors .* this layout has 10"):
-        RotorLayout(tuple(rotors)).allocate(10.0, [0, 0, 0])
+def ring(k, radius=0.3):
+    """k parallel rotors on a ring, spins alternating."""
+    return RotorLayout(tuple(rotor(radius * np.cos(a), radius * np.sin(a), 1 if i % 2 else -1)
+                             for i, a in enumerate(np.arange(k) * 2 * np.pi / k)))
+
+
+@pytest.mark.parametrize("k", [8, 12])
+def test_larger_layouts_meet_feasible_requests_and_give_up_yaw_first(k):
+    """Past ENUMERATED_ROTORS the bounded active-set method allocates: feasible requests exactly
+    (within the limits, nearest mid-range: the optimality conditions of the least-squares thrusts);
+    where yaw must be given up, lift and roll/pitch are kept and the yaw torque is the LP's best;
+    the iteration is one function in a loop, whose size grows as k^3."""
+    from aeromanip.rotors import ENUMERATED_ROTORS
+
+    assert k > ENUMERATED_ROTORS
+    lay = ring(k)
+    A, (lo, hi) = lay.allocation_matrix(), lay.bounds
+    f = lay.f_allocate
+    assert f.find_function("allocation_iteration").n_instructions() < 250 * k**3 / 64 + 1500
+    rng = np.random.default_rng(5)
+    s = rng.uniform(lo, hi, size=(60, k))
+    s[:30] = lo + (hi - lo) * np.where(rng.random((30, k)) > 0.5, 0.98, 0.02)  # near the limits: bounds active
+    w = s @ A.T
+    res = lay.allocate(w[:, 0], w[:, 1:])
+    assert not res.saturated.any()
+    np.testing.assert_allclose(res.residual, 0.0, atol=1e-9 * np.abs(w).max())
+    mid, span = (lo + hi) / 2, hi - lo
+    B = A * span
+    active = 0
+    for i in range(len(w)):  # KKT of min |y|^2 s.t. B y = c, |y| <= 1/2, y = (speed^2 - mid)/span
+        y = (res.speeds[i] ** 2 - mid) / span
+        top, bottom = y > 0.5 - 1e-9, y < -0.5 + 1e-9
+        free = ~(top | bottom)
+        if free.sum() < B.shape[0]:  # a vertex: the multipliers lambda are not unique
+            continue
+        lam = np.linalg.lstsq(B[:, free].T, 2 * y[free], rcond=None)[0]
+        mu = B.T @ lam - 2 * y  # the bounds' multipliers: >= 0 at the upper, <= 0 at the lower
+        assert np.abs(mu[free]).max() < 1e-7
+        assert (mu[top] > -1e-7).all() and (mu[bottom] < 1e-7).all()
+        active += (top | bottom).any()
+    assert active >= 10
+    u, tx, ty = k / 2 * KT * 500.0**2, 0.05, -0.03
+    for tz in (5.0, -5.0):
+        one = lay.allocate(u, [tx, ty, tz])
+        assert one.saturated
+        np.testing.assert_allclose([one.u, *one.tau[:2]], [u, tx, ty], atol=1e-9)
+        assert one.tau[2] == pytest.approx(best_yaw(lay, u, tx, ty, np.sign(tz)), abs=1e-9)
 
 
 def test_a_run_lost_to_saturation_says_so(tmp_path):
