@@ -113,11 +113,17 @@ def _check_out(out: Path, names) -> None:
         _fail(f"--out {e}")
 
 
-def _load(scenario: Path, controller: str | None = None, retraction: str | None = None, **changes):
-    """(Scenario, Experiment) of a scenario file, with the law and other fields overridden."""
+def _load(scenario: Path, controller: str | None = None, retraction: str | None = None, motor_lag: float | None = None,
+          **changes):
+    """(Scenario, Experiment) of a scenario file, with the law and other fields overridden;
+    ``motor_lag`` (s, the ``--actuators`` option) flies through the scenario's rotors (its
+    [actuators], else the model's own) with that motor time constant."""
     from dataclasses import replace
 
-    from aeromanip.experiment import ScenarioError, build, load_scenario, shipped_scenario
+    from aeromanip.experiment import ActuatorSpec, ScenarioError, build, load_scenario, shipped_scenario
+
+    if motor_lag is not None and not (np.isfinite(motor_lag) and motor_lag >= 0):
+        _fail(f"--actuators: the motor time constant must be a number >= 0 s, got {motor_lag}")
 
     try:
         named = shipped_scenario(str(scenario))
@@ -129,6 +135,8 @@ def _load(scenario: Path, controller: str | None = None, retraction: str | None 
             except ScenarioError as e:
                 _fail(str(e).replace("controller.kind", "--controller").replace("controller.retraction", "--retraction"))
             changes["controller"] = law
+        if motor_lag is not None:
+            changes["actuators"] = replace(sc.actuators or ActuatorSpec(), time_constant=motor_lag)
         sc = replace(sc, **changes)
         typer.echo(f"building the {sc.controller.kind} controller"
                    f"{f' ({sc.controller.retraction})' if sc.controller.retraction else ''} and compiling its loop ...", err=True)
@@ -146,6 +154,9 @@ def _out(command: str):
 
 
 _LAW = typer.Option(None, "--controller", help="geometric | euler (default: the scenario's)")
+_MOTOR_LAG = typer.Option(None, "--actuators", metavar="TIME_CONSTANT",
+                          help="fly through the rotors (the scenario's, else the model's own) with this motor time constant, "
+                               "s (0: ideal motors)")
 _RETRACTION = typer.Option(None, "--retraction", help="exp | cay | rod2, geometric only (default: the scenario's, else cay)")
 
 
@@ -160,6 +171,7 @@ def track(
     out: Path = _out("track"),
     controller: str = _LAW,
     retraction: str = _RETRACTION,
+    motor_lag: float = _MOTOR_LAG,
 ):
     """Track a scenario's reference: writes trajectory.csv, summary.json, history.png and
     replay.html (3-D, in any browser) to OUT."""
@@ -169,7 +181,7 @@ def track(
 
     names = ("trajectory.csv", "summary.json", "history.png", "replay.html")
     _check_out(out, names)
-    sc, exp = _load(scenario, controller, retraction)
+    sc, exp = _load(scenario, controller, retraction, motor_lag)
     typer.echo(f"{sc.controller.kind} controller on {exp.model!r}: {sc.duration:g} s at dt = {sc.dt:g} s", err=True)
     for note in exp.notes:
         typer.echo(f"note: {note}", err=True)
@@ -357,8 +369,7 @@ def reach(
     controller: str = _LAW,
     retraction: str = _RETRACTION,
     gif: bool = typer.Option(True, "--gif/--no-gif", help="write reach.gif"),
-    motor_lag: float = typer.Option(None, "--actuators", metavar="TIME_CONSTANT",
-                                    help="fly through the Y6 rotors with this motor time constant, s (0: ideal motors)"),
+    motor_lag: float = _MOTOR_LAG,
 ):
     """The paper's aggressive reaching manoeuvre (§5) on the hexrotor: CoM and tip tracked together.
 
@@ -366,17 +377,14 @@ def reach(
     (3-D, in any browser) and reach.gif.
     """
     from aeromanip.errors import SimulationError
-    from aeromanip.experiment import ActuatorSpec, shipped_scenario
+    from aeromanip.experiment import shipped_scenario
     from aeromanip.viz.frames import reach_clearance, write_animation, write_frames
     from aeromanip.viz.history import write_history
     from aeromanip.viz.replay import write_replay
 
-    if motor_lag is not None and not (np.isfinite(motor_lag) and motor_lag >= 0):
-        _fail(f"--actuators: the motor time constant must be a number >= 0 s, got {motor_lag}")
     names = ["trajectory.csv", "summary.json", "history.png", "frames.png", "replay.html"] + (["reach.gif"] if gif else [])
     _check_out(out, names)
-    sc, exp = _load(shipped_scenario("reach"), controller, retraction,
-                    **({} if motor_lag is None else {"actuators": ActuatorSpec(time_constant=motor_lag)}))
+    sc, exp = _load(shipped_scenario("reach"), controller, retraction, motor_lag)
     label = sc.controller.kind + (f" ({sc.controller.retraction})" if sc.controller.retraction else "")
     typer.echo(f"reach: {label} controller, {sc.duration:g} s at dt = {sc.dt:g} s ...", err=True)
     try:

@@ -31,8 +31,34 @@ def quadrotor_arm(gravity: float = GRAVITY) -> Model:
 def hextilt_arm5(gravity: float = GRAVITY) -> Model:
     """A published aerial manipulator: the fixed-tilt hexarotor with a 5-joint arm of
     example-robot-data (LAAS-CNRS, BSD-2-Clause; ``data/hextilt_flying_arm_5.LICENSE.txt``), the
-    URDF unedited; tool frame ``flying_arm_5__gripper``. The file gives no rotor frames."""
-    return load_urdf(_DATA / "hextilt_flying_arm_5.urdf", base_link="hextilt__base_link", gravity=gravity)
+    URDF unedited; tool frame ``flying_arm_5__gripper``. The file gives no rotor frames: the
+    rotors are eagle-mpc's published hextilt platform (:func:`hextilt_rotors`)."""
+    model = load_urdf(_DATA / "hextilt_flying_arm_5.urdf", base_link="hextilt__base_link", gravity=gravity)
+    model.rotors = hextilt_rotors()
+    return model
+
+
+def hextilt_rotors():
+    """The hextilt's six tilted rotors as eagle-mpc publishes them (``data/hextilt_rotors.toml``,
+    IRI CSIC-UPC, BSD-3-Clause): positions (m) and thrust axes (the rotor frames' z) in the base
+    frame, thrust and drag constants, speed limits 100-1100 rad/s. eagle-mpc's drag torque is
+    ``spin_direction * cm/cf`` per newton along the axis, ours ``-spin * km/kt``: spin = -spin_direction."""
+    import tomllib
+
+    import numpy as np
+
+    from aeromanip.lie import rot_from_quat
+    from aeromanip.rotors import Rotor, RotorLayout
+
+    data = tomllib.loads((_DATA / "hextilt_rotors.toml").read_text())
+    rotors = []
+    for r in data["rotors"]:
+        x, y, z, w = r["orientation"]
+        q = np.array([w, x, y, z]) / np.linalg.norm([w, x, y, z])
+        axis = np.array(rot_from_quat(q))[:, 2]
+        rotors.append(Rotor(np.array(r["translation"]), axis, -int(r["spin_direction"]), data["cf"], data["cm"],
+                            data["min_speed"], data["max_speed"]))
+    return RotorLayout(tuple(rotors), "hextilt")
 
 
 PRESETS = {"hexrotor-arm": hexrotor_arm, "quadrotor-arm": quadrotor_arm, "hextilt-arm5": hextilt_arm5}
