@@ -84,7 +84,7 @@ def _actuators(spec: ActuatorSpec, model: Model, fail) -> Actuators:
     """[actuators]: a layout preset, explicit rotors (positions or model frames), or the model's own."""
     try:
         if spec.rotors is not None:
-            rotors = []
+            placed = []
             for i, rs in enumerate(spec.rotors, 1):
                 axis = np.array(rs.axis if rs.axis is not None else (0.0, 0.0, 1.0))
                 if rs.frame is not None:
@@ -93,9 +93,11 @@ def _actuators(spec: ActuatorSpec, model: Model, fail) -> Actuators:
                     position = np.array(rs.position)
                 if abs(np.linalg.norm(axis) - 1) > 1e-9:
                     axis = axis / np.linalg.norm(axis)
-                rotors.append(Rotor.from_thrust(position, axis, rs.torque_per_thrust, rs.min_thrust, rs.max_thrust, rs.radius)
-                              if rs.thrust_only else
-                              Rotor(position, axis, rs.spin, rs.kt, rs.km, rs.min_speed, rs.max_speed, rs.radius))
+                placed.append([position, axis])
+            _place_coincident_frames(model, spec.rotors, placed, fail)
+            rotors = [Rotor.from_thrust(position, axis, rs.torque_per_thrust, rs.min_thrust, rs.max_thrust, rs.radius)
+                      if rs.thrust_only else Rotor(position, axis, rs.spin, rs.kt, rs.km, rs.min_speed, rs.max_speed, rs.radius)
+                      for (position, axis), rs in zip(placed, spec.rotors)]
             layout = RotorLayout(tuple(rotors))
         elif isinstance(spec.layout, RotorLayout):
             layout = spec.layout
@@ -116,6 +118,33 @@ def _actuators(spec: ActuatorSpec, model: Model, fail) -> Actuators:
     except LayoutError as e:
         fail("actuators", str(e))
     return Actuators(layout, spec.time_constant)
+
+
+def _place_coincident_frames(model: Model, specs, placed, fail) -> None:
+    """Where rotors given by frames coincide, place them as PyBullet's files do: at the
+    ``<inertial><origin>`` of their zero-mass links (the frames then all sit at the base origin);
+    if a link has none, fail naming the frames and what to give. ``placed``: [position, axis] per
+    rotor, changed in place."""
+    by_frame = [i for i, rs in enumerate(specs) if rs.frame is not None]
+    pairs = [(i, j) for a, i in enumerate(by_frame) for j in by_frame[a + 1 :]
+             if np.linalg.norm(placed[i][0] - placed[j][0]) < 1e-6]
+    if not pairs:
+        return
+    inertial = {}
+    for i in by_frame:
+        body = model.description.bodies.get(specs[i].frame)
+        if body is not None and body.mass == 0 and np.any(body.com):
+            T = np.array(model.f_frame_pose(specs[i].frame)(np.zeros(model.n)))
+            inertial[i] = T[:3, :3] @ body.com + T[:3, 3]
+    if len(inertial) < len(by_frame):
+        i, j = pairs[0]
+        fail(f"actuators.rotors[{i + 1}].frame", f"frames {specs[i].frame!r} and {specs[j].frame!r} (rotors {i + 1} and "
+             f"{j + 1}) are both at {np.round(placed[i][0], 9).tolist()} m in the base frame: "
+             f"{model.description.source} does not place its propellers at these frames' origins (nor, as PyBullet's "
+             "files do, at the <inertial><origin> of zero-mass propeller links); give each rotor its position "
+             "(actuators.rotors[i].position, base frame) or frames at the propellers")
+    for i, position in inertial.items():
+        placed[i][0] = position
 
 
 def _frame_rotor(model: Model, frame: str, axis: np.ndarray, key: str, fail):

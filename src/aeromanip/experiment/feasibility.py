@@ -239,7 +239,7 @@ def rotor_margins(scenario, margin: float | None = None) -> RotorMargins:
     rotor's thrust range to keep free at both limits for the feedback (:attr:`RotorMargins.room`).
 
     ``scenario``: a :class:`Scenario` or its built :class:`aeromanip.Experiment`. No flight."""
-    from aeromanip.experiment.build import Experiment, build
+    from aeromanip.experiment.builder import Experiment, build
 
     exp = scenario if isinstance(scenario, Experiment) else build(scenario)
     margin = _margin_fraction(margin)
@@ -306,7 +306,7 @@ def retime(scenario: Scenario, margin: float | None = None, per_segment: bool = 
     Before the first waypoint time nothing changes; the time after the last is kept (the duration
     follows). Segment durations are rounded up to whole control periods. Raises ScenarioError if
     no scale in [1/16, 16] fits (e.g. the hover itself is beyond the rotors)."""
-    from aeromanip.experiment.build import build, reference_of
+    from aeromanip.experiment.builder import build, reference_of
 
     exp = build(scenario)
     margin = _margin_fraction(margin)
