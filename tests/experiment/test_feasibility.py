@@ -132,8 +132,22 @@ def test_track_reports_margins(tmp_path):
     assert summary["rotor_margins"]["room_for_feedback"] is True
 
 
+def test_a_long_flight_is_sampled_boundedly(reach):
+    """An hour of the reach's hover afterwards: at most 20 001 samples, both ends and whole control periods."""
+    m = rotor_margins(replace(reach, duration=3600.0))
+    assert len(m.times) <= 20001 and m.times[0] == 0.0 and m.times[-1] == 3600.0
+    steps = np.diff(m.times) / reach.dt
+    np.testing.assert_allclose(steps, np.round(steps), atol=1e-6)
+    assert m.within_limits
+
+
 def test_no_rotors_named():
+    """The hextilt arm's URDF as published has no rotor frames (the preset adds eagle-mpc's rotors)."""
+    from pathlib import Path
+
+    urdf = Path(__file__).parents[1] / "data" / "zoo" / "example-robot-data" / "hextilt_flying_arm_5.urdf"
     sc = load_scenario(shipped_scenario("touch"))
+    sc = replace(sc, model=ModelSpec(urdf=str(urdf), base_link="hextilt__base_link", tip_frame=sc.model.tip_frame))
     with pytest.raises(ScenarioError, match=r"touch.toml: actuators: the model has no rotor layout.*give \[actuators\]"):
         rotor_margins(sc)
 

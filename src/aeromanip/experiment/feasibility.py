@@ -226,14 +226,20 @@ def _evaluate(exp, ts: np.ndarray, jets: np.ndarray, t_path: np.ndarray, margin:
     return RotorMargins(ts, thrusts, exact, *limits, margin, what, (lo, hi), joint)
 
 
+_MAX_SAMPLES = 20000  # a long flight is sampled every few control periods: memory and time stay bounded
+
+
 def _grid(sc: Scenario) -> np.ndarray:
-    """The sample times: every control period of the run, both ends included."""
-    return np.linspace(0.0, sc.duration, int(round(sc.duration / sc.period)) + 1)
+    """The sample times: every control period of the run (every few, past _MAX_SAMPLES), both ends included."""
+    periods = int(round(sc.duration / sc.period))
+    every = max(1, math.ceil(periods / _MAX_SAMPLES))
+    return np.r_[np.arange(0, periods, every), periods] * sc.period
 
 
 def rotor_margins(scenario, margin: float | None = None) -> RotorMargins:
     """The rotor thrusts of the scenario's feed-forward (the law at zero error along its
-    reference, :func:`feedforward_function`) at every control period, allocated to its rotors
+    reference, :func:`feedforward_function`) at every control period (at most 20 000 samples:
+    a long flight every few periods), allocated to its rotors
     (its [actuators], else the model's own), and their smallest margins to each limit: how much,
     when and which rotor. ``margin`` (default :data:`DEFAULT_MARGIN`) is the fraction of each
     rotor's thrust range to keep free at both limits for the feedback (:attr:`RotorMargins.room`).
