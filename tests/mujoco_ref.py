@@ -11,13 +11,18 @@ _quat = ca.Function("quat", [_Rs], [quat_from_rot(_Rs)])
 
 
 def mj_setup(path, model, dt=1e-3):
-    """MuJoCo's own model of the URDF, with a free base.
+    """MuJoCo's own model of the URDF, with a free base on the model's base link; mesh geoms are
+    dropped (a URDF's inertia is explicit, and published files come without their meshes).
 
     Compiled from the spec, not through MJCF text: MuJoCo writes MJCF with 6 significant digits,
     which alone moves the accelerations by 1e-8 relative.
     """
     spec = mujoco.MjSpec.from_file(str(path))
-    spec.worldbody.first_body().add_freejoint()
+    for g in [g for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH]:
+        spec.delete(g)
+    for mesh in list(spec.meshes):
+        spec.delete(mesh)
+    spec.body(model.description.base).add_freejoint()
     spec.option.timestep = dt
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
     spec.option.gravity = [0, 0, -model.gravity]
@@ -26,8 +31,8 @@ def mj_setup(path, model, dt=1e-3):
     m = spec.compile()
     m.dof_damping[:] = 0  # the URDF's joint damping: our free dynamics have none (the plant's option)
     d = mujoco.MjData(m)
-    jq = np.array([m.jnt_qposadr[m.joint(n).id] for n in model.joint_names])
-    jv = np.array([m.jnt_dofadr[m.joint(n).id] for n in model.joint_names])
+    jq = np.array([m.jnt_qposadr[m.joint(n).id] for n in model.joint_names], int)
+    jv = np.array([m.jnt_dofadr[m.joint(n).id] for n in model.joint_names], int)
     return m, d, jq, jv
 
 

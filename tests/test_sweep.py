@@ -213,11 +213,10 @@ def test_an_initial_spin_leaves_mujocos_system_com_at_rest_on_a_published_arm():
     mujoco.mj_forward(m, d)
     mujoco.mj_subtreeVel(m, d)
     base = m.body(exp.model.description.base).id
-    # the whole vehicle's CoM velocity: zero at our CoM, so at MuJoCo's (1.3e-7 m off: it takes the
-    # file's rpy = 1.5708 literally where our loader reads pi/2) the spin's velocity of that offset
-    com = p0 + R @ model.com(r)
-    assert np.abs(d.subtree_com[base] - com).max() < 1e-6
-    np.testing.assert_allclose(d.subtree_linvel[base], np.cross(R @ np.array(spin), d.subtree_com[base] - com), rtol=0, atol=1e-15)
+    # the whole vehicle's CoM: MuJoCo's and ours agree to round-off (both read rpy = 1.5708 as
+    # written), and MuJoCo finds it at rest
+    np.testing.assert_allclose(d.subtree_com[base], p0 + R @ model.com(r), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(d.subtree_linvel[base], 0.0, rtol=0, atol=1e-15)
     np.testing.assert_allclose(d.qvel[3:6], spin, rtol=0, atol=0)
     res = exp.run()
     assert res.summary["final_com_error_m"] < 1e-4 and abs(res.data["omega_z"][-1]) < 1e-3

@@ -98,3 +98,32 @@ def test_branch_signs_are_selectable(tmp_path):
     path.write_text(base.replace("[reference]", "[reference]\nelbow_sign = 2"))
     with pytest.raises(ScenarioError, match=r"reference.elbow_sign: must be 1, -1 or \"auto\""):
         load_scenario(path)
+
+
+def test_an_arm_written_to_four_decimals_takes_the_closed_form(hexrotor, ik, tmp_path):
+    """The preset's arm with its shoulder frame turned by rpy = 0 0 3.1416 and its axes flipped: the
+    same arm to 7e-6 rad, read as written (not snapped to pi), is detected as planar within
+    PLANAR_TOL; the closed form's tip misses by less than that, and not by nothing."""
+    from importlib.resources import files
+
+    from aeromanip.control.tip import PLANAR_TOL
+    from aeromanip.model import load_urdf
+
+    text = (files("aeromanip.model") / "data" / "hexrotor_arm.urdf").read_text()
+    shoulder, elbow = text.index('<joint name="shoulder"'), text.index('<joint name="elbow"')
+    turned = (text[:shoulder] + text[shoulder:elbow].replace('rpy="0 0 0"', 'rpy="0 0 3.1416"')
+              .replace('<axis xyz="0 1 0"/>', '<axis xyz="0 -1 0"/>')
+              + text[elbow:].replace('<axis xyz="0 1 0"/>', '<axis xyz="0 -1 0"/>', 1))
+    path = tmp_path / "turned.urdf"
+    path.write_text(turned)
+    model = load_urdf(path)
+    R = model.description.joints[[j.name for j in model.description.joints].index("shoulder")].origin[:3, :3]
+    np.testing.assert_allclose(R[:2, :2], [[np.cos(3.1416), -np.sin(3.1416)], [np.sin(3.1416), np.cos(3.1416)]], atol=1e-16)
+    turned_ik = PlanarTwoLinkIK.from_model(model, "tip")
+    assert turned_ik.L1 == pytest.approx(ik.L1, abs=1e-9) and turned_ik.L2 == pytest.approx(ik.L2, abs=1e-9)
+    b, w = ca.SX.sym("b", 3), ca.SX.sym("w", 3)
+    solve = ca.Function("ik", [b, w], list(turned_ik.solve(b, w, 1.0, 1.0)[:2]))
+    b_d, wv = np.array([0.3, -0.2, 15.0]), np.array([0.2, 0.1, -0.4])
+    R_d, r_d = (np.array(v) for v in solve(b_d, wv))
+    miss = np.linalg.norm(R_d @ (model.frame_pose("tip", r_d.ravel())[:3, 3] - model.com(r_d.ravel())) - wv)
+    assert 1e-9 < miss < PLANAR_TOL * (ik.L1 + ik.L2)

@@ -1,30 +1,9 @@
 """Pinocchio as the reference: our state and input orders mapped to its free-flyer model."""
 
-import math
-import re
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-
-from aeromanip.model.description import SNAP_MIN_DECIMALS
-
-
-def snapped_urdf(text: str) -> str:
-    """URDF text with each joint-origin angle that aeromanip snaps to k pi/2 (printed with at least
-    SNAP_MIN_DECIMALS decimals, k pi/2 within half a unit of the last) written out in full, so that
-    Pinocchio reads the same model. The rule is restated here from the printed text itself."""
-    def angle(a: str) -> str:
-        decimals = len(a.partition(".")[2]) if "e" not in a.lower() else 0
-        k = round(float(a) / (math.pi / 2))
-        if decimals >= SNAP_MIN_DECIMALS and abs(float(a) - k * math.pi / 2) <= 0.5 * 10.0**-decimals:
-            return repr(k * math.pi / 2)
-        return a
-
-    def origin(m):
-        return re.sub(r'rpy="([^"]*)"', lambda r: 'rpy="' + " ".join(angle(a) for a in r.group(1).split()) + '"', m.group(0))
-
-    return re.sub(r"<joint\b.*?</joint>", lambda j: re.sub(r"<origin\b[^>]*>", origin, j.group(0)), text, flags=re.S)
 
 
 class PinRef:
@@ -46,7 +25,7 @@ class PinRef:
 
     @classmethod
     def from_text(cls, text, model):
-        return cls(pin.buildModelFromXML(snapped_urdf(text), pin.JointModelFreeFlyer()), model)
+        return cls(pin.buildModelFromXML(text, pin.JointModelFreeFlyer()), model)
 
     def q(self, p0, R, r):
         q = np.zeros(self.pm.nq)

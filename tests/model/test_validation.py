@@ -160,23 +160,18 @@ def test_numeric_api_rejects_bad_arguments(hexrotor):
         hexrotor.frame_pose("gripper", [0, 0])
 
 
-@pytest.mark.parametrize("rpy, snapped", [
-    ("1.5708 0 0", True), ("0 1.570796 0", True), ("0 0 -3.1416", True), ("4.71239 0 0", True),
-    ("0 0 -3.14159265", True), ("3.14 0 0", False), ("1.57 0 0", False), ("0 0 1.5710", False), ("0.3 0 0", False),
-])
-def test_joint_origin_multiples_of_half_pi_snap_to_exact_entries(rpy, snapped):
-    """An rpy angle with at least four decimals that k pi/2 rounds to gives exact 0/+-1 rotation
-    entries; coarser or other angles are taken as printed."""
-    from aeromanip.model.description import _rpy_matrix, describe_urdf
+@pytest.mark.parametrize("rpy", ["1.5708 0 0", "0 1.570796 0", "0 0 -3.1416", "4.71239 0 0", "1.5708 0 1.5708",
+                                 "3.14 0 0", "0.3 -0.2 0.5"])
+def test_joint_origin_angles_are_read_as_written(rpy):
+    """rpy = 1.5708 is 1.5708 rad, not pi/2 (as Pinocchio, MuJoCo and ROS read it): the joint's
+    rotation is Pinocchio's rpyToMatrix of the printed angles, to round-off."""
+    import pinocchio as pin
+
+    from aeromanip.model.description import describe_urdf
 
     text = ('<robot name="r"><link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" '
             'iyz="0" izz="1"/></inertial></link><link name="b"><inertial><mass value="1"/><inertia ixx="1" ixy="0" '
             f'ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link><joint name="j" type="revolute"><parent link="a"/>'
             f'<child link="b"/><origin xyz="0 0 0" rpy="{rpy}"/><axis xyz="0 0 1"/></joint></robot>')
     R = describe_urdf(text).joints[0].origin[:3, :3]
-    printed = _rpy_matrix([float(a) for a in rpy.split()])
-    if snapped:
-        assert set(np.unique(R)) <= {-1.0, 0.0, 1.0}
-        assert np.abs(R - printed).max() < 5e-5
-    else:
-        np.testing.assert_array_equal(R, printed)
+    np.testing.assert_allclose(R, pin.rpy.rpyToMatrix(*map(float, rpy.split())), rtol=0, atol=4e-16)

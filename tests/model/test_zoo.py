@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from pin_ref import PinRef, snapped_urdf
+from pin_ref import PinRef
 
 import aeromanip
 
@@ -33,7 +33,7 @@ def test_published_urdf_loads_and_matches_pinocchio(file):
     assert model.total_mass == pytest.approx(spec["mass"], rel=1e-12)
     for name in model.frame_names:
         assert np.all(np.isfinite(model.frame_pose(name, np.zeros(model.n)))), name
-    pm = pin.buildModelFromXML(snapped_urdf(path.read_text()), pin.JointModelFreeFlyer())
+    pm = pin.buildModelFromXML(path.read_text(), pin.JointModelFreeFlyer())
     if pm.frames[pm.getFrameId(model.description.base, pin.BODY)].parentJoint != 1:
         pytest.skip("Pinocchio's free flyer sits on another link (a virtual base chain above the vehicle)")
     ref = PinRef(pm, model)
@@ -45,10 +45,42 @@ def test_published_urdf_loads_and_matches_pinocchio(file):
         u, tau = rng.uniform(1, 30), rng.normal(size=3 + model.n)
         q = ref.q(p0, R, r)
         Ms = ref.mass_matrix(q)
-        assert np.abs(model.mass_matrix(r) - Ms).max() <= 1e-9 * np.abs(Ms).max()
-        np.testing.assert_allclose(p0 + R @ model.com(r), pin.centerOfMass(ref.pm, ref.pd, q), rtol=0, atol=1e-9)
+        # the file's numbers as written (rpy = 1.5708 is not pi/2): agreement to round-off
+        assert np.abs(model.mass_matrix(r) - Ms).max() <= 1e-12 * np.abs(Ms).max()
+        np.testing.assert_allclose(p0 + R @ model.com(r), pin.centerOfMass(ref.pm, ref.pd, q), rtol=0, atol=1e-12)
         a = ref.forward_dynamics(q, xi, u, tau)
-        assert np.abs(model.forward_dynamics(R, r, xi, u, tau) - a).max() <= 1e-9 * max(1.0, np.abs(a).max())
+        assert np.abs(model.forward_dynamics(R, r, xi, u, tau) - a).max() <= 1e-12 * np.abs(a).max()
+
+
+@pytest.mark.parametrize("file", [f for f in URDFS if "base_link" not in ROBOTS[f]])
+def test_published_urdf_matches_mujocos_compile(file):
+    """MuJoCo's own compile of the same URDF (free joint on the base, mesh geoms dropped: the
+    inertia is explicit) gives the same mass matrix, CoM and free-flight accelerations, to round-off."""
+    import mujoco
+    from mujoco_ref import mj_setup, set_state
+
+    model = aeromanip.load_urdf(ZOO / file)
+    m, d, jq, jv = mj_setup(ZOO / file, model)
+    base = m.body(model.description.base).id
+    rng = np.random.default_rng(2)
+    for _ in range(10):
+        quat = rng.normal(size=4)
+        R = pin.Quaternion(*(quat / np.linalg.norm(quat))).toRotationMatrix()
+        p0, r, xi = rng.normal(size=3), rng.uniform(-2, 2, model.n), rng.normal(size=model.nv)
+        u, tau = rng.uniform(1, 30), rng.normal(size=3 + model.n)
+        set_state(m, d, jq, jv, p0, np.eye(3), r, np.zeros(model.nv))
+        mujoco.mj_forward(m, d)
+        M = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, M)
+        dofs = np.r_[3:6, 0:3, jv]  # at R = I ours (omega0, v0) are MuJoCo's (omega_local, v_world)
+        assert np.abs(model.mass_matrix(r) - M[np.ix_(dofs, dofs)]).max() <= 1e-12 * np.abs(M).max()
+        set_state(m, d, jq, jv, p0, R, r, xi)
+        d.qfrc_applied[:] = np.r_[R @ [0.0, 0.0, u], tau[:3], np.zeros(m.nv - 6)]
+        d.qfrc_applied[jv] = tau[3:]
+        mujoco.mj_forward(m, d)
+        expected = np.r_[d.qacc[3:6], R.T @ d.qacc[:3] - np.cross(xi[:3], xi[3:6]), d.qacc[jv]]
+        assert np.abs(model.forward_dynamics(R, r, xi, u, tau) - expected).max() <= 1e-12 * np.abs(expected).max()
+        np.testing.assert_allclose(p0 + R @ model.com(r), d.subtree_com[base], rtol=0, atol=1e-14)
 
 
 @pytest.mark.parametrize("file", MJCFS)

@@ -22,6 +22,10 @@ from aeromanip.errors import Error
 from aeromanip.model import Model
 
 MIN_ARM_PLANE_SINE = 0.02  # |c3 x w|/|w|: the tip must not lie on the thrust axis through the CoM
+# How far (relative to L1 + L2) t(r) - c(r) may be from the two-link form for the closed form to be
+# used: angles printed to four decimals (rpy = 1.5708, up to 5e-5 rad from k pi/2) pass, read as
+# written; the closed form's tip then misses its target by at most this much.
+PLANAR_TOL = 1e-4
 
 
 class TipError(Error, ValueError):
@@ -37,7 +41,8 @@ class PlanarTwoLinkIK:
 
     @classmethod
     def from_model(cls, model: Model, tip_frame: str) -> "PlanarTwoLinkIK":
-        """Identify L1, L2 from the model and check that t(r) - c(r) has the two-link form."""
+        """Identify L1, L2 from the model and check that t(r) - c(r) has the two-link form, to
+        ``PLANAR_TOL`` (the model is used as read; nothing is rounded)."""
         if model.n != 2:
             raise TipError(f"tip tracking needs a planar two-link arm; the model has {model.n} joints")
 
@@ -49,7 +54,7 @@ class PlanarTwoLinkIK:
         ik = cls(float(L1), float(L2))
         rng = np.random.default_rng(0)
         for r in rng.uniform(-np.pi, np.pi, (20, 2)):
-            if np.abs(rel(r) - ik.chain(r)).max() > 1e-9:
+            if np.abs(rel(r) - ik.chain(r)).max() > PLANAR_TOL * (ik.L1 + ik.L2):
                 raise TipError(
                     "tip tracking needs an arm whose two joints turn about the base y axis through the base CoM "
                     f"(as in the hexrotor-arm preset); frame '{tip_frame}' does not move that way"

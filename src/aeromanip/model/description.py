@@ -188,34 +188,12 @@ class ModelDescription:
         return Tree(bodies, tuple(joints), tuple(parents), tuple(order), frames)
 
 
-# A joint angle snaps to a multiple k pi/2 when that multiple rounds to the printed value (within half
-# a unit of its last decimal, as repr recovers the decimals from the float) and the value has at least
-# four decimals: the snap then moves a frame by at most 5e-5 rad (e.g. 1.5708 by 3.7e-6 rad), less
-# than the file states, and 3.14 or 1.57 keep their printed meaning.
-SNAP_MIN_DECIMALS = 4
-
-
-def _decimals(x: float) -> int:
-    """Decimals of the shortest text that reads back as x (its printed digits, trailing zeros aside)."""
-    mantissa, _, exponent = repr(float(x)).partition("e")
-    return max(len(mantissa.partition(".")[2]) - int(exponent or 0), 0)
-
-
-def _cos_sin(angle: float, snap: bool) -> tuple[float, float]:
-    """cos and sin of an angle; exact 0/+-1 for a snapped multiple of pi/2 (see SNAP_MIN_DECIMALS)."""
-    if not math.isfinite(angle):  # NaN entries: the callers' finiteness checks name the element
-        return math.nan, math.nan
-    k = round(angle / (math.pi / 2))
-    d = _decimals(angle)
-    if snap and d >= SNAP_MIN_DECIMALS and abs(angle - k * math.pi / 2) <= 0.5 * 10.0**-d:
-        return ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))[k % 4]
-    return math.cos(angle), math.sin(angle)
-
-
-def _rpy_matrix(rpy, snap: bool = False) -> np.ndarray:
-    """URDF fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll); with ``snap``, multiples of
-    pi/2 to the printed digits give exact 0/+-1 entries."""
-    (cr, sr), (cp, sp), (cy, sy) = (_cos_sin(float(a), snap) for a in rpy)
+def _rpy_matrix(rpy) -> np.ndarray:
+    """URDF fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll), from the angles as written
+    (rad; 1.5708 is 1.5708, not pi/2, as Pinocchio, MuJoCo and ROS read it)."""
+    # a non-finite angle gives NaN entries, which the callers' finiteness checks name
+    (cr, sr), (cp, sp), (cy, sy) = ((math.cos(a), math.sin(a)) if math.isfinite(a) else (math.nan,) * 2
+                                    for a in map(float, rpy))
     return np.array(
         [
             [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
@@ -225,10 +203,10 @@ def _rpy_matrix(rpy, snap: bool = False) -> np.ndarray:
     )
 
 
-def _pose(origin, snap: bool = False) -> np.ndarray:
+def _pose(origin) -> np.ndarray:
     T = np.eye(4)
     if origin is not None:
-        T[:3, :3] = _rpy_matrix(origin.rpy or (0, 0, 0), snap)
+        T[:3, :3] = _rpy_matrix(origin.rpy or (0, 0, 0))
         T[:3, 3] = origin.xyz or (0, 0, 0)
     return T
 
@@ -316,7 +294,7 @@ def _reroot(robot, base_link: str, parent_of: dict, source: str) -> None:
             robot.links.remove(links[a])
         return
     for j in path:
-        T = np.linalg.inv(_pose(j.origin, snap=True))
+        T = np.linalg.inv(_pose(j.origin))
         j.origin = urdf.Pose(xyz=T[:3, 3].tolist(), rpy=_rpy_of(T[:3, :3]))
         del parent_of[j.child]
         j.parent, j.child = j.child, j.parent
@@ -373,7 +351,7 @@ def _finite(where: str, what: str, value, default: float, lo: float = -math.inf)
 def _joint(j, source: str) -> Joint:
     """A validated :class:`Joint` from a parsed URDF joint."""
     where = f"{source}: joint '{j.name}'"
-    origin = _pose(j.origin, snap=True)
+    origin = _pose(j.origin)
     if not np.all(np.isfinite(origin)):
         raise ModelError(f"{where}: <origin> has non-finite values")
     axis = np.array(j.axis if j.axis is not None else (1.0, 0.0, 0.0), float)
