@@ -204,7 +204,7 @@ ERRORS = {
     "no_freejoint": (mjcf(BODY.format("a", ""), BODY.format("b", "")),
                      r"has no free joint \(a simulator adds it at run time\?\): give base_link, .*\(top-level bodies: 'a', 'b'\)"),
     "two_freejoints": (mjcf(BODY.format("a", "<freejoint/>"), BODY.format("b", "<freejoint/>")),
-                       r"needs at most one free joint, .*; found 2 \(on bodies 'a', 'b'\)"),
+                       r"has 2 free joints \(on bodies 'a', 'b'\): give base_link, the vehicle's body \(the others are left out\)"),
     "ball_joint": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" type="ball"/>'))),
                    r"joint 'j' on body 'b': ball joints are not supported"),
     "two_joints": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j1" axis="1 0 0"/><joint name="j2" axis="0 1 0"/>'))),
@@ -220,7 +220,7 @@ ERRORS = {
 
 
 THRUSTER_PROBLEMS = {
-    "thruster_on_the_arm": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j"/><site name="s"/>')),
+    "thruster_on_the_arm": (mjcf(BODY.format("a", "<freejoint/>" + BODY.format("b", '<joint name="j" axis="1 0 0"/><site name="s"/>')),
                                  actuators='<motor site="s" gear="0 0 1 0 0 0.01" ctrlrange="0 5" name="t"/>'),
                             r"actuator 't' on site 's': the site moves with joint 'j'; thrusters must be fixed to the base"),
     "thruster_without_ctrlrange": (mjcf(BODY.format("a", '<freejoint/><site name="s"/>'),

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from mujoco_ref import random_states
 from pin_ref import PinRef
 
 import aeromanip
@@ -37,12 +38,7 @@ def test_published_urdf_loads_and_matches_pinocchio(file):
     if pm.frames[pm.getFrameId(model.description.base, pin.BODY)].parentJoint != 1:
         pytest.skip("Pinocchio's free flyer sits on another link (a virtual base chain above the vehicle)")
     ref = PinRef(pm, model)
-    rng = np.random.default_rng(5)
-    for _ in range(10):
-        quat = rng.normal(size=4)
-        R = pin.Quaternion(*(quat / np.linalg.norm(quat))).toRotationMatrix()
-        p0, r, xi = rng.normal(size=3), rng.uniform(-2, 2, model.n), rng.normal(size=model.nv)
-        u, tau = rng.uniform(1, 30), rng.normal(size=3 + model.n)
+    for p0, R, r, xi, u, tau in random_states(model, 5):
         q = ref.q(p0, R, r)
         Ms = ref.mass_matrix(q)
         # the file's numbers as written (rpy = 1.5708 is not pi/2): agreement to round-off
@@ -56,31 +52,10 @@ def test_published_urdf_loads_and_matches_pinocchio(file):
 def test_published_urdf_matches_mujocos_compile(file):
     """MuJoCo's own compile of the same URDF (free joint on the base, mesh geoms dropped: the
     inertia is explicit) gives the same mass matrix, CoM and free-flight accelerations, to round-off."""
-    import mujoco
-    from mujoco_ref import mj_setup, set_state
+    from mujoco_ref import assert_matches_mujoco, mj_setup
 
     model = aeromanip.load_urdf(ZOO / file)
-    m, d, jq, jv = mj_setup(ZOO / file, model)
-    base = m.body(model.description.base).id
-    rng = np.random.default_rng(2)
-    for _ in range(10):
-        quat = rng.normal(size=4)
-        R = pin.Quaternion(*(quat / np.linalg.norm(quat))).toRotationMatrix()
-        p0, r, xi = rng.normal(size=3), rng.uniform(-2, 2, model.n), rng.normal(size=model.nv)
-        u, tau = rng.uniform(1, 30), rng.normal(size=3 + model.n)
-        set_state(m, d, jq, jv, p0, np.eye(3), r, np.zeros(model.nv))
-        mujoco.mj_forward(m, d)
-        M = np.zeros((m.nv, m.nv))
-        mujoco.mj_fullM(m, d, M)
-        dofs = np.r_[3:6, 0:3, jv]  # at R = I ours (omega0, v0) are MuJoCo's (omega_local, v_world)
-        assert np.abs(model.mass_matrix(r) - M[np.ix_(dofs, dofs)]).max() <= 1e-12 * np.abs(M).max()
-        set_state(m, d, jq, jv, p0, R, r, xi)
-        d.qfrc_applied[:] = np.r_[R @ [0.0, 0.0, u], tau[:3], np.zeros(m.nv - 6)]
-        d.qfrc_applied[jv] = tau[3:]
-        mujoco.mj_forward(m, d)
-        expected = np.r_[d.qacc[3:6], R.T @ d.qacc[:3] - np.cross(xi[:3], xi[3:6]), d.qacc[jv]]
-        assert np.abs(model.forward_dynamics(R, r, xi, u, tau) - expected).max() <= 1e-12 * np.abs(expected).max()
-        np.testing.assert_allclose(p0 + R @ model.com(r), d.subtree_com[base], rtol=0, atol=1e-14)
+    assert_matches_mujoco(model, mj_setup(ZOO / file, model)[0])
 
 
 @pytest.mark.parametrize("file", MJCFS)

@@ -149,16 +149,16 @@ def _place_coincident_frames(model: Model, specs, placed, fail) -> None:
 
 def _frame_rotor(model: Model, frame: str, axis: np.ndarray, key: str, fail):
     """Position (m) and thrust axis (base frame) of a rotor on ``frame``: its origin and ``axis``
-    (frame coordinates) at r = 0. The frame must not move with a joint: rotors are fixed to the base."""
+    (frame coordinates) at r = 0. No joint may move them: rotors are fixed to the base (a
+    propeller's spin joint about the axis moves neither)."""
     if frame not in model.frame_names:
         fail(key, f"no frame {frame!r} in the model (frames: {', '.join(model.frame_names)})")
-    pose = model.f_frame_pose(frame)
-    moving = sorted(set(pose.jac_sparsity(0, 0).get_col()))
+    moving = model.joints_moving(frame, axis)
     if moving:
-        joints = ", ".join(repr(model.joint_names[j]) for j in moving)
+        joints = ", ".join(repr(j) for j in moving)
         fail(key, f"frame {frame!r} moves with joint{'s' if len(moving) > 1 else ''} {joints}: a rotor must be fixed to "
-                  "the base (on links behind fixed joints only)")
-    T = np.array(pose(np.zeros(model.n)))
+                  "the base (on links behind fixed joints, or on a spin joint about its axis)")
+    T = np.array(model.f_frame_pose(frame)(np.zeros(model.n)))
     return T[:3, 3], T[:3, :3] @ axis
 
 

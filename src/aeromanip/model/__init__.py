@@ -6,9 +6,11 @@ from aeromanip.model.description import ModelError, describe_file, read_text, ro
 from aeromanip.model.model import GRAVITY, Model
 
 
-def load_urdf(path, base_link: str | None = None, gravity: float = GRAVITY) -> Model:
-    """Load a URDF file as a free-flying :class:`Model`; raise :class:`ModelError` on bad input."""
-    return Model(describe_file(Path(path), base_link), gravity=gravity)
+def load_urdf(path, base_link: str | None = None, gravity: float = GRAVITY, balance_inertia: bool = False) -> Model:
+    """Load a URDF file as a free-flying :class:`Model`; raise :class:`ModelError` on bad input.
+    ``balance_inertia``: let through links whose inertia no physical body has, their principal
+    moments set to their mean (MuJoCo's ``balanceinertia``), with a note in ``model.notes``."""
+    return Model(describe_file(Path(path), base_link, balance_inertia), gravity=gravity)
 
 
 def load_mjcf(path, base_link: str | None = None, gravity: float = GRAVITY) -> Model:
@@ -33,14 +35,16 @@ def load_mjcf(path, base_link: str | None = None, gravity: float = GRAVITY) -> M
     return model
 
 
-def load_model(path, base_link: str | None = None, gravity: float = GRAVITY) -> Model:
-    """Load a URDF or MJCF file, told apart by the root element (``<robot>`` or ``<mujoco>``)."""
+def load_model(path, base_link: str | None = None, gravity: float = GRAVITY, balance_inertia: bool = False) -> Model:
+    """Load a URDF or MJCF file, told apart by the root element (``<robot>`` or ``<mujoco>``);
+    ``balance_inertia`` as in :func:`load_urdf`, for URDF (in MJCF, MuJoCo's own
+    ``<compiler balanceinertia="true"/>`` does it)."""
     path = Path(path)
     tag = root_tag(read_text(path), str(path))
     if tag == "mujoco":
         return load_mjcf(path, base_link, gravity)
     if tag == "robot":
-        return load_urdf(path, base_link, gravity)
+        return load_urdf(path, base_link, gravity, balance_inertia)
     raise ModelError(f"{path}: root element <{tag}> is neither <robot> (URDF) nor <mujoco> (MJCF)")
 
 

@@ -136,7 +136,8 @@ class ModelDescription:
     """A validated kinematic tree: the base link, bodies and joints (file order), and the source.
 
     ``bodies`` and ``joints`` are the links and joints as described (every link a frame);
-    ``tree`` is the lumped tree of the dynamics; ``visuals`` the links' visual geometry.
+    ``tree`` is the lumped tree of the dynamics; ``visuals`` the links' visual geometry; ``notes``
+    what the reader read otherwise than written or left out (one line each).
     """
 
     name: str
@@ -145,6 +146,8 @@ class ModelDescription:
     joints: list[Joint]
     source: str
     visuals: tuple[Visual, ...] = ()
+    #: one-line remarks on what the reader read differently from the letter of the file or left out
+    notes: tuple[str, ...] = ()
 
     @property
     def moving_joints(self) -> list[Joint]:
@@ -211,24 +214,60 @@ def _pose(origin) -> np.ndarray:
     return T
 
 
+def values(a) -> str:
+    """Numbers on one line, 4 significant digits: "1e-04, 1e-04, 0.001" (messages stay one line)."""
+    return ", ".join(f"{float(x):.4g}" for x in np.ravel(a))
+
+
 def _check_inertia(where: str, inertia: np.ndarray) -> None:
-    """Symmetric, positive semi-definite, and (where not zero) a physical body's: I1 + I2 >= I3."""
+    """Finite, symmetric and positive semi-definite (a body's physical inertia is checked on the
+    lumped bodies, :func:`_unphysical`)."""
     if not np.all(np.isfinite(inertia)):
         raise ModelError(f"{where}: inertia has non-finite entries")
     scale = max(np.abs(inertia).max(), 1e-300)
     if not np.allclose(inertia, inertia.T, rtol=0, atol=1e-12 * scale):
         raise ModelError(f"{where}: inertia is not symmetric")
     eig = np.linalg.eigvalsh(inertia)
-    tol = 1e-9 * eig[-1]
-    if eig[0] < -tol:
-        raise ModelError(
-            f"{where}: inertia is not positive semi-definite (principal moments {np.array2string(eig, precision=4)} kg m^2)"
-        )
-    if eig[0] + eig[1] < eig[2] - tol:
-        raise ModelError(
-            f"{where}: principal moments {np.array2string(eig, precision=4)} kg m^2 break the triangle "
-            f"inequality I1 + I2 >= I3: no physical body has this inertia"
-        )
+    if eig[0] < -1e-9 * eig[-1]:
+        raise ModelError(f"{where}: inertia is not positive semi-definite (principal moments {values(eig)} kg m^2)")
+
+
+def _unphysical(inertia: np.ndarray) -> np.ndarray | None:
+    """The principal moments (kg m^2) if they break the triangle inequality I1 + I2 >= I3, which
+    every rigid body obeys; None otherwise."""
+    eig = np.linalg.eigvalsh(inertia)
+    return eig if eig[0] + eig[1] < eig[2] - 1e-9 * eig[2] else None
+
+
+def _check_lumped(description: "ModelDescription", balance: bool) -> "ModelDescription":
+    """Each body of the lumped tree must have a physical inertia; a link that breaks the triangle
+    inequality is fine when the body it is lumped into does not. With ``balance`` (MuJoCo's
+    ``balanceinertia``) the principal moments of each such link of an unphysical body are set to
+    their mean, with a note; otherwise ModelError naming the link and the option."""
+    tree, source = description.tree, description.source
+    bodies, notes = dict(description.bodies), list(description.notes)
+    for k, lumped in enumerate(tree.bodies):
+        if lumped.mass == 0 or _unphysical(lumped.inertia) is None:
+            for n, f in tree.frames.items():
+                eig = _unphysical(bodies[n].inertia) if f.body == k else None
+                if eig is not None:
+                    notes.append(f"{source}: link '{n}': principal moments {values(eig)} kg m^2 break the triangle "
+                                 f"inequality; taken as written, since body '{lumped.name}' it is lumped into is physical")
+            continue
+        links = [n for n, f in tree.frames.items() if f.body == k and _unphysical(bodies[n].inertia) is not None]
+        for n in links or [lumped.name]:
+            eig = np.linalg.eigvalsh(bodies[n].inertia)
+            if not balance:
+                body = "" if n == lumped.name else f" (lumped into body '{lumped.name}', which breaks it too)"
+                raise ModelError(
+                    f"{source}: link '{n}'{body}: principal moments {values(eig)} kg m^2 break the triangle inequality "
+                    "I1 + I2 >= I3: no physical body has this inertia; fix the file, or load with balance_inertia=True "
+                    "(as MuJoCo's balanceinertia: the three moments set to their mean)")
+            b = bodies[n]
+            bodies[n] = Body(n, b.mass, b.com, np.trace(b.inertia) / 3 * np.eye(3))
+            notes.append(f"{source}: link '{n}': principal moments {values(eig)} kg m^2 break the triangle inequality; "
+                         f"set to their mean {np.trace(b.inertia) / 3:.4g} kg m^2 (balance_inertia)")
+    return replace(description, bodies=bodies, notes=tuple(notes))
 
 
 def root_tag(text: str, source: str) -> str:
@@ -348,8 +387,18 @@ def _finite(where: str, what: str, value, default: float, lo: float = -math.inf)
     return v
 
 
-def _joint(j, source: str) -> Joint:
-    """A validated :class:`Joint` from a parsed URDF joint."""
+def _rate_limit(where: str, what: str, value, negative: dict) -> float:
+    """An effort or velocity limit: infinite when absent or 0 (URDF's default) and when negative
+    (SDF's "no limit", as SDF-to-URDF exports write it), then listed in ``negative``."""
+    if value is not None and float(value) < 0:
+        negative.setdefault(f"{what} = {float(value):g}", []).append(where.rpartition(": joint ")[2])
+        return math.inf
+    return _finite(where, f"limit {what}", value, math.inf, 0.0) or math.inf
+
+
+def _joint(j, source: str, negative: dict) -> Joint:
+    """A validated :class:`Joint` from a parsed URDF joint; negative rate limits are listed in
+    ``negative`` (see :func:`_rate_limit`)."""
     where = f"{source}: joint '{j.name}'"
     origin = _pose(j.origin)
     if not np.all(np.isfinite(origin)):
@@ -370,9 +419,8 @@ def _joint(j, source: str) -> Joint:
                     raise ModelError(f"{where}: limit lower = {limits['lower']} is above upper = {limits['upper']}")
                 if limits["lower"] == limits["upper"] == 0.0:  # URDF's default for an absent range
                     del limits["lower"], limits["upper"]
-            # effort and velocity 0 (URDF's defaults) mean "not given"
-            limits["effort"] = _finite(where, "limit effort", lim.effort, math.inf, 0.0) or math.inf
-            limits["velocity"] = _finite(where, "limit velocity", lim.velocity, math.inf, 0.0) or math.inf
+            limits["effort"] = _rate_limit(where, "effort", lim.effort, negative)
+            limits["velocity"] = _rate_limit(where, "velocity", lim.velocity, negative)
         if dyn is not None:
             limits["damping"] = _finite(where, "dynamics damping", dyn.damping, 0.0, 0.0)
             limits["friction"] = _finite(where, "dynamics friction", dyn.friction, 0.0, 0.0)
@@ -419,9 +467,12 @@ def _visuals(robot, folder: Path) -> tuple[Visual, ...]:
     return tuple(out)
 
 
-def describe_urdf(text: str, source: str = "<string>", base_link: str | None = None) -> ModelDescription:
+def describe_urdf(text: str, source: str = "<string>", base_link: str | None = None,
+                  balance_inertia: bool = False) -> ModelDescription:
     """Parse and validate URDF text; raise :class:`ModelError` naming the element at fault. Mesh
-    files are looked up beside ``source`` (the current folder for text)."""
+    files are looked up beside ``source`` (the current folder for text). ``balance_inertia``: a
+    link whose principal moments break the triangle inequality, in a body that does too, gets
+    their mean (as MuJoCo's ``balanceinertia``), with a note; otherwise it is refused."""
     robot = _parse(text, source)
     link_names = [l.name for l in robot.links]
     joint_names = [j.name for j in robot.joints]
@@ -499,7 +550,10 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
         _check_inertia(where, I_local)
         bodies[l.name] = Body(l.name, mass, T[:3, 3].copy(), T[:3, :3] @ I_local @ T[:3, :3].T)
 
-    joints = [_joint(j, source) for j in robot.joints]
+    negative: dict[str, list[str]] = {}
+    joints = [_joint(j, source, negative) for j in robot.joints]
+    notes = [f"{source}: limit {what} on joint{'s' if len(js) > 1 else ''} {', '.join(js)} read as no limit "
+             "(SDF's convention)" for what, js in negative.items()]
 
     def inert(link: str) -> bool:
         b = bodies[link]
@@ -510,7 +564,30 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
             raise ModelError(f"{source}: joint '{j.name}' moves no mass (link '{j.child}' and its children are massless)")
     if inert(base):
         raise ModelError(f"{source}: the model has no mass")
-    return ModelDescription(robot.name, base, bodies, joints, source, _visuals(robot, Path(source).parent))
+    if base_link is None:
+        _check_virtual_chain(base, bodies, children, source)
+    description = ModelDescription(robot.name, base, bodies, joints, source, _visuals(robot, Path(source).parent),
+                                   tuple(notes))
+    return _check_lumped(description, balance_inertia)
+
+
+def _check_virtual_chain(root: str, bodies: dict[str, Body], children: dict[str, list], source: str) -> None:
+    """Refuse a root that is a simulator's virtual positioning chain (massless links, each with one
+    moving joint, down to the first link with mass) when base_link was not given: such joints
+    repeat the free base's own motion, so the mass matrix would be singular. Name the link to give."""
+    chain, link = [], root
+    while bodies[link].mass == 0 and not bodies[link].inertia.any() and len(children[link]) == 1:
+        j = children[link][0]
+        if j.type == "fixed":
+            break
+        chain.append(j.name)
+        link = j.child
+    if chain and bodies[link].mass > 0:
+        raise ModelError(
+            f"{source}: the root link '{root}' has no mass and joint{'s' if len(chain) > 1 else ''} "
+            f"{', '.join(repr(n) for n in chain)} through massless links move link '{link}' as the free base already "
+            f"does (a simulator's virtual positioning chain); give base_link='{link}' (the base is always free-flying, "
+            "the chain is then dropped)")
 
 
 def read_text(path: Path) -> str:
@@ -518,7 +595,7 @@ def read_text(path: Path) -> str:
     return io_read_text(path, ModelError, "a model file")
 
 
-def describe_file(path, base_link: str | None = None) -> ModelDescription:
+def describe_file(path, base_link: str | None = None, balance_inertia: bool = False) -> ModelDescription:
     """Read and validate a URDF file (see :func:`describe_urdf`)."""
     path = Path(path)
-    return describe_urdf(read_text(path), str(path), base_link)
+    return describe_urdf(read_text(path), str(path), base_link, balance_inertia)

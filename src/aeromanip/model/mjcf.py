@@ -16,14 +16,16 @@ with a ``ctrlrange`` on thrust. They become thrust-parameterized rotors.
 from __future__ import annotations
 
 import contextlib
-
 import math
 from pathlib import Path
 
+import casadi as ca
 import mujoco
 import numpy as np
 
-from aeromanip.model.description import Body, Joint, ModelDescription, ModelError, Visual, _duplicates, read_text, root_tag
+from aeromanip.model import rbd
+from aeromanip.model.description import (Body, Joint, ModelDescription, ModelError, Visual, _duplicates, read_text,
+                                         root_tag, values)
 from aeromanip.rotors import Rotor
 
 _OBJ = mujoco.mjtObj
@@ -60,20 +62,36 @@ def _names(m: mujoco.MjModel, obj, count: int, prefix: str) -> list[str]:
     return [mujoco.mj_id2name(m, obj, i) or f"{prefix}{i}" for i in range(count)]
 
 
-def _without_meshes(spec: mujoco.MjSpec, source: str, error: str) -> mujoco.MjSpec:
-    """``spec`` with its mesh geoms and mesh assets removed, when no inertia depends on them (the
-    dynamics ignore geometry; shipped descriptions often come without their mesh files)."""
-    geoms = [g for g in spec.worldbody.find_all(mujoco.mjtObj.mjOBJ_GEOM) if g.type == mujoco.mjtGeom.mjGEOM_MESH]
+def _carries_mass(spec: mujoco.MjSpec, g) -> bool:
+    """Whether geom ``g`` adds to its body's inertia: MuJoCo computes the body's inertia from its
+    geoms, ``g`` is in the compiler's inertia groups, and its mass (or, if not given, density) is
+    not zero."""
     mode = spec.compiler.inertiafromgeom
-    needed = mode == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_TRUE or (
-        mode == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_AUTO and any(not g.parent.explicitinertial for g in geoms))
-    if not geoms or needed:
+    if mode == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE or (
+            mode == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_AUTO and g.parent.explicitinertial):
+        return False
+    lo, hi = spec.compiler.inertiagrouprange
+    return lo <= g.group <= hi and bool(g.density if math.isnan(g.mass) else g.mass)
+
+
+def _without_meshes(spec: mujoco.MjSpec, source: str, error: str) -> mujoco.MjSpec:
+    """``spec`` with its mesh geoms, meshes and textures removed, when no mesh geom carries mass
+    (the dynamics ignore geometry and looks; shipped descriptions often come without their mesh
+    and texture files)."""
+    geoms = [g for g in spec.worldbody.find_all(mujoco.mjtObj.mjOBJ_GEOM) if g.type == mujoco.mjtGeom.mjGEOM_MESH]
+    heavy = [g for g in geoms if _carries_mass(spec, g)]
+    if heavy or not (geoms or spec.textures):
         raise ModelError(f"{source}: MuJoCo cannot compile it: {error}" + (
-            "; the inertia of some body comes from its mesh geoms, so the meshes are needed" if needed and geoms else ""))
+            f"; the inertia of body '{heavy[0].parent.name}' comes from its mesh geoms, so the meshes are needed"
+            if heavy else ""))
     for g in geoms:
         spec.delete(g)
     for mesh in list(spec.meshes):
         spec.delete(mesh)
+    for texture in list(spec.textures):
+        spec.delete(texture)
+    for material in spec.materials:
+        material.textures = [""] * len(material.textures)
     return spec
 
 
@@ -148,17 +166,17 @@ def _effort(m: mujoco.MjModel, j: int) -> float:
 
 
 def _free_body(m: mujoco.MjModel, bodies: list[str], sites: list[str], base_link: str | None, source: str) -> int:
-    """The body that flies: the one carrying the free joint, or, in a file without one (a simulator
-    adds it at run time), the top-level body holding ``base_link``."""
-    free = np.flatnonzero(m.jnt_type == FREE)
-    if len(free) > 1:
-        where = ", ".join(repr(bodies[m.jnt_bodyid[j]]) for j in free)
-        raise ModelError(f"{source}: needs at most one free joint, on the body that is the free-flying base; found "
-                         f"{len(free)} (on bodies {where})")
+    """The body that flies: the one carrying the free joint or, with several, the one holding
+    ``base_link``; in a file without one (a simulator adds it at run time), the top-level body
+    holding ``base_link``."""
+    free = [int(m.jnt_bodyid[j]) for j in np.flatnonzero(m.jnt_type == FREE)]
     if len(free) == 1:
-        return int(m.jnt_bodyid[free[0]])
+        return free[0]
     top = [b for b in range(1, m.nbody) if m.body_parentid[b] == 0]
     if base_link is None:
+        if free:
+            raise ModelError(f"{source}: has {len(free)} free joints (on bodies {', '.join(repr(bodies[b]) for b in free)}): "
+                             "give base_link, the vehicle's body (the others are left out)")
         raise ModelError(f"{source}: has no free joint (a simulator adds it at run time?): give base_link, the "
                          f"vehicle's body (top-level bodies: {', '.join(repr(bodies[b]) for b in top)})")
     if base_link in bodies:
@@ -167,25 +185,40 @@ def _free_body(m: mujoco.MjModel, bodies: list[str], sites: list[str], base_link
         b = int(m.site_bodyid[sites.index(base_link)])
     else:
         raise ModelError(f"{source}: base_link '{base_link}' is not a body or site of the model")
-    while m.body_parentid[b] != 0:
-        b = int(m.body_parentid[b])
-    return b
+    path = [b]
+    while m.body_parentid[path[-1]] != 0:
+        path.append(int(m.body_parentid[path[-1]]))
+    if not free:
+        return path[-1]
+    holding = [f for f in free if f in path]
+    if not holding:
+        raise ModelError(f"{source}: base_link '{base_link}' is on none of the free bodies "
+                         f"({', '.join(repr(bodies[f]) for f in free)}), so it cannot fly")
+    return holding[0]
 
 
-def _check_dynamics(m: mujoco.MjModel, b: int, js, bodies, joints, source: str) -> None:
+def _check_dynamics(m: mujoco.MjModel, b: int, js, bodies, joints, source: str) -> list[str]:
     """Refuse what MuJoCo would simulate and our dynamics leave out: gravity compensation, joint
-    springs, armature (rotor inertia), and reference positions other than zero."""
+    springs, armature (rotor inertia), and reference positions other than zero; return notes on
+    the free joint's damping and frictionloss (a drag on the whole vehicle), which are left out."""
     if m.body_gravcomp[b]:
         raise ModelError(f"{source}: body '{bodies[b]}': gravcomp is not supported")
+    notes = []
     for j in js:
         where = f"{source}: joint '{joints[j]}' on body '{bodies[b]}'"
-        dofs = range(m.jnt_dofadr[j], m.jnt_dofadr[j] + (6 if m.jnt_type[j] == FREE else 1))
+        dofs = list(range(m.jnt_dofadr[j], m.jnt_dofadr[j] + (6 if m.jnt_type[j] == FREE else 1)))
         if m.jnt_stiffness[j]:
             raise ModelError(f"{where}: joint stiffness (a spring) is not supported")
-        if np.any(m.dof_armature[list(dofs)]):
+        if np.any(m.dof_armature[dofs]):
             raise ModelError(f"{where}: armature is not supported")
         if m.jnt_type[j] in (HINGE, SLIDE) and m.qpos0[m.jnt_qposadr[j]]:
             raise ModelError(f"{where}: ref = {m.qpos0[m.jnt_qposadr[j]]:g} is not supported (r = 0 must be the compiled pose)")
+        losses = [f"{k} ({values(np.unique(a[dofs]))} per dof)" for k, a in (("damping", m.dof_damping),
+                  ("frictionloss", m.dof_frictionloss)) if m.jnt_type[j] == FREE and np.any(a[dofs])]
+        if losses:
+            notes.append(f"{where}: the free joint's {' and '.join(losses)} left out: the model's base has no drag "
+                         "(MuJoCo applies it when it simulates the file)")
+    return notes
 
 
 def _joint(m: mujoco.MjModel, j: int, name: str, parent: str, child: str, origin: np.ndarray) -> Joint:
@@ -237,6 +270,11 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
         inside[b] = b == base or inside[m.body_parentid[b]]
     links: dict[str, Body] = {}
     tree_joints: list[Joint] = []
+    notes = []
+    others = [b for b in np.flatnonzero(m.jnt_type == FREE) if not inside[m.jnt_bodyid[b]]]
+    if others:
+        notes.append(f"{source}: free bodies outside the vehicle '{bodies[base]}' left out, with whatever links them to "
+                     f"it: {', '.join(repr(bodies[m.jnt_bodyid[j]]) for j in others)}")
 
     def link(name: str, mass=0.0, com=np.zeros(3), inertia=np.zeros((3, 3))) -> None:
         if name in links:  # MuJoCo's names are unique per kind; bodies, sites and joint frames share ours
@@ -255,7 +293,7 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
         if len(js) > 1:
             raise ModelError(f"{source}: body '{name}' has {len(js)} joints ({', '.join(repr(joints[j]) for j in js)}); "
                              "one joint per body is supported")
-        _check_dynamics(m, b, js, bodies, joints, source)
+        notes += _check_dynamics(m, b, js, bodies, joints, source)
         if b == base:
             continue
         parent, origin = bodies[m.body_parentid[b]], _transform(m.body_pos[b], m.body_quat[b])
@@ -286,11 +324,15 @@ def describe_mjcf(path_or_text, source: str | None = None, base_link: str | None
     if base_link is not None and base_link != bodies[base]:
         tree_joints = _reroot(tree_joints, bodies[base], base_link, source)
     description = ModelDescription(model_name, base_link or bodies[base], links, tree_joints, source,
-                                   _visuals(m, bodies, inside))
+                                   _visuals(m, bodies, inside), tuple(notes))
     try:
-        return description, _thrusters(m, description, sites, inside, source), None
+        rotors, left_out = _thrusters(m, description, sites, inside, source)
     except ModelError as e:  # the rigid bodies are fine: fly them with a layout given elsewhere
         return description, (), f"{e}; the file's actuators are left out (no model.rotors)"
+    if left_out:
+        taken = f"the {len(rotors)} site thrusters are model.rotors" if rotors else "no model.rotors"
+        return description, rotors, f"{source}: actuators left out ({taken}): {'; '.join(left_out)}"
+    return description, rotors, None
 
 
 def _visuals(m: mujoco.MjModel, bodies: list[str], inside) -> tuple[Visual, ...]:
@@ -314,17 +356,35 @@ def _visuals(m: mujoco.MjModel, bodies: list[str], inside) -> tuple[Visual, ...]
     return tuple(out)
 
 
-def _thrusters(m: mujoco.MjModel, description: ModelDescription, sites: list[str], inside, source: str) -> tuple[Rotor, ...]:
-    """Rotors from the site motors fixed to the base: axis and thrust per unit control from the gear's
-    force part, drag torque from its torque part (which must be about the same axis)."""
+def _thrusters(m: mujoco.MjModel, description: ModelDescription, sites: list[str], inside,
+               source: str) -> tuple[tuple[Rotor, ...], list[str]]:
+    """Rotors from the vehicle's site motors, one per site, whose position and thrust axis no joint
+    moves (fixed to the base, or on a propeller's spin joint): axis and thrust per unit control
+    from the gear's force part, drag torque from its torque part (which must be about the same
+    axis); and what was left out and why: several actuators on one site (a body wrench, not a
+    rotor each), and actuators with no force part (torques). ModelError for a thruster that is
+    not valid."""
     names = _names(m, _OBJ.mjOBJ_ACTUATOR, m.nu, "actuator")
-    frames = description.tree.frames
-    rotors = []
-    for a in range(m.nu):
-        if m.actuator_trntype[a] != TRN_SITE or not inside[m.site_bodyid[m.actuator_trnid[a, 0]]]:
-            continue
+    tree = description.tree
+    on_site = [a for a in range(m.nu) if m.actuator_trntype[a] == TRN_SITE and inside[m.site_bodyid[m.actuator_trnid[a, 0]]]]
+    per_site: dict[int, list[int]] = {}
+    for a in on_site:
+        per_site.setdefault(int(m.actuator_trnid[a, 0]), []).append(a)
+    rotors, left_out, r = [], [], ca.SX.sym("r", tree.n)
+    for s_, acts in per_site.items():
+        if len(acts) > 1:
+            left_out.append(f"{', '.join(repr(names[a]) for a in acts)} act on one site '{sites[s_]}' (a body wrench, "
+                            "not a rotor each)")
+    for a in on_site:
         site = sites[m.actuator_trnid[a, 0]]
+        if len(per_site[int(m.actuator_trnid[a, 0])]) > 1:
+            continue
         where = f"{source}: actuator '{names[a]}' on site '{site}'"
+        force, torque = np.array(m.actuator_gear[a, :3], float), np.array(m.actuator_gear[a, 3:], float)
+        scale = np.linalg.norm(force)
+        if scale == 0:
+            left_out.append(f"'{names[a]}' on site '{site}' has no force part in its gear (a torque, not a thruster)")
+            continue
         if m.actuator_trnid[a, 1] >= 0:
             raise ModelError(f"{where}: actuators with a refsite are not supported as thrusters")
         if (m.actuator_dyntype[a] != DYN_NONE or m.actuator_gaintype[a] != GAIN_FIXED
@@ -332,21 +392,17 @@ def _thrusters(m: mujoco.MjModel, description: ModelDescription, sites: list[str
             raise ModelError(f"{where}: a thruster must be a motor (no activation dynamics, fixed positive gain, no bias)")
         if not m.actuator_ctrllimited[a]:
             raise ModelError(f"{where}: a thruster needs a ctrlrange (its thrust limits)")
-        frame = frames[site]
-        if frame.body != 0:
-            raise ModelError(f"{where}: the site moves with joint '{description.tree.joints[frame.body - 1].name}'; "
-                             "thrusters must be fixed to the base")
-        force, torque = np.array(m.actuator_gear[a, :3], float), np.array(m.actuator_gear[a, 3:], float)
-        scale = np.linalg.norm(force)
-        if scale == 0:
-            raise ModelError(f"{where}: the gear has no force part (its first three entries), so no thrust axis")
         axis = force / scale
+        moving = rbd.joints_moving(tree, site, axis)
+        if moving:
+            raise ModelError(f"{where}: the site moves with joint '{tree.joints[moving[0]].name}'; thrusters must be fixed "
+                             "to the base (or spin about their own axis)")
         drag = float(torque @ axis)
         if np.linalg.norm(torque - drag * axis) > 1e-9 * np.linalg.norm(torque):
             raise ModelError(f"{where}: the gear's torque {torque.tolist()} is not about its force axis {axis.tolist()}")
         lo, hi = (scale * f for f in _force_range(m, a))
         if lo < 0:
             raise ModelError(f"{where}: the thrust range {lo:g}..{hi:g} N goes below zero; reversible rotors are not supported")
-        R, p = frame.pose[:3, :3], frame.pose[:3, 3]
-        rotors.append(Rotor.from_thrust(p.copy(), R @ axis, drag / scale, lo, hi))
-    return tuple(rotors)
+        T = np.array(ca.Function("pose", [r], [rbd.frame_pose(tree, site, r)])(np.zeros(tree.n)))
+        rotors.append(Rotor.from_thrust(T[:3, 3].copy(), T[:3, :3] @ axis, drag / scale, lo, hi))
+    return tuple(rotors), left_out

@@ -22,7 +22,7 @@ import numpy as np
 
 from aeromanip.errors import ArgumentError, UnknownName, numbers
 from aeromanip.model import rbd
-from aeromanip.model.description import ModelDescription, ModelError
+from aeromanip.model.description import ModelDescription, ModelError, values
 
 GRAVITY = 9.81  # m/s^2, along -z of the world frame
 
@@ -50,8 +50,8 @@ class Model:
         self.total_mass = description.total_mass
         #: RotorLayout of the base, or None (presets carry one; see aeromanip.rotors)
         self.rotors = None
-        #: One-line remarks on what the loader left out of the file
-        self.notes: list[str] = []
+        #: One-line remarks on what the loader read otherwise than written or left out of the file
+        self.notes: list[str] = list(description.notes)
         self._build()
         self._check_mass_matrix()
 
@@ -95,7 +95,7 @@ class Model:
                 f"it carries have no mass or inertia that the joint moves (a point mass on its axis?)"
             )
         raise ModelError(
-            f"{src}: the mass matrix is singular at r = 0 (eigenvalues {np.array2string(eig, precision=3)}): "
+            f"{src}: the mass matrix is singular at r = 0 (eigenvalues {values(eig)}): "
             "the base and what is fixed to it have no inertia about some axis"
         )
 
@@ -156,6 +156,13 @@ class Model:
             return self._frame_fns[name]
         except KeyError:
             raise UnknownName(f"unknown frame '{name}'; frames: {', '.join(self.frame_names)}") from None
+
+    def joints_moving(self, name: str, axis=(0.0, 0.0, 1.0)) -> list[str]:
+        """Names of the joints that move frame ``name``'s origin or its direction ``axis`` (frame
+        coordinates) in the base frame (:func:`aeromanip.model.rbd.joints_moving`): none for a
+        frame fixed to the base or on a propeller's spin joint about that axis."""
+        self.f_frame_pose(name)  # UnknownName for an unknown frame
+        return [self.joint_names[k] for k in rbd.joints_moving(self.description.tree, name, axis)]
 
     # --- numeric API ---------------------------------------------------------------------------
 

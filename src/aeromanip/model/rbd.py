@@ -158,6 +158,22 @@ def frame_pose(tree: Tree, name: str, r):
     return T @ ca.DM(f.pose)
 
 
+def joints_moving(tree: Tree, name: str, axis) -> list[int]:
+    """Indices of the joints that move frame ``name``'s origin or the direction ``axis`` (frame
+    coordinates) in the base frame: a joint whose column of their Jacobian exceeds 1e-12 (m or
+    1 per rad or m) at any of a few random postures. A propeller's spin joint about the axis
+    through the frame's origin moves neither."""
+    if tree.n == 0:
+        return []
+    r = ca.SX.sym("r", tree.n)
+    T = frame_pose(tree, name, r)
+    g = ca.vertcat(T[:3, 3], T[:3, :3] @ ca.DM(np.asarray(axis, float)))
+    J = ca.Function("moving", [r], [ca.jacobian(g, r)])
+    postures = np.random.default_rng(0).uniform(-np.pi, np.pi, (4, tree.n))
+    size = np.max([np.abs(np.array(J(q))).max(axis=0) for q in postures], axis=0)
+    return [int(k) for k in np.flatnonzero(size > 1e-12)]
+
+
 def center_of_mass(tree: Tree, r, params=None):
     """System centre of mass (5) in the base frame, m; of the bodies' inertial parameters
     ``params`` (10 per body, see :func:`inertial_parameters`) if given, else of the tree's."""
