@@ -386,7 +386,7 @@ URDF_CASES = {
     "nan_axis": (urdf_with('<axis xyz="0 1 0"/>', '<axis xyz="0 nan 0"/>'), r"joint 'shoulder': axis .* has zero length"),
     "reversed_limits": (urdf_with('lower="-1.5" upper="1.5"', 'lower="1.5" upper="-1.5"'), r"joint 'shoulder': limit lower = 1.5 is above upper = -1.5"),
     "nan_limit": (urdf_with('lower="-1.5"', 'lower="nan"'), r"joint 'shoulder': limit lower must be a number"),
-    "negative_effort": (urdf_with('effort="5"', 'effort="-5"'), r"joint 'shoulder': limit effort must be a number >= 0"),
+    "nan_effort": (urdf_with('effort="5"', 'effort="nan"'), r"joint 'shoulder': limit effort must be a number >= 0"),
     "negative_damping": (urdf_with('damping="0.01"', 'damping="-0.01"'), r"joint 'shoulder': dynamics damping must be a number >= 0"),
     "nan_friction": (urdf_with('friction="0.0"', 'friction="nan"'), r"joint 'shoulder': dynamics friction must be a number >= 0"),
     "unknown_parent": (urdf_with('<parent link="base"/>', '<parent link="hub"/>'), r"joint 'shoulder': unknown parent link 'hub'"),
