@@ -104,6 +104,9 @@ class RotorLayout:
                 raise LayoutError(f"rotor {i}: thrust axis {np.asarray(r.axis).tolist()} is not a unit vector")
             if r.spin not in (1, -1):
                 raise LayoutError(f"rotor {i}: spin must be +1 or -1, got {r.spin}")
+        if not any(r.axis[2] > _TILT_TOL for r in self.rotors):
+            raise LayoutError(f"no rotor's thrust axis has a component along the base's +z (rotor 1's is "
+                              f"{np.asarray(self.rotors[0].axis).tolist()}): the layout cannot lift")
         P = np.array([r.position for r in self.rotors])
         for i in range(len(P)):
             for j in range(i + 1, len(P)):

@@ -187,9 +187,6 @@ def _sampling_scenario(scenario: Scenario, plant) -> Scenario:
         raise ArgumentError(f"plant: {scenario.source} has no [plant] table, so the plant is the law's own model "
                             "compiled with its numbers; add a [plant] table (an empty one will do; in code, "
                             "Scenario(plant=PlantSpec())) to sample the plant's parameters")
-    if spec.engine != "aeromanip":
-        raise ArgumentError(f"plant: {scenario.source} flies on the {spec.engine} engine, stepped from Python one run at "
-                            "a time; sweeps sample the plant on the compiled loop: set [plant] engine = \"aeromanip\"")
     if "turbulence" in plant and not spec.wind.turbulence:
         return replace(scenario, plant=replace(spec, wind=replace(spec.wind, turbulence=1.0)))
     return scenario
@@ -291,6 +288,12 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
         raise ArgumentError(f"chunk: expected a positive whole number of runs, got {chunk!r}")
     if np.shape(settle) != (2,) or not all(np.isfinite(settle)) or min(settle) <= 0:
         raise ArgumentError(f"settle: expected two positive tolerances (rad, m), got {settle!r}")
+    if not isinstance(scenario, Scenario):
+        raise ArgumentError(f"scenario: expected a Scenario, got {type(scenario).__name__}")
+    if scenario.plant is not None and scenario.plant.engine != "aeromanip":
+        raise ArgumentError(f"scenario: {scenario.source} flies on the {scenario.plant.engine} engine ([plant] engine = "
+                            f"{scenario.plant.engine!r}), stepped from Python one run at a time; a sweep runs the compiled "
+                            "closed loop, so it would not fly that engine: set [plant] engine = \"aeromanip\" to sweep")
     if plant is not None:
         scenario = _sampling_scenario(scenario, plant)
     exp = build(scenario)

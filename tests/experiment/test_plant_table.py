@@ -92,7 +92,7 @@ def test_a_plant_table_even_empty_makes_the_plant_parametric(tmp_path):
     ("[plant.wind]\ngust = 1.0", r"plant.wind.gust: unknown key"),
     ("[plant.wind]\nturbulence = -1.0", r"plant.wind.turbulence: must not be negative"),
     ('[[plant.payload]]\nframe = "tip"\nmass = 0.1', r"plant.payload\[1\].time: missing key"),
-    ('[[plant.payload]]\nframe = "claw"\nmass = 0.1\ntime = 1.0', r"plant.payload\[1\].frame: no link 'claw'"),
+    ('[[plant.payload]]\nframe = "claw"\nmass = 0.1\ntime = 0.5', r"plant.payload\[1\].frame: no link 'claw'"),
     ("[sensors]\nposition = -0.001", r"sensors.position: must not be negative"),
     ("[sensors]\nlidar = 0.1", r"sensors.lidar: unknown key"),
 ])

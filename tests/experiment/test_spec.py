@@ -90,7 +90,7 @@ def test_a_sampled_plan_from_csv_is_tracked(tmp_path):
                                      '[reference]\nsamples = "plan.csv"\ncom_times = [0, 1]\ncom_points = [[0,0,0],[1,0,0]]\n')
     with pytest.raises(ScenarioError, match=r"s.toml: reference.samples: give samples or waypoints, not both"):
         aeromanip.load_scenario(tmp_path / "s.toml")
-    (tmp_path / "plan.csv").write_text("t,x\n0,1\n")
+    (tmp_path / "plan.csv").write_text("t,com_y\n0,1\n")
     (tmp_path / "s.toml").write_text('duration = 2.0\ndt = 0.001\n[model]\npreset = "hexrotor-arm"\n[reference]\nsamples = "plan.csv"\n')
     with pytest.raises(ScenarioError, match=r"reference.samples: .*plan.csv: no column 'com_x'"):
         aeromanip.load_scenario(tmp_path / "s.toml")

@@ -9,6 +9,7 @@ in ``initial`` share one :class:`Experiment`.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import asdict, dataclass, replace
 from functools import cached_property, lru_cache
@@ -40,38 +41,84 @@ from aeromanip.sim.plant import Gust, Plant, plant_parameters
 from aeromanip.sim.result import Result
 
 
+def _file_key(path: Path) -> tuple[str, str]:
+    """(the resolved path, the SHA-256 of the file's bytes): what an in-process cache of a model
+    read from ``path`` is keyed by, so an edited file or another folder's file of the same
+    relative name is read again ("" for an unreadable file: its loader names the problem)."""
+    resolved = path.resolve()
+    try:
+        return str(resolved), hashlib.sha256(resolved.read_bytes()).hexdigest()
+    except OSError:
+        return str(resolved), ""
+
+
+def _model(spec: ModelSpec, base_dir: str, source: str, section: str = "model") -> tuple[Model, str]:
+    """The model of ``spec`` and how to name it; ModelError becomes a ScenarioError naming the key
+    (``section``.urdf or .mjcf). Kept in process by the file's resolved path and content."""
+    if spec.preset is not None:
+        return _loaded_model(spec, None, None, source, section)
+    path = Path(base_dir) / (spec.urdf or spec.mjcf)
+    return _loaded_model(spec, str(path), _file_key(path), source, section)
+
+
 @lru_cache(maxsize=16)
-def _model(spec: ModelSpec, base_dir: str, source: str) -> tuple[Model, str]:
-    """The model of ``spec`` and how to name it; ModelError becomes a ScenarioError naming the key."""
+def _loaded_model(spec: ModelSpec, path: str | None, content: tuple[str, str] | None, source: str,
+                  section: str) -> tuple[Model, str]:
     if spec.preset is not None:
         if spec.preset not in PRESETS:
             raise ScenarioError(f"{source}: model.preset: unknown preset {spec.preset!r} (known: {', '.join(PRESETS)})")
         return PRESETS[spec.preset](), spec.preset
-    key, load = ("model.urdf", load_urdf) if spec.urdf is not None else ("model.mjcf", load_mjcf)
-    path = Path(base_dir) / (spec.urdf or spec.mjcf)
+    key, load = (f"{section}.urdf", load_urdf) if spec.urdf is not None else (f"{section}.mjcf", load_mjcf)
     try:
-        return load(path, base_link=spec.base_link), str(path)
+        return load(path, base_link=spec.base_link), path
     except ModelError as e:
         raise ScenarioError(f"{source}: {key}: {e}") from None
 
 
-def _spline(path, name: str):
+def _scenario_files(sc: Scenario) -> tuple[tuple[str, str], ...]:
+    """The content keys (:func:`_file_key`) of the model and plant files ``sc`` names."""
+    plant = _plant_spec(sc)
+    names = [sc.model.urdf or sc.model.mjcf, plant.urdf or plant.mjcf]
+    return tuple(_file_key(Path(sc.base_dir) / name) for name in names if name is not None)
+
+
+def _spline(path, name: str, fail=None):
     if isinstance(path, Samples):
-        return Sampled(path.times, path.values, name)
+        try:
+            return Sampled(path.times, path.values, name)
+        except ArgumentError as e:
+            if fail is None:
+                raise
+            fail(f"reference.samples ({name} columns)", str(e).removeprefix(f"{name}: "))
     return MinSnap(path.times, path.points, name)
 
 
-def reference_of(spec: ReferenceSpec, n: int) -> Reference:
+def reference_of(spec: ReferenceSpec, n: int, fail=None) -> Reference:
     """The splines of ``spec`` for a model with ``n`` joints: minimum-snap through waypoints or
-    B-splines through samples, held (yaw 0, joints 0) where not given."""
-    yaw = _spline(spec.yaw, "yaw") if spec.yaw is not None else Hold([0.0], "yaw")
-    joints = _spline(spec.joints, "joints") if spec.joints is not None else Hold(np.zeros(n), "joints")
-    tip = _spline(spec.tip, "tip") if spec.tip is not None else None
+    B-splines through samples, held (yaw 0, joints 0) where not given; ``fail(key, message)``
+    reports samples the spline cannot honour (default: the ArgumentError as raised)."""
+    yaw = _spline(spec.yaw, "yaw", fail) if spec.yaw is not None else Hold([0.0], "yaw")
+    joints = _spline(spec.joints, "joints", fail) if spec.joints is not None else Hold(np.zeros(n), "joints")
+    tip = _spline(spec.tip, "tip", fail) if spec.tip is not None else None
     tip_axis = None
     if spec.tip_axis is not None:
         axes = np.array(spec.tip_axis) / np.linalg.norm(spec.tip_axis, axis=1, keepdims=True)
         tip_axis = Hold(axes[0], "tip_axis") if len(axes) == 1 else MinSnap(spec.tip.times, axes, "tip_axis")
-    return Reference(_spline(spec.com, "com"), yaw, joints, tip, tip_axis)
+    return Reference(_spline(spec.com, "com", fail), yaw, joints, tip, tip_axis)
+
+
+def _joint_samples(path: Samples, model: Model, fail) -> Samples:
+    """Joint samples with named columns put in ``model.joint_names`` order; every joint must be
+    named once, and only the model's."""
+    known = ", ".join(model.joint_names)
+    for name in path.columns:
+        if name not in model.joint_names:
+            fail("reference.samples", f"column 'r_{name}': the model has no joint {name!r} (joints: {known})")
+    missing = [j for j in model.joint_names if j not in path.columns]
+    if missing:
+        fail("reference.samples", f"no column 'r_{missing[0]}': give every joint's column or none (joints: {known})")
+    order = [path.columns.index(j) for j in model.joint_names]
+    return Samples(path.times, tuple(tuple(row[k] for k in order) for row in path.values), tuple(model.joint_names))
 
 
 def _sample(spline, times) -> np.ndarray:
@@ -117,6 +164,11 @@ def _actuators(spec: ActuatorSpec, model: Model, fail) -> Actuators:
                                            for r in layout.rotors), layout.name)
     except LayoutError as e:
         fail("actuators", str(e))
+    weight = model.total_mass * model.gravity
+    hover = layout.allocate(weight, np.zeros(3))
+    if hover.u < weight * (1 - 1e-9):
+        fail("actuators", f"the rotors ({layout.name}) cannot hold the vehicle up: with zero torque they give at most "
+                          f"{hover.u:.4g} N of lift along base z, and the vehicle weighs {weight:.4g} N (m g)")
     return Actuators(layout, spec.time_constant)
 
 
@@ -305,17 +357,18 @@ class Experiment:
 
 
 def build(scenario: Scenario) -> Experiment:
-    """The runnable pieces of ``scenario``, built once per content (initial offsets aside) and kept
-    in process. Raises :class:`ScenarioError` naming the file and key before any long computation."""
+    """The runnable pieces of ``scenario``, built once per content (initial offsets aside; the
+    model and plant files by their resolved paths and bytes) and kept in process. Raises :class:`ScenarioError` naming the file and key before any long computation."""
     if not isinstance(scenario, Scenario):
         raise ArgumentError(f"build: expected a Scenario, got {type(scenario).__name__}")
-    exp = replace(_build(replace(scenario, initial=InitialSpec())), scenario=scenario)
+    exp = replace(_build(replace(scenario, initial=InitialSpec()), _scenario_files(scenario)), scenario=scenario)
     exp.offsets(scenario.initial)  # the joint offsets fit the model
     return exp
 
 
 @lru_cache(maxsize=16)
-def _build(sc: Scenario) -> Experiment:
+def _build(sc: Scenario, files: tuple[tuple[str, str], ...]) -> Experiment:
+    """The pieces of ``sc``, kept in process by the scenario and the content of its files (``files``)."""
     source = sc.source
 
     def fail(key: str, msg: str):
@@ -331,11 +384,14 @@ def _build(sc: Scenario) -> Experiment:
         raise ScenarioError(f"{source}: {e}") from None
 
     spec, n = sc.reference, model.n
+    if isinstance(spec.joints, Samples) and spec.joints.columns is not None:
+        spec = replace(spec, joints=_joint_samples(spec.joints, model, fail))
     if spec.joints is not None:
         width = len((spec.joints.points if hasattr(spec.joints, "points") else spec.joints.values)[0])
         if width != n:
-            fail("reference.joint_values", f"expected rows of {n} values (joints {', '.join(model.joint_names)}), got {width}")
-    reference = reference_of(spec, n)
+            key = "reference.samples (joints columns)" if isinstance(spec.joints, Samples) else "reference.joint_values"
+            fail(key, f"expected rows of {n} values (joints {', '.join(model.joint_names)}), got {width}")
+    reference = reference_of(spec, n, fail)
     joints, tip, com, tip_axis = reference.joints, reference.tip, reference.com, reference.tip_axis
     ts = check_times([p.times for p in (spec.com, spec.joints, spec.tip) if p is not None], sc.duration, sc.dt)
     if spec.joints is not None and n:
@@ -401,7 +457,8 @@ def _plant_description(sc: Scenario, model: Model) -> ModelDescription:
     if spec.urdf is None and spec.mjcf is None:
         return model.description
     key = "plant.urdf" if spec.urdf is not None else "plant.mjcf"
-    true, _ = _model(ModelSpec(urdf=spec.urdf, mjcf=spec.mjcf, base_link=sc.model.base_link), sc.base_dir, sc.source)
+    true, _ = _model(ModelSpec(urdf=spec.urdf, mjcf=spec.mjcf, base_link=sc.model.base_link), sc.base_dir, sc.source,
+                     "plant")
     if true.joint_names != model.joint_names:
         raise ScenarioError(f"{sc.source}: {key}: the plant's joints {true.joint_names} must be the model's {model.joint_names}")
     return true.description

@@ -137,13 +137,27 @@ class Waypoints:
 
 @dataclass(frozen=True)
 class Samples:
-    """A sampled trajectory (e.g. from a planner): a C^6 spline through ``values`` at ``times``."""
+    """A sampled trajectory (e.g. from a planner): a C^6 spline through ``values`` at ``times``
+    (:class:`aeromanip.reference.Sampled`). For the joints, ``columns`` may name the joint of each
+    value column (then they are taken by name, in any order; else in ``model.joint_names`` order)."""
 
     times: Vec
     values: tuple[Vec, ...]
+    columns: tuple[str, ...] | None = None
 
     def checked(self, times_key: str, values_key: str, width: int | None) -> "Samples":
-        return Samples(*_path(self.times, self.values, times_key, values_key, width, 8, "a sampled trajectory"))
+        times, values = _path(self.times, self.values, times_key, values_key, width, 8, "a sampled trajectory")
+        columns = self.columns
+        if columns is not None:
+            if isinstance(columns, str) or not isinstance(columns, (list, tuple)):
+                _fail(f"{values_key}: columns", f"must be a list of joint names, got {columns!r}")
+            columns = tuple(text(c, f"{values_key}: columns[{i}]") for i, c in enumerate(columns))
+            if len(columns) != len(values[0]):
+                _fail(f"{values_key}: columns", f"names {len(columns)} joints for rows of {len(values[0])} values")
+            twice = sorted({c for c in columns if columns.count(c) > 1})
+            if twice:
+                _fail(f"{values_key}: columns", f"joint {twice[0]!r} is named twice")
+        return Samples(times, values, columns)
 
 
 @dataclass(frozen=True)
@@ -211,6 +225,13 @@ class ControllerSpec:
             if not isinstance(e, str) or e not in ESTIMATES:
                 _fail("controller.estimate", f"unknown disturbance {e!r} (known: {', '.join(ESTIMATES)})")
         object.__setattr__(self, "estimate", tuple(e for e in ESTIMATES if e in estimate))
+        needs = {"ko": ("force" in self.estimate, 'controller.estimate with "force" (the force observer\'s rate)'),
+                 "ki": ("torque" in self.estimate, 'controller.estimate with "torque" (the torque observer\'s rate)'),
+                 "friction_velocity": (self.joint_friction, "controller.joint_friction = true (the rate scale of the "
+                                                            "friction it cancels)")}
+        for k, (used, what) in needs.items():
+            if k in gains and not used:
+                _fail(f"controller.gains.{k}", f"applies with {what} only; without it the gain would be ignored")
 
 
 @dataclass(frozen=True)
@@ -573,6 +594,10 @@ class Scenario:
             if not _multiple(duration, record_dt):
                 _fail("duration", f"{duration:g} s is not a whole multiple of record_dt = {record_dt:g} s")
             object.__setattr__(self, "record_dt", record_dt)
+        for i, p in enumerate(() if self.plant is None else self.plant.payload, 1):
+            if p.time >= duration:
+                _fail(f"plant.payload[{i}].time", f"{p.time:g} s is not before the end of the run (duration = {duration:g} s): "
+                                                  "the payload would never be carried")
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "dt", dt)
         text(self.source, "source")

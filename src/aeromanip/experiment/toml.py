@@ -7,6 +7,7 @@ symbolic work. Paths inside a scenario are relative to the file.
 from __future__ import annotations
 
 import csv
+import io
 import tomllib
 from dataclasses import fields
 from pathlib import Path
@@ -51,17 +52,32 @@ def _table(data: dict, name: str, known: set[str]) -> dict:
     return sec
 
 
+_SAMPLE_GROUPS = {"com": ("com_x", "com_y", "com_z"), "yaw": ("yaw",), "tip": ("tip_x", "tip_y", "tip_z")}
+
+
 def _samples(path: Path, key: str):
-    """The sampled references in a CSV file: columns t, com_x..z, and optionally yaw, r_<joint>
-    (in model.joint_names order) and tip_x..z."""
+    """The sampled references in a CSV file, its columns taken by name: t, com_x..z, and
+    optionally yaw, r_<joint> (any order; the joints are matched to the model's when it is
+    built) and tip_x..z. Unknown, repeated and incomplete columns are refused by name; a UTF-8
+    byte-order mark and blank lines are skipped."""
     try:
-        with path.open(newline="") as fh:
-            rows = list(csv.reader(fh))
+        rows = [row for row in csv.reader(io.StringIO(path.read_bytes().decode("utf-8-sig"), newline="")) if row]
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{key}: {path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except OSError as e:
         raise ScenarioError(f"{key}: {path}: cannot read: {e.strerror}") from None
+    except csv.Error as e:
+        raise ScenarioError(f"{key}: {path}: not a CSV table ({e})") from None
     if not rows:
         raise ScenarioError(f"{key}: {path}: empty file")
-    head, body = rows[0], rows[1:]
+    head, body = [h.strip() for h in rows[0]], rows[1:]
+    known = {"t", *(c for cols in _SAMPLE_GROUPS.values() for c in cols)}
+    for name in head:
+        if name not in known and not (name.startswith("r_") and len(name) > 2):
+            raise ScenarioError(f"{key}: {path}: unknown column {name!r} (known: t, com_x, com_y, com_z, yaw, "
+                                "r_<joint> for each joint, tip_x, tip_y, tip_z)")
+        if head.count(name) > 1:
+            raise ScenarioError(f"{key}: {path}: column {name!r} appears {head.count(name)} times")
     for line, row in enumerate(body, 2):
         if len(row) != len(head):
             raise ScenarioError(f"{key}: {path}: line {line} has {len(row)} values for the header's {len(head)} columns")
@@ -70,22 +86,24 @@ def _samples(path: Path, key: str):
     except ValueError as e:
         raise ScenarioError(f"{key}: {path}: not a table of numbers below the header ({e})") from None
     col = {name: i for i, name in enumerate(head)}
-    for need in ("t", "com_x", "com_y", "com_z"):
-        if need not in col:
-            raise ScenarioError(f"{key}: {path}: no column {need!r} (columns: {', '.join(head)})")
+    if "t" not in col:
+        raise ScenarioError(f"{key}: {path}: no column 't' (columns: {', '.join(head)})")
     times = [row[col["t"]] for row in table]
 
     def group(names):
-        return Samples(times, [[row[col[n]] for n in names] for row in table])
+        return [[row[col[n]] for n in names] for row in table]
 
-    out = {"com": group(["com_x", "com_y", "com_z"])}
-    if "yaw" in col:
-        out["yaw"] = group(["yaw"])
+    out = {}
+    for name, names in _SAMPLE_GROUPS.items():
+        given = [n for n in names if n in col]
+        if given or name == "com":
+            missing = [n for n in names if n not in col]
+            if missing:
+                raise ScenarioError(f"{key}: {path}: no column {missing[0]!r} (columns: {', '.join(head)})")
+            out[name] = Samples(times, group(names))
     joints = [h for h in head if h.startswith("r_")]
     if joints:
-        out["joints"] = group(joints)
-    if "tip_x" in col:
-        out["tip"] = group(["tip_x", "tip_y", "tip_z"])
+        out["joints"] = Samples(times, group(joints), tuple(h[2:] for h in joints))
     return out
 
 
@@ -177,4 +195,4 @@ def load_scenario(path) -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
-    return scenario_from_toml(data, str(path), str(path.parent))
+    return scenario_from_toml(data, str(path), str(path.parent.absolute()))  # its files stay its own after os.chdir

@@ -479,6 +479,9 @@ def describe_urdf(text: str, source: str = "<string>", base_link: str | None = N
     if not link_names:
         raise ModelError(f"{source}: the robot has no links")
     for kind, names in (("link", link_names), ("joint", joint_names)):
+        if any(not (name or "").strip() for name in names):
+            k = next(i for i, name in enumerate(names) if not (name or "").strip())
+            raise ModelError(f"{source}: {kind} {k + 1} (in file order) has an empty name: every {kind} needs one")
         dup = _duplicates(names)
         if dup:
             raise ModelError(f"{source}: duplicate {kind} name '{dup[0]}'")
