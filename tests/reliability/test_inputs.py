@@ -19,6 +19,7 @@ from aeromanip.experiment import (
 )
 from aeromanip.model import ModelError
 from aeromanip.model.description import describe_urdf
+from robots import MJCF, URDF
 
 SECTIONS = {
     "top": "duration = 2.0\ndt = 0.001\n",
@@ -352,16 +353,6 @@ def test_good_scenario_objects(case):
 
 # --- model files ----------------------------------------------------------------------------------
 
-URDF = """<robot name="r">
-  <link name="base"><inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.5"/>
-    <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.04"/></inertial></link>
-  <link name="arm"><inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="0.2"/>
-    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
-    <origin xyz="0 0 -0.05" rpy="0 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-1.5" upper="1.5" effort="5" velocity="3"/><dynamics damping="0.01" friction="0.0"/></joint>
-</robot>
-"""
 
 
 def urdf_with(old: str, new: str, count: int = 1) -> str:
@@ -425,11 +416,6 @@ def test_urdf_file_that_is_not_text(tmp_path, content, pattern):
         aeromanip.load_urdf(path)
 
 
-MJCF = """<mujoco><worldbody><body name="drone"><freejoint/>
-  <inertial pos="0 0 0" mass="1.0" diaginertia="0.01 0.01 0.02"/>
-  <body name="arm" pos="0 0 -0.05"><joint name="j" type="hinge" axis="0 1 0"/>
-    <inertial pos="0.1 0 0" mass="0.1" diaginertia="0.001 0.001 0.001"/></body>
-</body></worldbody></mujoco>"""
 
 MJCF_CASES = {
     "ball_joint": (MJCF.replace('type="hinge"', 'type="ball"'), r"joint 'j' on body 'arm': ball joints are not supported"),

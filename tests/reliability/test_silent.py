@@ -20,22 +20,20 @@ from aeromanip.model import ModelError
 from aeromanip.model.description import describe_urdf
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
 from aeromanip.sweep import sweep
+from robots import MJCF, URDF
 
-URDF = """<robot name="r">
-  <link name="base"><inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="{mass}"/>
-    <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.04"/></inertial></link>
-  <link name="arm"><inertial><origin xyz="0.1 0 0" rpy="0 0 0"/><mass value="0.2"/>
-    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="arm"/>
-    <origin xyz="0 0 -0.05" rpy="0 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-1.5" upper="1.5" effort="5" velocity="3"/></joint>
-</robot>
-"""
-MJCF = """<mujoco><worldbody><body name="drone"><freejoint/>
-  <inertial pos="0 0 0" mass="{mass}" diaginertia="0.01 0.01 0.02"/>
-  <body name="arm" pos="0 0 -0.05"><joint name="j" type="hinge" axis="0 1 0"/>
-    <inertial pos="0.1 0 0" mass="0.1" diaginertia="0.001 0.001 0.001"/></body>
-</body></worldbody></mujoco>"""
+
+
+def urdf(mass: float) -> str:
+    """robots.URDF with a base of ``mass`` kg."""
+    return URDF.replace('<mass value="1.5"/>', f'<mass value="{mass}"/>')
+
+
+def mjcf(mass: float) -> str:
+    """robots.MJCF with a drone body of ``mass`` kg."""
+    return MJCF.replace('mass="1.0"', f'mass="{mass}"')
+
+
 TOML = """duration = 0.2
 dt = 0.001
 [model]
@@ -57,12 +55,12 @@ def scenario_file(folder, model='urdf = "robot.urdf"', extra=""):
 
 @pytest.mark.parametrize("kind", ["urdf", "mjcf"])
 def test_a_file_edited_between_two_builds_is_read_again(tmp_path, kind):
-    name, text = ("robot.urdf", URDF) if kind == "urdf" else ("drone.xml", MJCF)
-    (tmp_path / name).write_text(text.format(mass=1.5))
+    name, text = ("robot.urdf", urdf) if kind == "urdf" else ("drone.xml", mjcf)
+    (tmp_path / name).write_text(text(1.5))
     path = scenario_file(tmp_path, f'{kind} = "{name}"')
     first = build(load_scenario(path))
     assert first.model.total_mass == pytest.approx(1.5 + (0.2 if kind == "urdf" else 0.1))
-    (tmp_path / name).write_text(text.format(mass=3.2))
+    (tmp_path / name).write_text(text(3.2))
     second = build(load_scenario(path))
     assert second.model.total_mass == pytest.approx(3.2 + (0.2 if kind == "urdf" else 0.1))
     assert second.controller.model is second.model and second.model is not first.model
@@ -70,11 +68,11 @@ def test_a_file_edited_between_two_builds_is_read_again(tmp_path, kind):
 
 
 def test_a_plant_file_edited_between_two_builds_is_read_again(tmp_path):
-    (tmp_path / "robot.urdf").write_text(URDF.format(mass=1.5))
-    (tmp_path / "true.urdf").write_text(URDF.format(mass=1.6))
+    (tmp_path / "robot.urdf").write_text(urdf(1.5))
+    (tmp_path / "true.urdf").write_text(urdf(1.6))
     path = scenario_file(tmp_path, extra='[plant]\nurdf = "true.urdf"\n')
     assert build(load_scenario(path)).plant_description.total_mass == pytest.approx(1.8)
-    (tmp_path / "true.urdf").write_text(URDF.format(mass=2.6))
+    (tmp_path / "true.urdf").write_text(urdf(2.6))
     exp = build(load_scenario(path))
     assert exp.plant_description.total_mass == pytest.approx(2.8)
     assert exp.plant.model.total_mass == pytest.approx(2.8)
@@ -83,7 +81,7 @@ def test_a_plant_file_edited_between_two_builds_is_read_again(tmp_path):
 def test_the_same_relative_name_in_another_folder_is_another_model(tmp_path, monkeypatch):
     for folder, mass in (("a", 1.5), ("b", 3.4)):
         scenario_file(tmp_path / folder)
-        (tmp_path / folder / "robot.urdf").write_text(URDF.format(mass=mass))
+        (tmp_path / folder / "robot.urdf").write_text(urdf(mass))
     monkeypatch.chdir(tmp_path / "a")
     loaded_in_a = load_scenario("s.toml")
     assert build(loaded_in_a).model.total_mass == pytest.approx(1.7)
@@ -95,7 +93,7 @@ def test_the_same_relative_name_in_another_folder_is_another_model(tmp_path, mon
 def test_a_scenario_built_in_code_follows_the_current_folder(tmp_path, monkeypatch):
     for folder, mass in (("a", 1.5), ("b", 3.4)):
         (tmp_path / folder).mkdir()
-        (tmp_path / folder / "robot.urdf").write_text(URDF.format(mass=mass))
+        (tmp_path / folder / "robot.urdf").write_text(urdf(mass))
     sc = Scenario(duration=0.2, dt=0.001, model=ModelSpec(urdf="robot.urdf"),
                   reference=ReferenceSpec(com=Waypoints((0.0, 0.2), ((0, 0, 0), (0.01, 0, 0)))))
     masses = []
@@ -353,7 +351,7 @@ def test_rotors_strong_enough_are_accepted():
     ({'name="shoulder"': 'name=""'}, r"joint 1 \(in file order\) has an empty name"),
 ])
 def test_a_urdf_element_without_a_name_is_refused(renames, message):
-    text = URDF.format(mass=1.5)
+    text = urdf(1.5)
     for old, new in renames.items():
         assert old in text
         text = text.replace(old, new)
