@@ -44,14 +44,32 @@ class Rotor:
     # set by from_thrust only: (min_thrust N, max_thrust N, torque_per_thrust N m/N)
     thrust_model: tuple[float, float, float] | None = None
 
+    def __post_init__(self):
+        """The fields as floats (position and axis arrays of 3); LayoutError naming a field that is
+        not finite real numbers (strings, bools, NaN), or a spin that is not the integer 1 or -1."""
+        for name in ("position", "axis"):
+            object.__setattr__(self, name, _numbers(getattr(self, name), f"rotor {name}", 3).ravel())
+        if isinstance(self.spin, (bool, np.bool_)) or not isinstance(self.spin, (int, np.integer)) or self.spin not in (1, -1):
+            raise LayoutError(f"rotor spin must be 1 or -1 (integers), got {self.spin!r}")
+        object.__setattr__(self, "spin", int(self.spin))
+        if self.thrust_model is None:
+            for name in ("kt", "km", "min_speed", "max_speed"):
+                object.__setattr__(self, name, float(_numbers(getattr(self, name), f"rotor {name}", 1).ravel()[0]))
+        else:
+            model = _numbers(self.thrust_model, "rotor min_thrust, max_thrust, torque_per_thrust", 3).ravel()
+            object.__setattr__(self, "thrust_model", tuple(float(v) for v in model))
+        radius = float(_numbers(self.radius, "rotor radius", 1).ravel()[0])
+        if radius < 0:
+            raise LayoutError(f"rotor radius must be >= 0 m, got {radius:g}")
+        object.__setattr__(self, "radius", radius)
+
     @classmethod
     def from_thrust(cls, position, axis, torque_per_thrust: float, min_thrust: float, max_thrust: float,
                     radius: float = 0.0) -> "Rotor":
         """A rotor known by thrust: limits (N) and signed drag torque about the axis per newton of
         thrust (N m/N); the spin is the sign that torque implies (-sign, +1 when zero)."""
-        spin = -1 if torque_per_thrust > 0 else 1
-        return cls(np.asarray(position, float), np.asarray(axis, float), spin, None, None, None, None, float(radius),
-                   (float(min_thrust), float(max_thrust), float(torque_per_thrust)))
+        model = _numbers((min_thrust, max_thrust, torque_per_thrust), "rotor min_thrust, max_thrust, torque_per_thrust", 3)
+        return cls(position, axis, -1 if model[2] > 0 else 1, None, None, None, None, radius, tuple(model))
 
     @property
     def speed_based(self) -> bool:
@@ -87,6 +105,15 @@ class RotorLayout:
     name: str = "custom"
 
     def __post_init__(self):
+        if not isinstance(self.rotors, (list, tuple)):
+            raise LayoutError(f"rotors: expected a tuple of aeromanip.rotors.Rotor, got {type(self.rotors).__name__}")
+        for i, r in enumerate(self.rotors, 1):
+            if not isinstance(r, Rotor):
+                raise LayoutError(f"rotor {i}: expected an aeromanip.rotors.Rotor (Rotor(position, axis, spin, kt, km, "
+                                  f"min_speed, max_speed) or Rotor.from_thrust(...)), got {type(r).__name__}")
+        object.__setattr__(self, "rotors", tuple(self.rotors))
+        if not isinstance(self.name, str):
+            raise LayoutError(f"name: expected a string, got {self.name!r}")
         if not self.rotors:
             raise LayoutError("a rotor layout needs at least one rotor")
         if len({r.speed_based for r in self.rotors}) > 1:
@@ -197,6 +224,8 @@ class RotorLayout:
         of that fit).
         """
         u, tau = numbers(u, "allocate: u"), numbers(tau_R, "allocate: tau_R")
+        if u.size == 0:
+            raise ArgumentError("allocate: u must hold at least one request, got none")
         single = u.ndim == 0
         U, T = np.atleast_1d(u), np.atleast_2d(tau)
         if T.shape[-1] != 3 or T.shape[0] != U.shape[0]:
@@ -219,6 +248,10 @@ class RotorLayout:
         """``quad-plus`` (numbered and signed as in (1)), ``quad-x``, ``hex`` (flat, six arms) or ``y6``
         (three spokes at 120 degrees, at -60, 60 and 180 degrees from base x, a coaxial
         counter-rotating pair on each, ``coaxial_gap`` apart)."""
+        arm_length = float(_numbers(arm_length, "arm_length", 1).ravel()[0])
+        coaxial_gap = float(_numbers(coaxial_gap, "coaxial_gap", 1).ravel()[0])
+        if arm_length <= 0 or coaxial_gap < 0:
+            raise LayoutError(f"arm_length must be > 0 m and coaxial_gap >= 0 m, got {arm_length:g} and {coaxial_gap:g}")
         def rotor(angle, spin, z=0.0):
             p = np.array([arm_length * np.cos(angle), arm_length * np.sin(angle), z])
             return Rotor(p, np.array([0.0, 0.0, 1.0]), spin, kt, km, min_speed, max_speed, radius)
@@ -255,6 +288,14 @@ class Allocation:
     def first(self) -> "Allocation":
         return Allocation(None if self.speeds is None else self.speeds[0], self.thrusts[0], float(self.u[0]),
                           self.tau[0], self.force[0], bool(self.saturated[0]), self.residual[0])
+
+
+def _numbers(value, name: str, size: int) -> np.ndarray:
+    """:func:`aeromanip.errors.numbers` raising LayoutError."""
+    try:
+        return numbers(value, name, size)
+    except ArgumentError as e:
+        raise LayoutError(str(e)) from None
 
 
 _FEAS_TOL = 1e-12
@@ -561,6 +602,14 @@ class Actuators:
 
     layout: RotorLayout
     time_constant: float = 0.0
+
+    def __post_init__(self):
+        if not isinstance(self.layout, RotorLayout):
+            raise LayoutError(f"layout: expected an aeromanip.rotors.RotorLayout, got {type(self.layout).__name__}")
+        tc = float(_numbers(self.time_constant, "time_constant", 1).ravel()[0])
+        if tc < 0:
+            raise LayoutError(f"time_constant: the motor time constant must be >= 0 s, got {tc:g}")
+        object.__setattr__(self, "time_constant", tc)
 
     @property
     def k(self) -> int:

@@ -16,8 +16,10 @@ CasADi's buffer interface.
 from __future__ import annotations
 
 import math
+import numbers
 import threading
 from dataclasses import dataclass
+from pathlib import PurePath
 
 import casadi as ca
 import numpy as np
@@ -25,7 +27,7 @@ import numpy as np
 from aeromanip.compiled import BufferedCall, compile_function
 from aeromanip.control import Controller, Gains, Reference, make_controller
 from aeromanip.control.hold import held_period
-from aeromanip.errors import ArgumentError, Error, SimulationError
+from aeromanip.errors import ArgumentError, SimulationError
 from aeromanip.layout import Layout
 from aeromanip.lie import quat_from_rot, rot_from_quat
 from aeromanip.model import Model
@@ -35,20 +37,36 @@ from aeromanip.rotors import Actuators, RotorLayout
 QUATERNION_TOL = 1e-6  # |norm - 1| accepted (single-precision messages); the controller normalizes
 
 
-class SignalError(Error, ValueError):
-    """A :class:`State` or :class:`Command` field has the wrong shape or a non-finite value; the
-    message names the field."""
+class SignalError(ArgumentError):
+    """A :class:`State` or :class:`Command` field, or the time of a step, has the wrong type or
+    shape or a non-finite value; the message names the field."""
 
 
 def _vector(name: str, value, size: int | None = None) -> np.ndarray:
-    """``value`` as a 1-D float array of ``size`` entries (any size if None), not copied if it is one."""
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise SignalError(f"{name}: expected {size or 'a list of'} numbers, got {value!r}") from None
+    """``value`` as a 1-D float array of ``size`` entries (any size if None), not copied if it is
+    one; its entries must be real numbers (not strings, not bools)."""
+    expected = f"expected {size if size is not None else 'a list of'} numbers"
+    if not (isinstance(value, np.ndarray) and value.dtype.kind in "fiu"):
+        if isinstance(value, (str, bytes, dict, set)) or value is None:
+            raise SignalError(f"{name}: {expected}, got {value!r}")
+        try:
+            entries = np.asarray(value, dtype=object)
+        except ValueError:  # ragged nesting
+            raise SignalError(f"{name}: {expected}, got {value!r}") from None
+        bad = [v for v in entries.ravel() if isinstance(v, (bool, np.bool_)) or not isinstance(v, (numbers.Real, np.number))]
+        if bad:
+            raise SignalError(f"{name}: {expected}, got {bad[0]!r}")
+    a = np.asarray(value, dtype=float)
     if a.ndim != 1 or (size is not None and a.size != size):
-        raise SignalError(f"{name}: expected {size or 'a list of'} numbers, got shape {a.shape}")
+        raise SignalError(f"{name}: {expected}, got shape {a.shape}")
     return a
+
+
+def _time(name: str, value) -> float:
+    """``value`` as a float, which must be a finite real number of seconds (not a bool, not a string)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (numbers.Real, np.number)) or not math.isfinite(value):
+        raise SignalError(f"{name}: must be a finite number of seconds, got {value!r}")
+    return float(value)
 
 
 def _check_finite(fields: dict) -> None:
@@ -134,8 +152,8 @@ class State:
     @classmethod
     def from_vector(cls, x) -> "State":
         """The state of a plant state vector ``x = (p0, vec(R), r, xi)`` (see :class:`StateLayout`)."""
-        x = np.asarray(x, float)
-        if x.ndim != 1 or x.size < 18 or x.size % 2:
+        x = _vector("x", x)
+        if x.size < 18 or x.size % 2:
             raise SignalError(f"x: expected a plant state vector of 18 + 2n numbers, got shape {x.shape}")
         p0, R, r, xi = StateLayout((x.size - 18) // 2).split(x)
         q = _quaternion(R)
@@ -172,7 +190,8 @@ class Command:
     rotor_speeds: np.ndarray | None = None
 
     def __post_init__(self):
-        if np.ndim(self.lift) != 0 or isinstance(self.lift, (str, bytes)):
+        scalar = isinstance(self.lift, np.ndarray) and self.lift.ndim == 0 and self.lift.dtype.kind in "fiu"
+        if not scalar and (isinstance(self.lift, (bool, np.bool_)) or not isinstance(self.lift, (numbers.Real, np.number))):
             raise SignalError(f"lift: expected a number, got {self.lift!r}")
         fields = {"lift": np.array([self.lift], float), "torque": _vector("torque", self.torque, 3),
                   "joint_torques": _vector("joint_torques", self.joint_torques)}
@@ -274,7 +293,9 @@ class FlightController:
             raise ArgumentError(f"FlightController: expected a Controller, got {type(controller).__name__} "
                                 "(from a model and a reference: FlightController.from_model)")
         if isinstance(control_dt, bool) or not isinstance(control_dt, (int, float)) or not (np.isfinite(control_dt) and control_dt > 0):
-            raise ArgumentError(f"control_dt: must be a positive number of seconds, got {control_dt}")
+            raise ArgumentError(f"control_dt: must be a positive number of seconds, got {control_dt!r}")
+        if actuators is not None and not isinstance(actuators, Actuators):
+            raise ArgumentError(f"actuators: expected None or an aeromanip.rotors.Actuators, got {type(actuators).__name__}")
         self.controller, self.model = controller, controller.model
         self.control_dt, self.actuators = float(control_dt), actuators
         layout = actuators.layout if actuators is not None else None
@@ -299,19 +320,39 @@ class FlightController:
                    retraction: str = "cay", gains: Gains | None = None, targets=None, actuators: Actuators | None = None,
                    estimate=(), joint_losses: bool = False) -> "FlightController":
         """The ``kind`` law of :func:`aeromanip.control.make_controller` for ``model`` and ``reference``."""
+        for name, value, expected in (("model", model, Model), ("reference", reference, Reference)):
+            if not isinstance(value, expected):
+                raise ArgumentError(f"{name}: expected an aeromanip {expected.__name__}, got {type(value).__name__}")
+        if gains is not None and not isinstance(gains, Gains):
+            raise ArgumentError(f"gains: expected None or aeromanip.control.Gains (Gains.build(model, ...)), got "
+                                f"{type(gains).__name__}")
+        for name, value in (("kind", kind), ("retraction", retraction)):
+            if not isinstance(value, str):
+                raise ArgumentError(f"{name}: expected a name, got {value!r}")
+        if not isinstance(joint_losses, bool):
+            raise ArgumentError(f"joint_losses: must be True or False, got {joint_losses!r}")
+        if isinstance(control_dt, bool) or not isinstance(control_dt, (int, float)) or not (np.isfinite(control_dt) and control_dt > 0):
+            raise ArgumentError(f"control_dt: must be a positive number of seconds, got {control_dt!r}")
         return cls(make_controller(model, reference, kind, retraction, gains, targets, estimate=estimate,
                                    joint_losses=joint_losses), control_dt, actuators)
 
     @classmethod
     def from_scenario(cls, scenario) -> "FlightController":
         """The scenario's flight controller: an alias of :func:`aeromanip.experiment.flight_controller`
-        (the experiment layer builds it; the scenario reaches it through :meth:`Scenario.build`)."""
+        (the experiment layer builds it; the scenario reaches it through :meth:`Scenario.build`);
+        ``scenario`` may also be its built :class:`aeromanip.experiment.Experiment`."""
+        if callable(getattr(scenario, "flight_controller", None)):  # an Experiment
+            return scenario.flight_controller()
+        if not (callable(getattr(scenario, "build", None)) and hasattr(scenario, "period")):
+            hint = " (read a file with aeromanip.load_scenario(path))" if isinstance(scenario, (str, PurePath)) else ""
+            raise ArgumentError(f"scenario: expected an aeromanip Scenario or Experiment, got {type(scenario).__name__}{hint}")
         return scenario.build().flight_controller()
 
     def reset(self, t0: float = 0.0) -> None:
         """Start over at hover lift ``u = m g``, ``u_dot = 0``, the observers (if any) at zero
         estimates from the next measured state; the reference's time 0 is the caller's ``t0`` (s)."""
-        self._t0 = float(t0)
+        self._t0 = _time("t0", t0)
+        self._last_t = -math.inf
         self._fn.inp[self._ext] = 0.0
         self._fn.inp[self._ext.start : self._ext.start + 2] = (self.model.total_mass * self.model.gravity, 0.0)
         self._started = self._obs.stop == self._obs.start
@@ -355,8 +396,20 @@ class FlightController:
         the measured ``state``; advances the dynamic extension (u, u_dot) by ``control_dt``.
 
         Raises :class:`aeromanip.SimulationError` (with ``check``, ``time``, ``value``) when a
-        run-time check of the law fails at this state; (u, u_dot) then stay as they were.
+        run-time check of the law fails at this state; (u, u_dot) then stay as they were; and
+        :class:`SignalError` for a ``t`` that is not a finite number, or earlier than the last
+        step's (time runs forward; :meth:`reset` starts over), or a ``state`` that is no State.
         """
+        if type(t) is not float:  # the common case checked by the type alone
+            t = _time("t", t)
+        elif not math.isfinite(t):
+            raise SignalError(f"t: must be a finite number of seconds, got {t!r}")
+        if t < self._last_t:
+            raise SignalError(f"t: {t:g} s is before the last step's {self._last_t:g} s: time must not go backwards "
+                              "(reset() starts over)")
+        if not isinstance(state, State):
+            hint = " (State.from_vector(x) makes one of a plant state vector)" if isinstance(state, (np.ndarray, list, tuple)) else ""
+            raise SignalError(f"state: expected an aeromanip State, got {type(state).__name__}{hint}")
         if state.joints.size != self.model.n:
             raise SignalError(f"joints: expected {self.model.n} values in model.joint_names order "
                               f"({', '.join(self.model.joint_names)}), got {state.joints.size}")
@@ -376,4 +429,5 @@ class FlightController:
         cmd = Command._of_law(inp[self._ext][0], torque, joint_torques, speeds)
         self._last[:] = inp[self._ext]
         inp[self._ext] = fn.out[self._next]
+        self._last_t = t
         return cmd
