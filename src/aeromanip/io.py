@@ -40,19 +40,20 @@ def check_output_folder(folder, names) -> None:
 
 
 @contextlib.contextmanager
-def _sigint_deferred():
-    """Hold back Ctrl-C (SIGINT) until the block is done, then deliver it."""
+def _signals_deferred():
+    """Hold back Ctrl-C (SIGINT) and SIGTERM until the block is done, then deliver them."""
     if threading.current_thread() is not threading.main_thread():  # only the main thread handles signals
         yield
         return
     caught = []
-    previous = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
+    previous = {sig: signal.signal(sig, lambda signum, _: caught.append(signum)) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
-        if caught:
-            signal.raise_signal(signal.SIGINT)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for sig in dict.fromkeys(caught):
+            signal.raise_signal(sig)
 
 
 @contextlib.contextmanager
@@ -60,16 +61,21 @@ def atomic_paths(*paths):
     """Yield one temporary path beside each of ``paths`` (same suffix, so writers pick the same
     format), creating their folders. When the block succeeds, every temporary file is renamed
     onto its target, all of them or (with Ctrl-C held back meanwhile) none; when it fails or is
-    interrupted, the temporary files are removed and the targets left untouched."""
+    interrupted (Ctrl-C, SIGTERM), the temporary files are removed and the targets left untouched;
+    an OSError naming no file (a full disk) names the first target's folder."""
     paths = [Path(p) for p in paths]
     for p in paths:
         p.parent.mkdir(parents=True, exist_ok=True)
     tmps = [p.with_name(f".{p.stem}.{uuid.uuid4().hex[:12]}.tmp{p.suffix}") for p in paths]
     try:
         yield tmps
-        with _sigint_deferred():
+        with _signals_deferred():
             for tmp, p in zip(tmps, paths):
                 os.replace(tmp, p)
+    except OSError as e:
+        if e.filename is None:  # a write's error names no file (a full disk): name the folder written to
+            e.filename = str(paths[0].parent)
+        raise
     finally:
         for tmp in tmps:
             with contextlib.suppress(FileNotFoundError):

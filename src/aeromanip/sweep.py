@@ -18,10 +18,11 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from aeromanip.errors import ArgumentError, numbers
+from aeromanip.errors import ArgumentError, ResourceError, numbers
 from aeromanip.experiment import Scenario, build
 from aeromanip.io import atomic_path
 from aeromanip.sim.channels import Trajectory
+from aeromanip.sim.closed_loop import available_memory
 
 #: default settling tolerances: attitude and joint errors (rad), CoM error (m)
 SETTLE = (0.01, 0.01)
@@ -256,6 +257,19 @@ def _run_batches(scenario: Scenario, X0s: np.ndarray, refs: np.ndarray, chunk: i
             client.close()
 
 
+def check_sweep_memory(experiment, runs: int) -> None:
+    """ResourceError naming ``runs`` when a sweep of ``runs`` runs of ``experiment`` (an
+    :class:`aeromanip.experiment.Experiment`) would need more memory than is available: per run its
+    loop state, offsets, reference values, plant parameters and outcomes, each held a few times over
+    (drawn, packed, batched), before any of it is allocated."""
+    loop = experiment.loop
+    per_run = loop.step.nnz_in(0) + 12 + 2 * experiment.model.n + experiment.reference.values.size + loop.nplant + 16
+    need, have = 4 * 8 * per_run * runs, available_memory()
+    if have is not None and need > have:
+        raise ResourceError(f"runs: {runs} runs keep about {4 * per_run} numbers each, {need / 1e9:.2f} GB, more than the "
+                            f"{have / 1e9:.2f} GB of memory available; sweep fewer runs at a time (and join the results)")
+
+
 def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=None, reference_values=None,
           omega_offsets=None, chunk: int = 64, scheduler=None, progress=None, settle=SETTLE, plant=None,
           trajectories=()) -> SweepResult:
@@ -301,6 +315,9 @@ def sweep(scenario: Scenario, com_offsets=None, rpy_offsets=None, joint_offsets=
     given = [np.asarray(v).shape[0] for v in (com_offsets, rpy_offsets, joint_offsets, reference_values, omega_offsets)
              if v is not None and np.ndim(v) == 2] + ([] if plant is None else _plant_runs(plant))
     runs = given[0] if given else 1
+    if runs == 0:
+        raise ArgumentError("runs: the offsets, reference values or plant samples given have 0 rows: a sweep needs at least one run")
+    check_sweep_memory(exp, runs)
     columns, thetas = {}, [None] * runs
     if plant is not None:
         columns, kwargs = _plant_samples(plant, list(exp.plant_description.bodies), runs)

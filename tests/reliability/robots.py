@@ -1,5 +1,7 @@
 """Small description files shared by the reliability tests: a one-joint URDF (base 1.5 kg, arm
-0.2 kg) and a one-joint MJCF (drone 1 kg, arm 0.1 kg)."""
+0.2 kg) and a one-joint MJCF (drone 1 kg, arm 0.1 kg), and a small scenario file naming a model."""
+
+from pathlib import Path
 
 URDF = """<robot name="r">
   <link name="base"><inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.5"/>
@@ -17,3 +19,21 @@ MJCF = """<mujoco><worldbody><body name="drone"><freejoint/>
   <body name="arm" pos="0 0 -0.05"><joint name="j" type="hinge" axis="0 1 0"/>
     <inertial pos="0.1 0 0" mass="0.1" diaginertia="0.001 0.001 0.001"/></body>
 </body></worldbody></mujoco>"""
+
+TOML = """duration = 0.2
+dt = 0.001
+[model]
+{model}
+[reference]
+com_times = [0.0, 0.2]
+com_points = [[0, 0, 0], [0.01, 0, 0]]
+{extra}"""
+
+
+def scenario_file(folder: Path, model: str = 'preset = "hexrotor-arm"', extra: str = "", name: str = "s.toml") -> Path:
+    """``folder/name``: a 0.2 s scenario of ``model`` (the [model] table's lines) with ``extra``
+    appended (after the [reference] keys: more of them, or further tables)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / name
+    path.write_text(TOML.format(model=model, extra=extra))
+    return path

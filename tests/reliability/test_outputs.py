@@ -170,7 +170,7 @@ def test_a_run_failing_while_it_writes_leaves_the_previous_outputs(tmp_path, mon
 
     monkeypatch.setattr(importlib.import_module("aeromanip.viz.history"), "write_history", broken)
     res = CliRunner().invoke(app, ["track", str(short_track(0.2)), "--out", str(out)])
-    assert res.exit_code == 1 and "error: No space left on device" in res.output, res.output
+    assert res.exit_code == 1 and f"error: {out}: No space left on device" in res.output, res.output
     assert contents(out) == old
 
 

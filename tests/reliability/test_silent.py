@@ -20,7 +20,7 @@ from aeromanip.model import ModelError
 from aeromanip.model.description import describe_urdf
 from aeromanip.rotors import LayoutError, Rotor, RotorLayout
 from aeromanip.sweep import sweep
-from robots import MJCF, URDF
+from robots import MJCF, URDF, scenario_file
 
 
 
@@ -32,23 +32,6 @@ def urdf(mass: float) -> str:
 def mjcf(mass: float) -> str:
     """robots.MJCF with a drone body of ``mass`` kg."""
     return MJCF.replace('mass="1.0"', f'mass="{mass}"')
-
-
-TOML = """duration = 0.2
-dt = 0.001
-[model]
-{model}
-[reference]
-com_times = [0.0, 0.2]
-com_points = [[0, 0, 0], [0.01, 0, 0]]
-{extra}"""
-
-
-def scenario_file(folder, model='urdf = "robot.urdf"', extra=""):
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "s.toml"
-    path.write_text(TOML.format(model=model, extra=extra))
-    return path
 
 
 # --- 1. in-process models keyed by content --------------------------------------------------------
@@ -70,7 +53,7 @@ def test_a_file_edited_between_two_builds_is_read_again(tmp_path, kind):
 def test_a_plant_file_edited_between_two_builds_is_read_again(tmp_path):
     (tmp_path / "robot.urdf").write_text(urdf(1.5))
     (tmp_path / "true.urdf").write_text(urdf(1.6))
-    path = scenario_file(tmp_path, extra='[plant]\nurdf = "true.urdf"\n')
+    path = scenario_file(tmp_path, 'urdf = "robot.urdf"', '[plant]\nurdf = "true.urdf"\n')
     assert build(load_scenario(path)).plant_description.total_mass == pytest.approx(1.8)
     (tmp_path / "true.urdf").write_text(urdf(2.6))
     exp = build(load_scenario(path))
@@ -80,7 +63,7 @@ def test_a_plant_file_edited_between_two_builds_is_read_again(tmp_path):
 
 def test_the_same_relative_name_in_another_folder_is_another_model(tmp_path, monkeypatch):
     for folder, mass in (("a", 1.5), ("b", 3.4)):
-        scenario_file(tmp_path / folder)
+        scenario_file(tmp_path / folder, 'urdf = "robot.urdf"')
         (tmp_path / folder / "robot.urdf").write_text(urdf(mass))
     monkeypatch.chdir(tmp_path / "a")
     loaded_in_a = load_scenario("s.toml")

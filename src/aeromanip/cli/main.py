@@ -40,27 +40,37 @@ def _root(
     warnings.showwarning = _show_warning  # one line each, without the source location
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is (outputs left whole, temporary files removed), exit code 143."""
+
+
+_signalled = [signal.SIGINT]  # the signal to raise again until the block ends
+
+
 def _interrupt(signum, frame):
-    """SIGINT handler: raise KeyboardInterrupt, and send SIGINT again in 0.25 s (SIGALRM)."""
+    """SIGINT and SIGTERM handler: raise KeyboardInterrupt (_Terminated for SIGTERM), and send the
+    signal again in 0.25 s (SIGALRM)."""
     signal.setitimer(signal.ITIMER_REAL, 0.25)
-    raise KeyboardInterrupt
+    _signalled[0] = signum
+    raise _Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
 
 @contextlib.contextmanager
 def _insistent_interrupts():
-    """Within the block, Ctrl-C raises KeyboardInterrupt again every 0.25 s until the block ends:
-    CasADi's argument conversion swallows exceptions raised inside it, KeyboardInterrupt too."""
+    """Within the block, Ctrl-C (or SIGTERM) raises KeyboardInterrupt again every 0.25 s until the
+    block ends: CasADi's argument conversion swallows exceptions raised inside it, KeyboardInterrupt too."""
     if not hasattr(signal, "setitimer"):  # Windows: Python's own handling
         yield
         return
-    previous = (signal.signal(signal.SIGINT, _interrupt),
-                signal.signal(signal.SIGALRM, lambda *_: signal.raise_signal(signal.SIGINT)))
+    previous = (signal.signal(signal.SIGINT, _interrupt), signal.signal(signal.SIGTERM, _interrupt),
+                signal.signal(signal.SIGALRM, lambda *_: signal.raise_signal(_signalled[0])))
     try:
         yield
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGINT, previous[0])
-        signal.signal(signal.SIGALRM, previous[1])
+        signal.signal(signal.SIGTERM, previous[1])
+        signal.signal(signal.SIGALRM, previous[2])
 
 
 DEBUG_ENV = "AEROMANIP_DEBUG"  # set to 1 for the traceback of an internal error
@@ -77,9 +87,13 @@ def _command(fn, on: typer.Typer = app):
     def run(*args, **kwargs):
         from aeromanip.errors import Error
 
+        _created.clear()
         try:
-            with _insistent_interrupts():
+            with _insistent_interrupts(), _removing_empty_outputs():
                 return fn(*args, **kwargs)
+        except _Terminated:
+            typer.echo("terminated", err=True)
+            raise typer.Exit(143) from None
         except KeyboardInterrupt:
             typer.echo("interrupted", err=True)
             raise typer.Exit(130) from None
@@ -105,12 +119,38 @@ def _fail(msg: str, code: int = 2):
     raise typer.Exit(code)
 
 
+_created: list[Path] = []  # the output folders this command created, deepest first
+
+
+@contextlib.contextmanager
+def _removing_empty_outputs():
+    """A command that fails leaves no output folder it created and wrote nothing to."""
+    try:
+        yield
+    except BaseException:
+        for folder in _created:
+            with contextlib.suppress(OSError):
+                folder.rmdir()  # only if empty
+        raise
+
+
 def _check_out(out: Path, names) -> None:
     """Fail unless the files ``names`` can be written to the folder ``out``."""
+    missing = [p for p in (out, *out.parents) if not p.exists()]
     try:
         check_output_folder(out, names)
     except OutputError as e:
         _fail(f"--out {e}")
+    _created.extend(missing)
+
+
+def _scenario_path(scenario: Path) -> Path:
+    """The scenario file a command's argument names: a shipped scenario by name (``reach``), unless
+    a file of that name exists."""
+    from aeromanip.experiment import shipped_scenario
+
+    named = shipped_scenario(str(scenario))
+    return named if not scenario.exists() and scenario.suffix == "" and named.exists() else scenario
 
 
 def _load(scenario: Path, controller: str | None = None, retraction: str | None = None, motor_lag: float | None = None,
@@ -120,16 +160,17 @@ def _load(scenario: Path, controller: str | None = None, retraction: str | None 
     [actuators], else the model's own) with that motor time constant."""
     from dataclasses import replace
 
-    from aeromanip.experiment import ActuatorSpec, ScenarioError, build, load_scenario, shipped_scenario
+    from aeromanip.experiment import ActuatorSpec, ScenarioError, build, load_scenario
 
     if motor_lag is not None and not (np.isfinite(motor_lag) and motor_lag >= 0):
         _fail(f"--actuators: the motor time constant must be a number >= 0 s, got {motor_lag}")
 
     try:
-        named = shipped_scenario(str(scenario))
-        sc = load_scenario(named if not scenario.exists() and scenario.suffix == "" and named.exists() else scenario)
+        sc = load_scenario(_scenario_path(scenario))
         if controller is not None or retraction is not None:
             kind = controller or sc.controller.kind
+            if kind == "euler" and retraction is not None:
+                _fail(f"--retraction: applies to --controller geometric only (the {kind} law has none), got {retraction!r}")
             try:
                 law = replace(sc.controller, kind=kind, retraction=retraction if kind == "geometric" else None)
             except ScenarioError as e:
@@ -180,6 +221,7 @@ def track(
     from aeromanip.viz.replay import write_replay
 
     names = ("trajectory.csv", "summary.json", "history.png", "replay.html")
+    scenario = _scenario_path(scenario)  # before --out is made: `track touch --out touch` names the shipped one
     _check_out(out, names)
     sc, exp = _load(scenario, controller, retraction, motor_lag)
     typer.echo(f"{sc.controller.kind} controller on {exp.model!r}: {sc.duration:g} s at dt = {sc.dt:g} s", err=True)
@@ -272,6 +314,7 @@ def codegen(
     """Standalone C source of the scenario's controller (time and state in; u_ddot and tau out)."""
     from aeromanip.codegen import FILES, export_controller
 
+    scenario = _scenario_path(scenario)
     _check_out(out, FILES)
     sc, _ = _load(scenario)
     files = export_controller(sc, out)
@@ -335,12 +378,21 @@ def sweep(
 
     Writes sweep.csv (offsets, sampled plant values and outcome of every run) and prints a summary.
     """
-    from aeromanip.errors import ArgumentError
+    from aeromanip.errors import ArgumentError, ResourceError
     from aeromanip.experiment.sampling import gaussian_offsets, gaussian_plant
+    from aeromanip.sweep import check_sweep_memory
     from aeromanip.sweep import sweep as run_sweep
 
+    for option, sigma in (("--com-sigma", com_sigma), ("--rpy-sigma", rpy_sigma), ("--joint-sigma", joint_sigma),
+                          ("--omega-sigma", omega_sigma), ("--mass-sigma", mass_sigma), ("--inertia-sigma", inertia_sigma),
+                          ("--com-shift-sigma", com_shift_sigma), ("--wind-sigma", wind_sigma)):
+        if not np.isfinite(sigma):
+            _fail(f"{option}: must be a finite number, got {sigma}")
+    scenario = _scenario_path(scenario)
     _check_out(out, ["sweep.csv"])
     sc, exp = _load(scenario)
+    with _failing_as(ResourceError, "--runs", "runs"):
+        check_sweep_memory(exp, runs)
     rng = np.random.default_rng(seed)
     offsets = gaussian_offsets(exp, runs, com_sigma, rpy_sigma, joint_sigma, rng, omega_sigma)
     sigmas = {"mass_sigma": mass_sigma, "inertia_sigma": inertia_sigma, "com_shift_sigma": com_shift_sigma,
@@ -438,6 +490,7 @@ def roa(
     from aeromanip.study import FILES, LAWS, study_roa
     from aeromanip.errors import ArgumentError
 
+    scenario = _scenario_path(scenario)
     _check_out(out, FILES)
     sc, _ = _load(scenario)
     with _failing_as(ArgumentError, "--scheduler", "scheduler"), _progress(runs * len(LAWS)) as progress:

@@ -457,11 +457,35 @@ def _plant_description(sc: Scenario, model: Model) -> ModelDescription:
     if spec.urdf is None and spec.mjcf is None:
         return model.description
     key = "plant.urdf" if spec.urdf is not None else "plant.mjcf"
-    true, _ = _model(ModelSpec(urdf=spec.urdf, mjcf=spec.mjcf, base_link=sc.model.base_link), sc.base_dir, sc.source,
-                     "plant")
+    try:
+        true, _ = _model(ModelSpec(urdf=spec.urdf, mjcf=spec.mjcf, base_link=sc.model.base_link), sc.base_dir, sc.source,
+                         "plant")
+    except ScenarioError as e:
+        advice = ": give base_link"
+        if sc.model.preset is None or advice not in str(e):
+            raise
+        raise ScenarioError(str(e).split(advice)[0] + ": add a free joint to the vehicle's body in the file (a [plant] "
+                            "file's base is named by model.base_link, which a preset model cannot give)") from None
     if true.joint_names != model.joint_names:
         raise ScenarioError(f"{sc.source}: {key}: the plant's joints {true.joint_names} must be the model's {model.joint_names}")
     return true.description
+
+
+def _mujoco_payload_bodies(desc: ModelDescription, payloads, fail) -> None:
+    """The MuJoCo engine carries a payload on a body of MuJoCo's model of the file: not on a site
+    (nor a link MuJoCo merges away); refused here, naming the key and the body to use instead."""
+    import mujoco
+
+    from aeromanip.model.mjcf import mujoco_warnings
+
+    with mujoco_warnings():
+        spec = mujoco.MjSpec.from_file(desc.source)
+    parent = {j.child: j.parent for j in desc.joints}
+    for i, p in enumerate(payloads, 1):
+        if spec.body(p.frame) is None:
+            fail(f"plant.payload[{i}].frame", f"{p.frame!r} is no body of MuJoCo's model of {desc.source} (a site?): the "
+                                              f"MuJoCo engine carries payloads on bodies; name its body {parent.get(p.frame)!r} "
+                                              "or fly the aeromanip engine")
 
 
 def _unknown_link(desc: ModelDescription, names) -> tuple[str, str] | None:
@@ -489,6 +513,8 @@ def _plant(sc: Scenario, model: Model, fail) -> Plant | None:
         bad = _unknown_link(desc, [p.frame])
         if bad:
             fail(f"plant.payload[{i}].frame", bad[1])
+    if spec.engine == "mujoco" and spec.payload:
+        _mujoco_payload_bodies(desc, spec.payload, fail)
     noise = None
     if sc.sensors is not None:
         n, std = model.n, [getattr(sc.sensors, k) for k in SENSOR_KEYS]

@@ -414,7 +414,8 @@ def _per_link(value, key: str, kind: str) -> float | tuple[tuple[str, float | Ve
     if kind == "factor" and not isinstance(value, (dict, tuple, list)):
         return number(value, key, positive=True)
     items = value.items() if isinstance(value, dict) else value
-    if isinstance(value, (list, tuple)) and not all(isinstance(i, (list, tuple)) and len(i) == 2 for i in value):
+    if not isinstance(value, (dict, list, tuple)) or (
+            isinstance(value, (list, tuple)) and not all(isinstance(i, (list, tuple)) and len(i) == 2 for i in value)):
         _fail(key, f"must be {'a number or ' if kind == 'factor' else ''}a table {{link = ...}}, got {value!r}")
     out = {}
     for link, v in items:

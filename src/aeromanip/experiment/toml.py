@@ -114,6 +114,9 @@ def _reference(sec: dict, base: Path) -> ReferenceSpec:
             missing, other = (vk, tk) if tk in sec else (tk, vk)
             raise ScenarioError(f"reference.{missing}: missing key (given together with reference.{other})")
         if tk in sec:
+            if name == "yaw" and isinstance(sec[vk], list) and any(isinstance(v, list) for v in sec[vk]):
+                raise ScenarioError(f"reference.{vk}: must be a flat list of numbers (one heading per time, rad), "
+                                    f"got {sec[vk]!r}")
             paths[name] = Waypoints(sec[tk], sec[vk])
     if "samples" in sec:
         if paths:

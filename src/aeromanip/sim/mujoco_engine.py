@@ -76,6 +76,7 @@ def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float,
         # MuJoCo refuses a massive body without inertia (a point mass): give it a negligible one
         I = b.inertia + POINT_INERTIA * np.eye(3) if b.mass > 0 and np.linalg.eigvalsh(b.inertia)[0] < POINT_INERTIA else b.inertia
         body.mass, body.ipos, body.iquat = b.mass, b.com, [1.0, 0.0, 0.0, 0.0]
+        body.inertia = [0.0, 0.0, 0.0]  # the file's diaginertia, if any: MuJoCo refuses both forms at once
         body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
         body.explicitinertial = True
     for j in spec.joints:
