@@ -18,7 +18,8 @@ from PIL import Image
 import aeromanip
 import aeromanip.experiment
 from aeromanip.sim.result import Result
-from aeromanip.viz.replay import read_stl, replay_data, write_replay
+from aeromanip.viz.geometry import read_stl
+from aeromanip.viz.replay import replay_data, write_replay
 
 from chromium_cdp import CHROMIUM, Browser
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import html
 import json
-import re
 from pathlib import Path
 
 import numpy as np
@@ -21,98 +20,9 @@ import plotly.offline
 from aeromanip.io import atomic_path
 from aeromanip.sim.result import Result
 from aeromanip.viz.frames import vehicle_pose
+from aeromanip.viz.geometry import rotor_discs, sticks, visual_parts
 
 FPS = 50  # replay frames per second of run time
-_GREY, _ROTOR = "rgb(140,150,165)", "rgb(31,119,180)"
-_SEGMENTS = 24  # facets around cylinders and spheres
-
-
-def read_stl(path) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (k x 3, in the file's units) and triangles (index triples) of an ASCII or binary
-    STL file, with coincident vertices merged; ValueError naming the file if it holds no triangles
-    or a broken one."""
-    data = Path(path).read_bytes()
-    count = int.from_bytes(data[80:84], "little") if len(data) >= 84 else -1
-    if len(data) == 84 + 50 * count:  # binary; its header may start with "solid" too
-        record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
-        tri = np.frombuffer(data, record, count, offset=84)["v"]
-    else:
-        found = re.findall(rb"vertex\s+(\S+)\s+(\S+)\s+(\S+)", data)
-        try:
-            tri = np.array(found, float).reshape(-1, 3, 3)
-        except ValueError:
-            tri = np.zeros((0, 3, 3))
-        if len(found) != 3 * len(tri) or not len(tri):
-            raise ValueError(f"{path}: not an STL file (no complete triangles of vertices)")
-    vertices, index = np.unique(tri.reshape(-1, 3).astype(float), axis=0, return_inverse=True)
-    return vertices, index.reshape(-1, 3)
-
-
-def _box(size) -> tuple[np.ndarray, np.ndarray]:
-    """Box of full extents ``size`` (m) centred at the origin."""
-    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)]) * size
-    faces = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-             [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
-    return corners, np.array(faces)
-
-
-def _cylinder(radius: float, length: float) -> tuple[np.ndarray, np.ndarray]:
-    """Closed cylinder along z, centred at the origin (m)."""
-    a = np.linspace(0, 2 * np.pi, _SEGMENTS, endpoint=False)
-    ring = np.c_[radius * np.cos(a), radius * np.sin(a)]
-    n = _SEGMENTS
-    vertices = np.r_[np.c_[ring, np.full(n, -length / 2)], np.c_[ring, np.full(n, length / 2)], [[0, 0, -length / 2], [0, 0, length / 2]]]
-    faces = []
-    for i in range(n):
-        j = (i + 1) % n
-        faces += [[i, j, n + j], [i, n + j, n + i], [2 * n, j, i], [2 * n + 1, n + i, n + j]]
-    return vertices, np.array(faces)
-
-
-def _ellipsoid(radii) -> tuple[np.ndarray, np.ndarray]:
-    """Ellipsoid with semi-axes ``radii`` (m) centred at the origin, as a latitude-longitude mesh."""
-    n, m = _SEGMENTS, _SEGMENTS // 2
-    lon = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    lat = np.linspace(-np.pi / 2, np.pi / 2, m + 1)[1:-1]
-    ring = np.array([[np.cos(b) * np.cos(a), np.cos(b) * np.sin(a), np.sin(b)] for b in lat for a in lon])
-    vertices = np.r_[ring, [[0, 0, -1], [0, 0, 1]]] * radii
-    south, north, faces = len(ring), len(ring) + 1, []
-    for i in range(n):
-        j = (i + 1) % n
-        faces += [[south, j, i], [north, (m - 2) * n + i, (m - 2) * n + j]]
-        for row in range(m - 2):
-            a, b = row * n, (row + 1) * n
-            faces += [[a + i, a + j, b + j], [a + i, b + j, b + i]]
-    return vertices, np.array(faces)
-
-
-def _merge(*parts) -> tuple[np.ndarray, np.ndarray]:
-    """One mesh from several (vertices, faces) pairs."""
-    offsets = np.cumsum([0] + [len(v) for v, _ in parts])
-    return np.vstack([v for v, _ in parts]), np.vstack([f + o for (_, f), o in zip(parts, offsets)])
-
-
-def _shape(visual) -> tuple[np.ndarray, np.ndarray] | None:
-    """A visual's mesh in its own frame (m), or None for a mesh file that is missing, unreadable or not STL."""
-    s = visual.size
-    if visual.kind == "box":
-        return _box(np.array(s))
-    if visual.kind == "cylinder":
-        return _cylinder(*s)
-    if visual.kind in ("sphere", "ellipsoid"):
-        return _ellipsoid(np.broadcast_to(s, 3))
-    if visual.kind == "capsule":
-        cap = _ellipsoid(np.full(3, s[0]))
-        return _merge(_cylinder(*s), *((cap[0] + [0, 0, z], cap[1]) for z in (-s[1] / 2, s[1] / 2)))
-    if visual.vertices is not None:
-        return visual.vertices * s, visual.faces
-    if visual.mesh is None or visual.mesh.suffix.lower() != ".stl" or not visual.mesh.is_file():
-        return None
-    try:
-        vertices, faces = read_stl(visual.mesh)
-    except (OSError, ValueError):
-        return None  # drawn as a stick and listed as skipped, like a missing file
-    return vertices * s, faces
 
 
 def _color(rgba) -> tuple[str, float]:
@@ -122,53 +32,7 @@ def _color(rgba) -> tuple[str, float]:
     return f"rgb({round(255 * r)},{round(255 * g)},{round(255 * b)})", float(a)
 
 
-def _in_frame(pose: np.ndarray, vertices: np.ndarray) -> np.ndarray:
-    return vertices @ pose[:3, :3].T + pose[:3, 3]
-
-
-def _visual_parts(model) -> tuple[list[dict], list[str]]:
-    """The description's visuals as meshes, each fixed to a link with its vertices in that link's
-    frame, and the mesh files left out (missing, unreadable, or not STL)."""
-    parts, skipped = [], []
-    for v in model.description.visuals:
-        shape = _shape(v)
-        if shape is None:
-            skipped += [str(v.mesh)] if str(v.mesh) not in skipped else []
-            continue
-        color, opacity = _color(v.rgba)
-        parts.append(dict(link=v.link, vertices=_in_frame(v.pose, shape[0]), faces=shape[1], color=color, opacity=opacity))
-    return parts, skipped
-
-
-def _rotor_discs(model) -> list[dict]:
-    """A thin disc of the propeller's radius per rotor (none where the radius is unknown), in the base frame."""
-    discs = []
-    for rotor in model.rotors.rotors if model.rotors is not None else ():
-        if rotor.radius <= 0:
-            continue
-        z = np.asarray(rotor.axis, float)
-        x = np.cross(z, [1.0, 0, 0] if abs(z[0]) < 0.9 else [0, 1.0, 0])
-        x /= np.linalg.norm(x)
-        pose = np.eye(4)
-        pose[:3, :3], pose[:3, 3] = np.c_[x, np.cross(z, x), z], rotor.position
-        disc = _cylinder(rotor.radius, 0.004)
-        discs.append(dict(link=model.description.base, vertices=_in_frame(pose, disc[0]), faces=disc[1], color=_ROTOR,
-                          opacity=0.45))
-    return discs
-
-
-def _sticks(model, drawn: set[str]) -> list[tuple[str, np.ndarray]]:
-    """Segments as (link, point in that link's frame) pairs, two per segment: each joint of a link
-    without drawn geometry, from the link's origin to its child's, and the rotor spokes."""
-    ends = []
-    for j in model.description.joints:
-        if j.parent not in drawn:
-            ends += [(j.parent, np.zeros(3)), (j.child, np.zeros(3))]
-    if model.rotors is not None:
-        base = model.description.base
-        for rotor in model.rotors.rotors:
-            ends += [(base, np.zeros(3)), (base, np.asarray(rotor.position, float))]
-    return ends
+_GREY = "rgb(140,150,165)"
 
 
 def _r5(a) -> list:
@@ -184,10 +48,12 @@ def replay_data(model, result: Result, fps: float = FPS) -> dict:
     t = d["t"]
     times = np.linspace(t[0], t[-1], max(2, int(round((t[-1] - t[0]) * fps)) + 1))
     ks = np.unique(np.searchsorted(t, times - 1e-9).clip(0, len(t) - 1))
-    parts, skipped = _visual_parts(model)
-    sticks = _sticks(model, {p["link"] for p in parts})
-    parts += _rotor_discs(model)
-    links = sorted({p["link"] for p in parts} | {link for link, _ in sticks})
+    parts, skipped = visual_parts(model)
+    ends = sticks(model, {p["link"] for p in parts})
+    parts += rotor_discs(model)
+    for p in parts:
+        p["color"], p["opacity"] = _color(p.pop("rgba"))
+    links = sorted({p["link"] for p in parts} | {link for link, _ in ends})
     poses = {link: [] for link in links}
     stick_xyz = []
     for k in ks:
@@ -197,7 +63,7 @@ def replay_data(model, result: Result, fps: float = FPS) -> dict:
             T = model.frame_pose(link, r)
             world[link] = (R @ T[:3, :3], p0 + R @ T[:3, 3])
             poses[link].append(np.r_[world[link][0].ravel(), world[link][1]])
-        stick_xyz.append(np.array([world[link][0] @ q + world[link][1] for link, q in sticks]).reshape(-1, 3))
+        stick_xyz.append(np.array([world[link][0] @ q + world[link][1] for link, q in ends]).reshape(-1, 3))
     paths = [("CoM", "com", "rgb(44,160,44)", "solid"), ("desired CoM", "com_ref", "rgb(44,160,44)", "dash"),
              ("tip", "tip", "rgb(214,39,40)", "solid"), ("desired tip", "tip_ref", "rgb(214,39,40)", "dash")]
     marks = [name for name in ("com", "tip") if f"{name}_x" in d]
