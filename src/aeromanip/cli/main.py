@@ -213,14 +213,16 @@ def track(
     controller: str = _LAW,
     retraction: str = _RETRACTION,
     motor_lag: float = _MOTOR_LAG,
+    video: bool = typer.Option(False, "--video", help="also write flight.mp4 and flight.gif, rendered by MuJoCo "
+                               "from the description's meshes (no display needed; the video extra)"),
 ):
     """Track a scenario's reference: writes trajectory.csv, summary.json, history.png and
-    replay.html (3-D, in any browser) to OUT."""
+    replay.html (3-D, in any browser) to OUT, and with --video flight.mp4 and flight.gif."""
     from aeromanip.errors import SimulationError
     from aeromanip.viz.history import write_history
     from aeromanip.viz.replay import write_replay
 
-    names = ("trajectory.csv", "summary.json", "history.png", "replay.html")
+    names = ("trajectory.csv", "summary.json", "history.png", "replay.html") + (("flight.mp4", "flight.gif") if video else ())
     scenario = _scenario_path(scenario)  # before --out is made: `track touch --out touch` names the shipped one
     _check_out(out, names)
     sc, exp = _load(scenario, controller, retraction, motor_lag)
@@ -234,11 +236,22 @@ def track(
         _fail(str(e), 1)
     if margins is not None:
         result.meta["rotor_margins"] = margins.as_dict()
-    with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path, replay_path):
+    with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path, replay_path, *video_paths):
         result.to_csv(csv_path)
         result.write_summary(summary_path)
         write_history(result, exp.model.joint_names, history_path, title=f"{scenario.name}: {sc.controller.kind}")
         write_replay(exp.model, result, replay_path, title=f"{scenario.name}: {sc.controller.kind}")
+        if video:
+            from aeromanip.viz.video import VideoError, write_video
+
+            typer.echo("rendering the video ...", err=True)
+            try:
+                skipped = write_video(exp.model, result, *video_paths)
+            except VideoError as e:
+                _fail(str(e))
+            if skipped:
+                typer.echo(f"note: {len(skipped)} mesh file(s) not found or not readable, their links drawn as sticks "
+                           f"(first: {skipped[0]}; set AEROMANIP_MESH_PATH to the folder holding them)", err=True)
     _print_summary(result.summary)
     typer.echo(f"wrote {out}/{', '.join(names)}")
 
