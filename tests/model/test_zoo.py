@@ -102,13 +102,22 @@ rpy_offset = [0.05, -0.04, 0.03]
 """
 
 
+@pytest.mark.parametrize("engine", ["aeromanip", "mujoco"])
 @pytest.mark.parametrize("file", URDFS + MJCFS)
-def test_published_description_tracks_with_default_gains(tmp_path, file):
+def test_published_description_tracks_with_default_gains(tmp_path, file, engine):
+    """On both engines; MuJoCo's plant (MuJoCo's model of the file with the description's lumped
+    masses) weighs what the model does (issue 21: geoms, point masses and virtual base chains lost
+    mass or failed to compile)."""
     spec = ROBOTS[file]
     base = f'base_link = "{spec["base_link"]}"' if "base_link" in spec else ""
     path = tmp_path / "zoo.toml"
-    path.write_text(SCENARIO.format(kind=spec["format"], path=ZOO / file, base=base))
-    result = aeromanip.simulate(aeromanip.load_scenario(path))
+    path.write_text(SCENARIO.format(kind=spec["format"], path=ZOO / file, base=base) + f'[plant]\nengine = "{engine}"\n')
+    scenario = aeromanip.load_scenario(path)
+    if engine == "mujoco":
+        exp = scenario.build()
+        plant = exp.mujoco.models[0][1]
+        assert plant.body_subtreemass[1] == pytest.approx(spec["mass"], rel=1e-12)
+    result = aeromanip.simulate(scenario)
     s = result.summary
     assert s["final_com_error_m"] < 1e-3, s
     assert s.get("final_joint_error_rad", 0.0) < 1e-3, s

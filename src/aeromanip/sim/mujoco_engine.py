@@ -1,13 +1,18 @@
 """The MuJoCo engine: MuJoCo's own model of the true vehicle, driven by the flight controller.
 
 MuJoCo compiles the plant's description file (URDF or MJCF) through ``MjSpec`` with a free base
-joint; where the plant differs from the file (scaled masses and inertias, shifted centres of mass,
-payloads), the changed links' mass, CoM (``ipos``) and inertia (``fullinertia``) are written into
-the spec before compiling, and MuJoCo lumps the links itself. Geometry is dropped (the laws know
-no contacts) and joint limits are lifted (the law knows none); with ``joint_losses`` the file's
-joint damping and ``frictionloss`` act as MuJoCo models them, else both are zero. Each payload
-gives one more compiled model, switched to at its time with the state carried over. MuJoCo steps
-with RK4 at ``dt``.
+joint (the file's own, else added; a virtual base chain above the base is dropped, as the
+description drops it), so the kinematics are MuJoCo's reading of the file. The masses are the
+description's: each moving body's lumped mass, CoM (``ipos``) and inertia (``fullinertia``), as
+:attr:`ModelDescription.tree` has them (the plant's, so scaled masses, shifted centres of mass and
+payloads included), are written on MuJoCo's body of its joint and zeros on the bodies fixed to
+it, so masses that came from geoms (``inertiafromgeom``) are kept when the geometry is dropped (the
+laws know no contacts). MuJoCo needs a positive inertia on every moving body: a point mass gets
+:data:`POINT_INERTIA`, a massless moving link :data:`POINT_MASS` with it. Everything else in the file
+(other bodies, actuators, sensors, tendons, equalities) is left out; joint limits are lifted (the
+law knows none); with ``joint_losses`` the file's joint damping and ``frictionloss`` act as MuJoCo
+models them, else both are zero. Each payload gives one more compiled model, switched to at its
+time with the state carried over. MuJoCo steps with RK4 at ``dt``.
 
 Every control period the loop reads the state, adds the sensors' noise, asks
 :class:`aeromanip.FlightController` for the command and holds it over the period: the lift along
@@ -20,7 +25,6 @@ on, so both engines give the same :class:`Result`.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import casadi as ca
 import mujoco
@@ -31,7 +35,7 @@ from aeromanip.compiled import BufferedCall
 from aeromanip.control import Controller
 from aeromanip.control.flight import FlightController, State
 from aeromanip.errors import SimulationError
-from aeromanip.model.description import ModelDescription, ModelError, describe_file, read_text, root_tag
+from aeromanip.model.description import ModelDescription, ModelError
 from aeromanip.model.mjcf import mujoco_warnings
 from aeromanip.model.state import StateLayout
 from aeromanip.sim.channels import Trajectory
@@ -39,54 +43,122 @@ from aeromanip.sim.closed_loop import ClosedLoop
 from aeromanip.sim.plant import Plant, measure
 
 POINT_INERTIA = 1e-12  # kg m^2, the inertia MuJoCo gets for a point mass (it needs a positive one)
+POINT_MASS = 1e-12  # kg, the mass MuJoCo gets for a massless moving body (it needs a positive one)
 
 
-def _file_description(desc: ModelDescription) -> ModelDescription:
-    """The description of ``desc``'s file as read (before any variation)."""
-    path = Path(desc.source)
-    if root_tag(read_text(path), str(path)) == "mujoco":
-        from aeromanip.model.mjcf import describe_mjcf
+def _subtree(body) -> list:
+    """``body`` and every body below it (MjSpec bodies)."""
+    out, stack = [], [body]
+    while stack:
+        b = stack.pop()
+        out.append(b)
+        stack.extend(b.bodies)
+    return out
 
-        return describe_mjcf(path, base_link=desc.base)[0]
-    return describe_file(path, desc.base)
+
+def _free_base(spec: mujoco.MjSpec, desc: ModelDescription):
+    """The spec's body of ``desc``'s base, made the one free-flying body: given a free joint when
+    the file has none (as its simulator would), taken out of a virtual base chain above it (the
+    massless links on joints the description drops); every other body and what refers to bodies
+    (actuators, sensors, tendons, equalities, contact pairs and excludes, keyframes) deleted: the
+    plant is the vehicle alone."""
+    base = spec.body(desc.base)
+    if base is None:
+        raise ModelError(f"{desc.source}: the MuJoCo engine needs the base '{desc.base}' to be a body of MuJoCo's model "
+                         "of the file (not a site or a frame)")
+    free = [j for j in spec.joints if j.type == mujoco.mjtJoint.mjJNT_FREE]
+    if free and (len(free) > 1 or free[0].parent.name != desc.base):
+        raise ModelError(f"{desc.source}: the MuJoCo engine needs the free joint on the base '{desc.base}', found it on "
+                         f"body '{free[0].parent.name}'")
+    if base.parent.name != spec.worldbody.name:
+        above, b = [], base
+        while b.parent.name != spec.worldbody.name:
+            b = b.parent
+            above.append(b)
+        if not any(b.joints for b in [base, *above]):
+            raise ModelError(f"{desc.source}: the MuJoCo engine needs the base '{desc.base}' to be a child of the world "
+                             f"(it is fixed to body '{base.parent.name}')")
+        spec.copy_during_attach = True
+        base = spec.worldbody.add_frame().attach_body(base, "", "")
+        spec.delete(above[-1])  # the virtual chain; the base's copy is in its place
+        for j in list(base.joints):
+            spec.delete(j)
+    for b in list(spec.worldbody.bodies):
+        if b.name != desc.base:
+            spec.delete(b)
+    for kind in ("actuators", "sensors", "tendons", "equalities", "pairs", "excludes", "keys"):
+        for e in list(getattr(spec, kind)):
+            spec.delete(e)
+    if not free:
+        base.add_freejoint()
+    return base
 
 
-def mujoco_model(desc: ModelDescription, file: ModelDescription, gravity: float, dt: float, joint_losses: bool):
-    """MuJoCo's model of ``desc``'s file with a free base, the links where ``desc`` differs from
-    ``file`` (the file as read) edited, RK4 at ``dt``; and the joints' qpos and dof addresses in
-    the description's order."""
+def _write_inertials(spec: mujoco.MjSpec, base, desc: ModelDescription) -> float:
+    """Write the description's lumped bodies (:attr:`ModelDescription.tree`) into the spec: each
+    moving body's mass, CoM and inertia on MuJoCo's body of its joint (in that body's frame), zero
+    on the bodies fixed to it; a point mass gets :data:`POINT_INERTIA`, a massless moving body
+    :data:`POINT_MASS` with it. Returns the total mass MuJoCo is given, kg."""
+    tree = desc.tree
+    owner = {0: base}  # tree body -> MuJoCo body
+    for k, j in enumerate(tree.joints):
+        joint = spec.joint(j.name)
+        if joint is None:
+            raise ModelError(f"{desc.source}: joint '{j.name}' is no joint of MuJoCo's model of the file")
+        owner[k + 1] = joint.parent
+    for b in _subtree(base):
+        if b.name not in tree.frames:
+            raise ModelError(f"{desc.source}: body '{b.name}' of MuJoCo's model of the file is no link of the description")
+        b.mass, b.ipos, b.iquat, b.explicitinertial = 0.0, [0, 0, 0], [1, 0, 0, 0], True
+        b.inertia, b.fullinertia = [0, 0, 0], [np.nan] * 6  # MuJoCo takes one of the two
+    total = 0.0
+    for i, body in enumerate(tree.bodies):
+        mj = owner[i]
+        frame = tree.frames[mj.name]
+        if frame.body != i:
+            raise ModelError(f"{desc.source}: body '{mj.name}' of MuJoCo's model of the file is not where the "
+                             f"description has it (on the body of link '{tree.bodies[frame.body].name}')")
+        R, p = frame.pose[:3, :3], frame.pose[:3, 3]  # MuJoCo's body frame in the tree body's
+        mass, I = body.mass or POINT_MASS, R.T @ body.inertia @ R
+        if np.linalg.eigvalsh(I)[0] < POINT_INERTIA:
+            I = I + POINT_INERTIA * np.eye(3)
+        mj.mass, mj.ipos = mass, R.T @ (body.com - p)
+        mj.inertia, mj.fullinertia = [0, 0, 0], [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        total += mass
+    return total
+
+
+def mujoco_model(desc: ModelDescription, gravity: float, dt: float, joint_losses: bool):
+    """MuJoCo's model of ``desc``'s file with a free base and the description's inertial
+    parameters (see :func:`_write_inertials`; geometry is dropped), RK4 at ``dt``; and the joints'
+    qpos and dof addresses in the description's order."""
     with mujoco_warnings():  # the file was read and checked already: nothing to add to the log
         spec = mujoco.MjSpec.from_file(desc.source)
-    base = spec.body(desc.base)
-    if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in spec.joints):
-        if base is None or base.parent.name != "world":
-            raise ModelError(f"{desc.source}: the MuJoCo engine needs the base '{desc.base}' to be a child of the world")
-        base.add_freejoint()
+    for kind, prefix in (("bodies", "body"), ("joints", "joint")):  # unnamed: named by id, as the description does
+        for i, e in enumerate(getattr(spec, kind)):
+            e.name = e.name or f"{prefix}{i}"
+    base = _free_base(spec, desc)
     for g in list(spec.geoms):
         spec.delete(g)
     for mesh in list(spec.meshes):
         spec.delete(mesh)
-    for name, b in desc.bodies.items():
-        old = file.bodies[name]
-        if b.mass == old.mass and np.array_equal(b.com, old.com) and np.array_equal(b.inertia, old.inertia):
-            continue
-        body = spec.body(name)
-        if body is None:
-            raise ModelError(f"{desc.source}: link '{name}' is no body of MuJoCo's model of the file")
-        # MuJoCo refuses a massive body without inertia (a point mass): give it a negligible one
-        I = b.inertia + POINT_INERTIA * np.eye(3) if b.mass > 0 and np.linalg.eigvalsh(b.inertia)[0] < POINT_INERTIA else b.inertia
-        body.mass, body.ipos, body.iquat = b.mass, b.com, [1.0, 0.0, 0.0, 0.0]
-        body.inertia = [0.0, 0.0, 0.0]  # the file's diaginertia, if any: MuJoCo refuses both forms at once
-        body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
-        body.explicitinertial = True
+    given = _write_inertials(spec, base, desc)
     for j in spec.joints:
         j.limited = mujoco.mjtLimited.mjLIMITED_FALSE
         if not joint_losses:
             j.damping, j.frictionloss = np.zeros_like(j.damping), 0.0
     spec.option.timestep, spec.option.integrator = dt, mujoco.mjtIntegrator.mjINT_RK4
     spec.option.gravity = [0.0, 0.0, -gravity]
-    with mujoco_warnings():
-        m = spec.compile()
+    with mujoco_warnings() as warned:
+        try:
+            m = spec.compile()
+        except ValueError as e:
+            raise ModelError(f"{desc.source}: MuJoCo cannot compile the plant: {str(e).strip().replace(chr(10), '; ')}") from None
+    if warned:
+        raise ModelError(f"{desc.source}: MuJoCo's compiler warns: {warned[0].strip()}")
+    if abs(m.body_subtreemass[1] - given) > 1e-12 * given:
+        raise ModelError(f"{desc.source}: MuJoCo's model of the file weighs {m.body_subtreemass[1]} kg, the description "
+                         f"{given} kg")
     names = [j.name for j in desc.tree.joints]
     return m, np.array([m.jnt_qposadr[m.joint(n).id] for n in names], int), np.array([m.jnt_dofadr[m.joint(n).id] for n in names], int)
 
@@ -96,10 +168,9 @@ class MujocoPlant:
 
     def __init__(self, plant: Plant, controller: Controller, dt: float, period: float, joint_losses: bool):
         self.plant, self.controller, self.dt, self.period = plant, controller, float(dt), float(period)
-        file = _file_description(plant.model.description)
         g = plant.model.gravity
-        self.models = [(0.0, *mujoco_model(plant.model.description, file, g, dt, joint_losses))]
-        self.models += [(t, *mujoco_model(m.description, file, g, dt, joint_losses)) for t, m in plant.payloads]
+        self.models = [(0.0, *mujoco_model(plant.model.description, g, dt, joint_losses))]
+        self.models += [(t, *mujoco_model(m.description, g, dt, joint_losses)) for t, m in plant.payloads]
         self.flight = FlightController(controller, period)
         tt = ca.SX.sym("t")
         self._wind = BufferedCall.of(ca.Function("wind", [tt], [plant.force(tt)]))
