@@ -2,6 +2,7 @@
 
 import json
 
+from mcap.reader import make_reader
 from typer.testing import CliRunner
 
 from aeromanip.cli.main import app
@@ -28,12 +29,19 @@ def test_reach_rejects_unknown_options(tmp_path):
 
 def test_reach_through_the_rotors(tmp_path):
     out = tmp_path / "act"
-    res = CliRunner().invoke(app, ["reach", "--out", str(out), "--no-gif", "--actuators", "0.02"])
+    res = CliRunner().invoke(app, ["reach", "--out", str(out), "--no-gif", "--actuators", "0.02", "--mcap"])
     assert res.exit_code == 0, res.output
     assert "saturated in" in res.output
-    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
-    assert [f"w_{i}" for i in range(1, 7)] == header[-6:]
+    rows = [line.split(",") for line in (out / "trajectory.csv").read_text().splitlines()]
+    assert [f"w_{i}" for i in range(1, 7)] == rows[0][-6:]
     assert not (out / "reach.gif").exists()
+    with open(out / "trajectory.mcap", "rb") as fh:  # the tip and its reference too (tests/viz/test_foxglove.py: the rest)
+        tips = {}
+        for _, channel, message in make_reader(fh).iter_messages(topics=["/tip", "/tip_ref"]):
+            tips.setdefault(channel.topic, []).append([json.loads(message.data)["pose"]["position"][a] for a in "xyz"])
+    for topic in ("tip", "tip_ref"):
+        columns = [rows[0].index(f"{topic}_{a}") for a in "xyz"]
+        assert tips[f"/{topic}"] == [[float(r[i]) for i in columns] for r in rows[1:]]
 
 
 def test_sweep_command(tmp_path):

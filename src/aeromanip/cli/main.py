@@ -201,6 +201,17 @@ _MOTOR_LAG = typer.Option(None, "--actuators", metavar="TIME_CONSTANT",
 _RETRACTION = typer.Option(None, "--retraction", help="exp | cay | rod2, geometric only (default: the scenario's, else cay)")
 
 
+_MCAP = typer.Option(False, "--mcap", help="also write trajectory.mcap (Foxglove: frame transforms, CoM, tip, rotors, V)")
+
+
+def _need_mcap() -> None:
+    """Fail, before the run, unless the mcap library is installed, saying which extra has it."""
+    try:
+        import mcap  # noqa: F401
+    except ImportError:
+        _fail("--mcap: needs the mcap library: pip install 'aeromanip[logs]'")
+
+
 def _print_summary(summary: dict) -> None:
     for k, v in summary.items():
         typer.echo(f"  {k:24s} {v:.6g}" if isinstance(v, float) else f"  {k:24s} {v}")
@@ -215,15 +226,21 @@ def track(
     motor_lag: float = _MOTOR_LAG,
     video: bool = typer.Option(False, "--video", help="also write flight.mp4 and flight.gif, rendered by MuJoCo "
                                "from the description's meshes (no display needed; the video extra)"),
+    mcap: bool = _MCAP,
 ):
     """Track a scenario's reference: writes trajectory.csv, summary.json, history.png and
-    replay.html (3-D, in any browser) to OUT, and with --video flight.mp4 and flight.gif."""
+    replay.html (3-D, in any browser) to OUT, and with --video flight.mp4 and flight.gif;
+    with --mcap also trajectory.mcap (Foxglove)."""
     from aeromanip.errors import SimulationError
+    from aeromanip.viz.foxglove import write_mcap
     from aeromanip.viz.history import write_history
     from aeromanip.viz.replay import write_replay
 
     names = ("trajectory.csv", "summary.json", "history.png", "replay.html") + (("flight.mp4", "flight.gif") if video else ())
+    names += ("trajectory.mcap",) if mcap else ()
     scenario = _scenario_path(scenario)  # before --out is made: `track touch --out touch` names the shipped one
+    if mcap:
+        _need_mcap()
     _check_out(out, names)
     sc, exp = _load(scenario, controller, retraction, motor_lag)
     typer.echo(f"{sc.controller.kind} controller on {exp.model!r}: {sc.duration:g} s at dt = {sc.dt:g} s", err=True)
@@ -236,7 +253,7 @@ def track(
         _fail(str(e), 1)
     if margins is not None:
         result.meta["rotor_margins"] = margins.as_dict()
-    with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path, replay_path, *video_paths):
+    with atomic_paths(*(out / n for n in names)) as (csv_path, summary_path, history_path, replay_path, *extra_paths):
         result.to_csv(csv_path)
         result.write_summary(summary_path)
         write_history(result, exp.model.joint_names, history_path, title=f"{scenario.name}: {sc.controller.kind}")
@@ -246,12 +263,14 @@ def track(
 
             typer.echo("rendering the video ...", err=True)
             try:
-                skipped = write_video(exp.model, result, *video_paths)
+                skipped = write_video(exp.model, result, *extra_paths[:2])
             except VideoError as e:
                 _fail(str(e))
             if skipped:
                 typer.echo(f"note: {len(skipped)} mesh file(s) not found or not readable, their links drawn as sticks "
                            f"(first: {skipped[0]}; set AEROMANIP_MESH_PATH to the folder holding them)", err=True)
+        if mcap:
+            write_mcap(exp.model, result, extra_paths[-1])
     _print_summary(result.summary)
     typer.echo(f"wrote {out}/{', '.join(names)}")
 
@@ -435,19 +454,24 @@ def reach(
     retraction: str = _RETRACTION,
     gif: bool = typer.Option(True, "--gif/--no-gif", help="write reach.gif"),
     motor_lag: float = _MOTOR_LAG,
+    mcap: bool = _MCAP,
 ):
     """The paper's aggressive reaching manoeuvre (§5) on the hexrotor: CoM and tip tracked together.
 
     Writes trajectory.csv, summary.json, history.png (Fig. 3), frames.png (Fig. 2), replay.html
-    (3-D, in any browser) and reach.gif.
+    (3-D, in any browser), reach.gif and with --mcap trajectory.mcap (Foxglove).
     """
     from aeromanip.errors import SimulationError
     from aeromanip.experiment import shipped_scenario
+    from aeromanip.viz.foxglove import write_mcap
     from aeromanip.viz.frames import reach_clearance, write_animation, write_frames
     from aeromanip.viz.history import write_history
     from aeromanip.viz.replay import write_replay
 
     names = ["trajectory.csv", "summary.json", "history.png", "frames.png", "replay.html"] + (["reach.gif"] if gif else [])
+    names += ["trajectory.mcap"] if mcap else []
+    if mcap:
+        _need_mcap()
     _check_out(out, names)
     sc, exp = _load(shipped_scenario("reach"), controller, retraction, motor_lag)
     label = sc.controller.kind + (f" ({sc.controller.retraction})" if sc.controller.retraction else "")
@@ -469,6 +493,8 @@ def reach(
                     bar.length = n
                     bar.update(1)
                 write_animation(exp.model, result, paths[5], progress=progress)
+        if mcap:
+            write_mcap(exp.model, result, paths[-1])
     s = result.summary
     typer.echo(f"final error: CoM {s['final_com_error_m']:.2e} m, tip {s['final_tip_error_m']:.2e} m; "
                f"max error: CoM {s['max_com_error_m']:.2e} m, tip {s['max_tip_error_m']:.2e} m")
