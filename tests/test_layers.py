@@ -18,7 +18,7 @@ LAYERS = [
     {"control", "px4"},
     {"sim"},
     {"sweep", "codegen", "experiment"},
-    {"viz"},
+    {"viz", "envs"},
     {"study"},
     {"cli", "__main__"},
 ]

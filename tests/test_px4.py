@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 import aeromanip
 from aeromanip import Command, SignalError, State
 from aeromanip.errors import ArgumentError
-from aeromanip.px4 import (ACTUATOR_MOTORS, VELOCITY_FRAME_BODY_FRD, Odometry, Px4Vehicle, odometry_of, quaternion_to_px4)
+from aeromanip.px4 import ACTUATOR_MOTORS, VELOCITY_FRAME_BODY_FRD, Odometry, Px4Vehicle, odometry_of, quaternion_to_px4
 from aeromanip.rotors import HEXROTOR_Y6, RotorLayout
 
 ROOT = Path(__file__).parents[1]

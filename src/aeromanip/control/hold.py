@@ -30,7 +30,7 @@ class HeldPeriod:
 
 
 def held_period(controller: Controller, x, u, udot, obs, law: dict, period: float, rotors: RotorLayout | None = None,
-                motors=None) -> HeldPeriod:
+                motors=None, command_lift=None) -> HeldPeriod:
     """The control period of ``period`` s from plant state ``x`` (as the law sees it) and the
     controller's states ``(u, u_dot, obs)``, with the law's outputs ``law`` (by name) there held.
 
@@ -40,12 +40,13 @@ def held_period(controller: Controller, x, u, udot, obs, law: dict, period: floa
     (``f_wrench``). The dynamic extension integrates ``u`` with ``u_ddot`` held, in closed form
     ``(u + h u_dot + h^2/2 u_ddot, u_dot + h u_ddot)``, which RK4 gives to round-off; the
     observers take one step with the lift and torques the plant gets
-    (:meth:`Controller.observer_step`)."""
+    (:meth:`Controller.observer_step`). ``command_lift`` commands another lift than ``u`` (an
+    agent's action), the extension still integrating ``u``."""
     h, uddot, tau = float(period), law["uddot"], law["tau"]
     wrench, commanded, moving, saturated = None, ca.SX.zeros(0, 1), ca.SX.zeros(0, 1), ca.SX(0)
-    lift, torque = u, tau[:3]
+    lift, torque = u if command_lift is None else command_lift, tau[:3]
     if rotors is not None:
-        commanded, _, wrench, stage = rotors.f_allocate(u, tau[:3])
+        commanded, _, wrench, stage = rotors.f_allocate(lift, tau[:3])
         moving, saturated = (commanded, stage > 1) if motors is None else (motors, stage > 1)
         if motors is not None:
             wrench = rotors.f_wrench(motors)

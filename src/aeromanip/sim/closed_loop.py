@@ -37,6 +37,8 @@ inside the compiled loop as extra loop state.
 from __future__ import annotations
 
 import os
+from dataclasses import replace
+
 import casadi as ca
 import numpy as np
 
@@ -63,6 +65,8 @@ SPLIT = 1000
 # three levels of 500, each copying the state and records up, 50 makes two (3 % fewer instructions)
 NEST = {"base": 50}
 BLOCK = NEST["base"]  # steps per gated block of a chunk (see ClosedLoop._looped)
+#: the kinds of action of :meth:`ClosedLoop.acting_step`
+ACTIONS = ("residual", "wrench", "rotors")
 #: the outcomes of a run (:meth:`ClosedLoop.run_outcomes`), accumulated in the loop in this order
 OUTCOMES = ("max_com_error_m", "peak_torque_nm", "last_outside_s", "stop_time_s", "stop_check", "final_com_error_m",
             "final_joint_error_rad", "final_attitude_error_rad", "final_tip_error_m")
@@ -204,10 +208,35 @@ class ClosedLoop:
         self.names = [c.name for c in self.channels]
         self._compiled: dict[tuple, ca.Function] = {}  # by compile settings and kind
         self._maps: dict[tuple, ca.Function] = {}
+        self._acting: dict[str, ca.Function] = {}
 
     # --- the step --------------------------------------------------------------------------------
 
-    def _build(self):
+    def action_size(self, kind: str) -> int:
+        """Entries of the action of :meth:`acting_step` ``kind``."""
+        n, k = self.controller.model.n, self.actuators.k if self.actuators is not None else 0
+        return {"residual": 4 + n, "wrench": 4 + n, "rotors": k + n}[kind]
+
+    def acting_step(self, kind: str) -> ca.Function:
+        """The step with one more input, an action ``a`` held over the period (an RL agent's):
+        ``residual`` ``(u_ddot, tau_R, tau_r)`` added to the law's outputs (N/s^2, N m, N m or N);
+        ``wrench`` ``(lift, tau_R, tau_r)`` applied instead of the law's (N, N m, N m or N; with
+        actuators the lift and base torque allocated to the rotors); ``rotors`` the commanded rotor
+        variables (rad/s, or N for thrust rotors; clipped to their limits) and the joint torques.
+        The law still runs (its records, its checks, its dynamic extension); a zero residual is the
+        loop's own step. Needs a held loop (``control_dt`` or actuators)."""
+        if kind not in ACTIONS:
+            raise ArgumentError(f"action: expected one of {', '.join(ACTIONS)}, got {kind!r}")
+        if self.live:
+            raise ArgumentError("action: the law runs at every integrator stage; an action needs a held loop "
+                                "(control_dt, or actuators)")
+        if kind == "rotors" and self.actuators is None:
+            raise ArgumentError("action: rotor commands need rotors ([actuators] in the scenario)")
+        if kind not in self._acting:
+            self._acting[kind] = self._build(kind)[0]
+        return self._acting[kind]
+
+    def _build(self, action: str | None = None):
         controller, model = self.controller, self.controller.model
         nx, nv, dt, nj = self.nx, self.nv, self.dt, self.njet
         actuators, losses, live = self.actuators, self.joint_losses, self.live
@@ -269,26 +298,53 @@ class ClosedLoop:
             x_seen = sensed(x, noise)
             out0 = dict(zip(LAW_OUTPUTS, controller.jet_law(t, x_seen, u, udot, jets[0], obs)))
             # the command held over the period (like a flight controller's to an external plant)
-            held = self._held(x_seen, X, out0)
-            wrench = lift_wrench(u, out0["tau"][:3]) if held.wrench is None else held.wrench
+            a = ca.SX.sym("action", self.action_size(action) if action else 0)
+            applied, held = self._acted(action, a, x_seen, X, out0)
+            wrench = lift_wrench(held.lift, applied["tau"][:3]) if held.wrench is None else held.wrench
             rotor = self._rotor_rows(held)
-            zh = self._hold(after_step, held_rates, ca.vertcat(x, v), t, out0["tau"], wrench, held.commanded if lag else None, theta)
+            zh = self._hold(after_step, held_rates, ca.vertcat(x, v), t, applied["tau"], wrench, held.commanded if lag else None,
+                            theta)
             z = ca.vertcat(zh[:nx], held.extension, zh[nx:], held.obs)
         stop = ca.logic_or(halted > 0, ca.mmin(out0["margins"]) <= 0)
         X_next = ca.vertcat(ca.if_else(stop, moving, z), stop, theta)
         rows = _channels(controller, self.tip_frame, t, x, u, out0, rotor, jets[0], plant, theta, self.tool_axis)
         rec = ca.vertcat(*[e for _, e in rows])
         extra, extra_names = ([noise], ["noise"]) if noisy else ([], [])
+        if action:
+            extra, extra_names = [*extra, a], [*extra_names, "action"]
         step = sxpass.shared_reciprocals(ca.Function("loop_step", [X, t, *jets, *extra], [X_next, rec],
                                                      ["X", "t", *jet_names, *extra_names], ["X_next", "rec"], {"cse": True}))
         return step, self._record_of_law(X, t, theta), [c for c, _ in rows]
 
-    def _held(self, x_seen, X, law: dict) -> HeldPeriod:
+    def _held(self, x_seen, X, law: dict, lift=None) -> HeldPeriod:
         """The held control period (:func:`aeromanip.control.hold.held_period`) at loop state X,
-        the plant state the law sees ``x_seen`` and the law's outputs there by name."""
+        the plant state the law sees ``x_seen`` and the law's outputs there by name (``lift``: a
+        commanded lift other than the loop's u)."""
         parts = self.layout.split(X)
         return held_period(self.controller, x_seen, parts["u"], parts["u_dot"], parts["obs"], law, self.period,
-                           None if self.actuators is None else self.actuators.layout, parts["v"] if self.nv else None)
+                           None if self.actuators is None else self.actuators.layout, parts["v"] if self.nv else None, lift)
+
+    def _acted(self, action, a, x_seen, X, law: dict) -> tuple[dict, HeldPeriod]:
+        """(the law's outputs as the plant gets them, the held period) with the action ``a`` of
+        kind ``action`` (see :meth:`acting_step`); the law's own without an action."""
+        if action is None:
+            return law, self._held(x_seen, X, law)
+        if action == "residual":
+            applied = {**law, "uddot": law["uddot"] + a[0], "tau": law["tau"] + a[1:]}
+            return applied, self._held(x_seen, X, applied)
+        if action == "wrench":
+            applied = {**law, "tau": a[1:]}
+            return applied, self._held(x_seen, X, applied, lift=a[0])
+        layout, k = self.actuators.layout, self.actuators.k  # rotors: the commanded rotor variables, clipped
+        lo, hi = (np.sqrt(b) if layout.speed_based else b for b in layout.bounds)
+        commanded = ca.fmin(ca.fmax(a[:k], lo), hi)
+        motors = X[self.layout["v"]] if self.nv else commanded
+        wrench = layout.f_wrench(motors)
+        applied = {**law, "tau": ca.vertcat(wrench[:3], a[k:])}
+        obs = self.controller.observer_step(x_seen, wrench[5], wrench[:3], a[k:], law["losses"], X[self.layout["obs"]],
+                                            self.period)
+        return applied, replace(self._held(x_seen, X, law), lift=wrench[5], torque=wrench[:3], wrench=wrench,
+                                commanded=commanded, rotors=motors, saturated=ca.SX(0), obs=obs)
 
     def _rotor_rows(self, held: HeldPeriod) -> list:
         """What the records show of the rotors in a held period (names, rotor variables, saturated,
