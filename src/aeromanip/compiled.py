@@ -367,9 +367,11 @@ class BufferedCall:
     _buffer: object = field(repr=False)  # keeps CasADi's buffer, which points into inp and out, alive
 
     @classmethod
-    def of(cls, fn: ca.Function) -> "BufferedCall":
+    def of(cls, fn: ca.Function, inp: np.ndarray | None = None, out: np.ndarray | None = None) -> "BufferedCall":
+        """``fn`` called on ``inp`` to ``out`` (float64 arrays of its sizes; new zeros when not given)."""
         buf, trigger = fn.buffer()
-        inp, out = np.zeros(fn.nnz_in()), np.zeros(fn.nnz_out())
+        inp = np.zeros(fn.nnz_in()) if inp is None else inp
+        out = np.zeros(fn.nnz_out()) if out is None else out
         buf.set_arg(0, memoryview(inp))
         buf.set_res(0, memoryview(out))
         return cls(inp, out, trigger, buf)

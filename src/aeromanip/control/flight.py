@@ -299,9 +299,12 @@ class FlightController:
         self.controller, self.model = controller, controller.model
         self.control_dt, self.actuators = float(control_dt), actuators
         layout = actuators.layout if actuators is not None else None
-        self._fn = BufferedCall.of(compile_function(step_function(controller, self.control_dt, layout)))
+        step_fn = step_function(controller, self.control_dt, layout)
         ins, at = step_layouts(controller, layout)
-        inp, out = self._fn.inp, self._fn.out
+        # the step's input and output, evaluated by step() or step_arrays(), each compiled on first use
+        self._step_fn, self._ins, self._at, self._call, self._arrays, self._arrays_fns = step_fn, ins, at, None, None, {}
+        self._inp, self._out = np.zeros(ins.size), np.zeros(at.size)
+        inp, out = self._inp, self._out
         # State._packed; the controller's own states (u, u_dot, obs)
         self._state, self._ext = slice(ins["position"].start, ins["joint_rates"].stop), slice(ins["u"].start, ins["obs"].stop)
         inp[ins["ref"]] = controller.reference.values
@@ -353,8 +356,8 @@ class FlightController:
         estimates from the next measured state; the reference's time 0 is the caller's ``t0`` (s)."""
         self._t0 = _time("t0", t0)
         self._last_t = -math.inf
-        self._fn.inp[self._ext] = 0.0
-        self._fn.inp[self._ext.start : self._ext.start + 2] = (self.model.total_mass * self.model.gravity, 0.0)
+        self._inp[self._ext] = 0.0
+        self._inp[self._ext.start : self._ext.start + 2] = (self.model.total_mass * self.model.gravity, 0.0)
         self._started = self._obs.stop == self._obs.start
 
     @property
@@ -384,12 +387,12 @@ class FlightController:
     @property
     def u(self) -> float:
         """The lift the next step commands, N."""
-        return float(self._fn.inp[self._ext][0])
+        return float(self._inp[self._ext][0])
 
     @property
     def u_dot(self) -> float:
         """Its rate, N/s."""
-        return float(self._fn.inp[self._ext][1])
+        return float(self._inp[self._ext][1])
 
     def step(self, t: float, state: State) -> Command:
         """The command for the control period starting at time ``t`` (s, the caller's clock) from
@@ -400,6 +403,84 @@ class FlightController:
         :class:`SignalError` for a ``t`` that is not a finite number, or earlier than the last
         step's (time runs forward; :meth:`reset` starts over), or a ``state`` that is no State.
         """
+        t = self._checked_time(t)
+        if not isinstance(state, State):
+            hint = " (State.from_vector(x) makes one of a plant state vector)" if isinstance(state, (np.ndarray, list, tuple)) else ""
+            raise SignalError(f"state: expected an aeromanip State, got {type(state).__name__}{hint}")
+        if state.joints.size != self.model.n:
+            raise SignalError(f"joints: expected {self.model.n} values in model.joint_names order "
+                              f"({', '.join(self.model.joint_names)}), got {state.joints.size}")
+        if self._call is None:
+            self._call = BufferedCall.of(compile_function(self._step_fn), self._inp, self._out)
+        inp = self._inp
+        inp[self._t] = t - self._t0
+        inp[self._state] = state._packed
+        self._evaluate(self._call.call, t)
+        torque, joint_torques, speeds = self._views
+        cmd = Command._of_law(inp[self._ext][0], torque, joint_torques, speeds)
+        self._advance()
+        self._last_t = t
+        return cmd
+
+    def step_arrays(self, t: float, qpos: np.ndarray, qvel: np.ndarray, out: np.ndarray, joints=None) -> None:
+        """:meth:`step` on MuJoCo's state arrays, read in place, the command written into ``out``
+        in place: no Python object is built per call.
+
+        ``qpos``, ``qvel``: MuJoCo's ``MjData.qpos`` and ``qvel`` (float64, contiguous) with the
+        base's free joint first (position, quaternion (w, x, y, z); world-frame velocity of the
+        base origin, base-frame angular velocity), the joints at ``joints = (qpos addresses, dof
+        addresses)`` in ``model.joint_names`` order (default: right after the free joint, in that
+        order). ``out`` (float64, ``1 + 3 + n + k``): lift (N), base torque (N m, base frame),
+        joint torques, and with actuators the k rotor variables (speeds, rad/s, or thrusts, N).
+        The arrays are bound on the first call and rebound when other objects are passed (pass
+        the same ``joints`` object each call); the function is compiled on the first call for
+        the arrays' sizes and joint addresses. Raises as :meth:`step` does.
+        """
+        t = self._checked_time(t)
+        bound = self._arrays
+        if bound is None or qpos is not bound[0] or qvel is not bound[1] or out is not bound[2] or joints is not bound[3]:
+            bound = self._bind_arrays(qpos, qvel, out, joints)
+        bound[4][0] = t - self._t0
+        self._evaluate(bound[6], t)
+        self._advance()
+        self._last_t = t
+
+    def _bind_arrays(self, qpos, qvel, out, joints):
+        """(qpos, qvel, out, joints, the time's array, CasADi's buffer, its trigger) of :meth:`step_arrays`:
+        the step as a function of (t, qpos, qvel, the controller's states and reference values) to
+        (the command, the step's packed output), its buffer pointing at the arrays."""
+        n, k = self.model.n, 0 if self.actuators is None else self.actuators.k
+        for name, a, size in (("qpos", qpos, None), ("qvel", qvel, None), ("out", out, 4 + n + k)):
+            if not (isinstance(a, np.ndarray) and a.dtype == np.float64 and a.ndim == 1 and a.flags.c_contiguous
+                    and (size is None or a.size == size)):
+                raise SignalError(f"{name}: expected a contiguous float64 array{'' if size is None else f' of {size}'}, got "
+                                  f"{getattr(a, 'dtype', type(a).__name__)} {np.shape(a)}")
+        jq, jv = (np.arange(7, 7 + n), np.arange(6, 6 + n)) if joints is None else (np.asarray(j, int) for j in joints)
+        if jq.shape != (n,) or jv.shape != (n,) or (n and (jq.min() < 7 or jq.max() >= qpos.size or jv.min() < 6
+                                                           or jv.max() >= qvel.size)):
+            raise SignalError(f"joints: expected {n} qpos and {n} dof addresses past the free joint's, within "
+                              f"qpos ({qpos.size}) and qvel ({qvel.size})")
+        key = (qpos.size, qvel.size, tuple(jq), tuple(jv))
+        fn = self._arrays_fns.get(key)
+        if fn is None:
+            t, q, v = ca.SX.sym("t"), ca.SX.sym("qpos", qpos.size), ca.SX.sym("qvel", qvel.size)
+            ext = ca.SX.sym("ext", self._inp.size - self._ext.start)
+            packed = self._step_fn(ca.vertcat(t, q[:7], v[:6], q[jq.tolist()], v[jv.tolist()], ext))
+            at = self._at
+            cmd = ca.vertcat(ext[0], packed[at["tau"]], packed[at["rotor_speeds"]])
+            fn = compile_function(ca.Function("flight_step_arrays", [t, q, v, ext], [cmd, packed], {"cse": True}))
+            self._arrays_fns[key] = fn
+        buf, call = fn.buffer()
+        time_ = np.zeros(1)
+        for i, a in enumerate((time_, qpos, qvel, self._inp[self._ext.start :])):
+            buf.set_arg(i, memoryview(a))
+        buf.set_res(0, memoryview(out))
+        buf.set_res(1, memoryview(self._out))
+        self._arrays = (qpos, qvel, out, joints, time_, buf, call)
+        return self._arrays
+
+    def _checked_time(self, t) -> float:
+        """``t`` (s) as a float; a ``t`` that is not a finite number or is before the last step's refused."""
         if type(t) is not float:  # the common case checked by the type alone
             t = _time("t", t)
         elif not math.isfinite(t):
@@ -407,27 +488,22 @@ class FlightController:
         if t < self._last_t:
             raise SignalError(f"t: {t:g} s is before the last step's {self._last_t:g} s: time must not go backwards "
                               "(reset() starts over)")
-        if not isinstance(state, State):
-            hint = " (State.from_vector(x) makes one of a plant state vector)" if isinstance(state, (np.ndarray, list, tuple)) else ""
-            raise SignalError(f"state: expected an aeromanip State, got {type(state).__name__}{hint}")
-        if state.joints.size != self.model.n:
-            raise SignalError(f"joints: expected {self.model.n} values in model.joint_names order "
-                              f"({', '.join(self.model.joint_names)}), got {state.joints.size}")
-        fn = self._fn
-        inp = fn.inp
-        inp[self._t] = t - self._t0
-        inp[self._state] = state._packed
-        fn.call()
+        return t
+
+    def _evaluate(self, call, t: float) -> None:
+        """Evaluate the step (``call``) at the state in its input, the observers started at the
+        first one; raise on a failed check."""
+        inp, out = self._inp, self._out
+        call()
         if not self._started:  # observers start at the first measured state, at zero estimates
-            inp[self._obs] = fn.out[self._obs_start]
+            inp[self._obs] = out[self._obs_start]
             self._started = True
-            fn.call()
-        if fn.out[self._ok] != 1.0:
+            call()
+        if out[self._ok] != 1.0:
             k = int(np.argmax(~(self._margins > 0)))
             raise SimulationError.from_check(self.controller.checks[k], t, self._values[k])
-        torque, joint_torques, speeds = self._views
-        cmd = Command._of_law(inp[self._ext][0], torque, joint_torques, speeds)
-        self._last[:] = inp[self._ext]
-        inp[self._ext] = fn.out[self._next]
-        self._last_t = t
-        return cmd
+
+    def _advance(self) -> None:
+        """Advance the controller's states (u, u_dot, obs) by one period, from the evaluated step."""
+        self._last[:] = self._inp[self._ext]
+        self._inp[self._ext] = self._out[self._next]
