@@ -314,6 +314,60 @@ def bench_mujoco(urdf_path: Path, model, steps: int = STEPS) -> dict:
     return res
 
 
+def bench_mujoco_engine(seconds: float = 2.0) -> tuple[dict, dict]:
+    """The MuJoCo engine on the Hextilt scenario (the published 5-joint arm, 2 ms periods, MuJoCo's
+    RK4): per control period, the engine's run, and what it is made of at the least, MuJoCo's RK4
+    mj_step and one FlightController.step from MuJoCo's arrays (a State built from them); per
+    call, the zero-copy FlightController.step_arrays and the bare compiled call under it. Returns
+    ({row: (fn, per)}, {ratio: (numerator rows, denominator rows)})."""
+    import mujoco
+
+    import aeromanip
+    from aeromanip.experiment import build as build_scenario
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+    from hextilt_plant import scenario
+
+    exp = build_scenario(scenario("mujoco", estimate=(), duration=seconds))
+    engine, x0 = exp.mujoco, exp.initial_state()
+    periods = round(seconds / exp.scenario.period)
+    m, jq, jv = engine.models[0][1:]
+    d = mujoco.MjData(m)
+    engine.run(exp.loop, x0, seconds)  # builds and compiles the engine's functions
+    flight = aeromanip.FlightController(exp.controller, exp.scenario.period)
+    out, joints = np.zeros(4 + exp.model.n), (jq, jv)
+    d.qpos[3], d.qpos[2] = 1.0, 0.0
+    mujoco.mj_forward(m, d)
+    flight.step_arrays(0.0, d.qpos, d.qvel, out, joints)  # binds and compiles
+    trigger = flight._arrays[6]
+
+    def mj_steps():
+        for _ in range(periods):
+            mujoco.mj_step(m, d)
+
+    def flight_steps():
+        flight.reset()
+        for k in range(periods):
+            flight.step(k * 1e-3, aeromanip.State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv]))
+
+    def array_steps():
+        flight.reset()
+        for k in range(periods):
+            flight.step_arrays(k * 1e-3, d.qpos, d.qvel, out, joints)
+
+    def bare_calls():
+        for _ in range(periods):
+            trigger()
+
+    rows = {"MuJoCo engine, per control period": (lambda: engine.run(exp.loop, x0, seconds), periods),
+            "  MuJoCo's RK4 mj_step from Python": (mj_steps, periods),
+            "  FlightController.step, State from MuJoCo's arrays": (flight_steps, periods),
+            "FlightController.step_arrays (zero-copy)": (array_steps, periods),
+            "  its compiled call alone": (bare_calls, periods)}
+    ratios = {"engine / (RK4 step + FlightController.step)": ((0,), (1, 2)), "step_arrays / compiled call": ((3,), (4,))}
+    return rows, ratios
+
+
 def bench_pinocchio(urdf_path: Path) -> dict:
     import pinocchio as pin
 
@@ -372,6 +426,23 @@ def bench_reach():
     return res
 
 
+def print_mujoco_engine() -> None:
+    rows, ratios = bench_mujoco_engine()
+    labels = list(rows)
+    times = {k: [] for k in rows}
+    for _ in range(9):  # rounds, as paired_times: each row once per round, ratios per round
+        for k, (fn, per) in rows.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append((time.perf_counter() - t0) / per)
+    print("\nMuJoCo engine (Hextilt scenario, 2 ms periods): median times; ratios: median of 9 rounds")
+    for k in rows:
+        print(f"  {k:52s} {fmt(float(np.median(times[k])))}")
+    for name, (num, den) in ratios.items():
+        r = np.sum([times[labels[i]] for i in num], axis=0) / np.sum([times[labels[i]] for i in den], axis=0)
+        print(f"  {name:52s} {np.median(r):8.2f}x")
+
+
 def fmt(t: float) -> str:
     return f"{t * 1e6:10.2f} µs" if t < 1e-2 else f"{t:10.2f} s "
 
@@ -381,6 +452,7 @@ def main() -> None:
     ap.add_argument("--scaling", nargs="*", type=int, default=[2, 5, 10, 20], help="joint counts for the scaling run")
     ap.add_argument("--ops", action="store_true", help="print only the instruction counts of the pieces")
     ap.add_argument("--roa-runs", type=int, default=2000, help="runs per law of the ROA study (the README's: 2000)")
+    ap.add_argument("--engine", action="store_true", help="print only the MuJoCo engine's rows")
     args = ap.parse_args()
     # an empty cache, so that "build + compile" is the cold cost; repeated timings then run warm
     os.environ["AEROMANIP_CACHE_DIR"] = tempfile.mkdtemp(prefix="aeromanip-bench-cache-")
@@ -389,6 +461,9 @@ def main() -> None:
 
     cpu = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines() if "model name" in ln), platform.processor()) if Path("/proc/cpuinfo").exists() else platform.processor()
     print(f"machine: {cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}")
+    print_mujoco_engine()
+    if args.engine:
+        return
     tmp = Path(tempfile.mkdtemp())
     chains = {n: tmp / f"chain{n}.urdf" for n in sorted({5, 10, 20, *args.scaling})}
     for n, path in chains.items():

@@ -305,7 +305,7 @@ class Experiment:
     def mujoco(self):
         """The MuJoCo engine of ``plant.engine = "mujoco"`` (:class:`aeromanip.sim.mujoco_engine.MujocoPlant`)."""
         sc = self.scenario
-        return _mujoco(self.plant, self.controller, sc.dt, sc.period, sc.plant.joint_friction)
+        return _mujoco(self.plant, self.controller, sc.dt, sc.period, sc.plant.joint_friction, self.actuators)
 
     @property
     def plant_description(self) -> ModelDescription:
@@ -430,8 +430,6 @@ def _build(sc: Scenario, files: tuple[tuple[str, str], ...]) -> Experiment:
     controller = make_controller(model, reference, sc.controller.kind, sc.controller.retraction or "cay", gains, targets,
                                  estimate=sc.controller.estimate, joint_losses=sc.controller.joint_friction)
     plant = _plant(sc, model, fail)
-    if _plant_spec(sc).engine == "mujoco" and actuators is not None:
-        fail("plant.engine", "the MuJoCo engine applies the law's lift and torques; [actuators] are for the aeromanip engine")
     loop = ClosedLoop(controller, sc.dt, sc.control_dt, tip_frame, actuators, _plant_spec(sc).joint_friction, plant, sc.record_dt,
                       tool_axis)
     return Experiment(sc, model, model_name, reference, gains, controller, actuators, loop, plant, tip_ik, branch,
@@ -439,10 +437,11 @@ def _build(sc: Scenario, files: tuple[tuple[str, str], ...]) -> Experiment:
 
 
 @lru_cache(maxsize=16)
-def _mujoco(plant: Plant, controller: Controller, dt: float, period: float, joint_friction: bool):
+def _mujoco(plant: Plant, controller: Controller, dt: float, period: float, joint_friction: bool,
+            actuators: Actuators | None):
     from aeromanip.sim.mujoco_engine import MujocoPlant  # MuJoCo is imported only for this engine
 
-    return MujocoPlant(plant, controller, dt, period, joint_friction)
+    return MujocoPlant(plant, controller, dt, period, joint_friction, actuators)
 
 
 def _plant_spec(sc: Scenario) -> PlantSpec:

@@ -25,6 +25,7 @@ on, so both engines give the same :class:`Result`.
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import casadi as ca
 import mujoco
@@ -35,9 +36,10 @@ from aeromanip.compiled import BufferedCall
 from aeromanip.control import Controller
 from aeromanip.control.flight import FlightController, State
 from aeromanip.errors import SimulationError
-from aeromanip.model.description import ModelDescription, ModelError
+from aeromanip.model.description import ModelDescription, ModelError, read_text, root_tag
 from aeromanip.model.mjcf import mujoco_warnings
 from aeromanip.model.state import StateLayout
+from aeromanip.rotors import Actuators, RotorLayout
 from aeromanip.sim.channels import Trajectory
 from aeromanip.sim.closed_loop import ClosedLoop
 from aeromanip.sim.plant import Plant, measure
@@ -56,12 +58,13 @@ def _subtree(body) -> list:
     return out
 
 
-def _free_base(spec: mujoco.MjSpec, desc: ModelDescription):
+def _free_base(spec: mujoco.MjSpec, desc: ModelDescription, thrusters: bool):
     """The spec's body of ``desc``'s base, made the one free-flying body: given a free joint when
     the file has none (as its simulator would), taken out of a virtual base chain above it (the
     massless links on joints the description drops); every other body and what refers to bodies
     (actuators, sensors, tendons, equalities, contact pairs and excludes, keyframes) deleted: the
-    plant is the vehicle alone."""
+    plant is the vehicle alone, with the file's site motors on it when ``thrusters`` (the rotors
+    :func:`aeromanip.model.mjcf.describe_mjcf` read from them)."""
     base = spec.body(desc.base)
     if base is None:
         raise ModelError(f"{desc.source}: the MuJoCo engine needs the base '{desc.base}' to be a body of MuJoCo's model "
@@ -86,9 +89,12 @@ def _free_base(spec: mujoco.MjSpec, desc: ModelDescription):
     for b in list(spec.worldbody.bodies):
         if b.name != desc.base:
             spec.delete(b)
+    vehicle = {b.name for b in _subtree(base)}
     for kind in ("actuators", "sensors", "tendons", "equalities", "pairs", "excludes", "keys"):
         for e in list(getattr(spec, kind)):
-            spec.delete(e)
+            if not (thrusters and kind == "actuators" and e.trntype == mujoco.mjtTrn.mjTRN_SITE
+                    and spec.site(e.target).parent.name in vehicle):
+                spec.delete(e)
     if not free:
         base.add_freejoint()
     return base
@@ -128,16 +134,32 @@ def _write_inertials(spec: mujoco.MjSpec, base, desc: ModelDescription) -> float
     return total
 
 
-def mujoco_model(desc: ModelDescription, gravity: float, dt: float, joint_losses: bool):
+def _rotor_sites(spec: mujoco.MjSpec, base, rotors: RotorLayout) -> None:
+    """One site per rotor on the base (at its position, z along its axis) driven by a ``motor``
+    whose control is the thrust (N) along the axis, with the rotor's drag torque per newton about it."""
+    for i, r in enumerate(rotors.rotors, 1):
+        q = np.empty(4)
+        mujoco.mju_quatZ2Vec(q, np.asarray(r.axis, float))
+        base.add_site(name=f"aeromanip_rotor_{i}", pos=r.position, quat=q)
+        spec.add_actuator(name=f"aeromanip_rotor_{i}", trntype=mujoco.mjtTrn.mjTRN_SITE, target=f"aeromanip_rotor_{i}",
+                          gear=[0, 0, 1, 0, 0, r.torque_per_thrust])
+
+
+def mujoco_model(desc: ModelDescription, gravity: float, dt: float, joint_losses: bool, rotors: RotorLayout | None = None,
+                 thrusters: bool = False):
     """MuJoCo's model of ``desc``'s file with a free base and the description's inertial
-    parameters (see :func:`_write_inertials`; geometry is dropped), RK4 at ``dt``; and the joints'
-    qpos and dof addresses in the description's order."""
+    parameters (see :func:`_write_inertials`; geometry is dropped), RK4 at ``dt``; the rotors as
+    site motors, the file's own (``thrusters``, MJCF) or one added per rotor of ``rotors``; and
+    the joints' qpos and dof addresses in the description's order. MuJoCo's automatic reset on
+    a diverging state is off: the engine stops the run at MuJoCo's warning instead."""
     with mujoco_warnings():  # the file was read and checked already: nothing to add to the log
         spec = mujoco.MjSpec.from_file(desc.source)
     for kind, prefix in (("bodies", "body"), ("joints", "joint")):  # unnamed: named by id, as the description does
         for i, e in enumerate(getattr(spec, kind)):
             e.name = e.name or f"{prefix}{i}"
-    base = _free_base(spec, desc)
+    base = _free_base(spec, desc, thrusters)
+    if rotors is not None and not thrusters:
+        _rotor_sites(spec, base, rotors)
     for g in list(spec.geoms):
         spec.delete(g)
     for mesh in list(spec.meshes):
@@ -149,6 +171,7 @@ def mujoco_model(desc: ModelDescription, gravity: float, dt: float, joint_losses
             j.damping, j.frictionloss = np.zeros_like(j.damping), 0.0
     spec.option.timestep, spec.option.integrator = dt, mujoco.mjtIntegrator.mjINT_RK4
     spec.option.gravity = [0.0, 0.0, -gravity]
+    spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     with mujoco_warnings() as warned:
         try:
             m = spec.compile()
@@ -159,6 +182,9 @@ def mujoco_model(desc: ModelDescription, gravity: float, dt: float, joint_losses
     if abs(m.body_subtreemass[1] - given) > 1e-12 * given:
         raise ModelError(f"{desc.source}: MuJoCo's model of the file weighs {m.body_subtreemass[1]} kg, the description "
                          f"{given} kg")
+    if rotors is not None and m.nu != len(rotors.rotors):
+        raise ModelError(f"{desc.source}: MuJoCo's model of the file has {m.nu} site motors on the vehicle for "
+                         f"{len(rotors.rotors)} rotors")
     names = [j.name for j in desc.tree.joints]
     return m, np.array([m.jnt_qposadr[m.joint(n).id] for n in names], int), np.array([m.jnt_dofadr[m.joint(n).id] for n in names], int)
 
@@ -166,12 +192,23 @@ def mujoco_model(desc: ModelDescription, gravity: float, dt: float, joint_losses
 class MujocoPlant:
     """The MuJoCo engine for ``plant`` and ``controller``: models compiled once, runs many."""
 
-    def __init__(self, plant: Plant, controller: Controller, dt: float, period: float, joint_losses: bool):
+    def __init__(self, plant: Plant, controller: Controller, dt: float, period: float, joint_losses: bool,
+                 actuators: Actuators | None = None):
         self.plant, self.controller, self.dt, self.period = plant, controller, float(dt), float(period)
+        self.actuators = actuators
+        layout = None if actuators is None else actuators.layout
+        source = plant.model.description.source
+        # the rotors read from the plant's MJCF file fly on its own site motors
+        own = (layout is not None and layout is controller.model.rotors and source == controller.model.description.source
+               and root_tag(read_text(Path(source)), source) == "mujoco")
         g = plant.model.gravity
-        self.models = [(0.0, *mujoco_model(plant.model.description, g, dt, joint_losses))]
-        self.models += [(t, *mujoco_model(m.description, g, dt, joint_losses)) for t, m in plant.payloads]
-        self.flight = FlightController(controller, period)
+        self.models = [(0.0, *mujoco_model(plant.model.description, g, dt, joint_losses, layout, own))]
+        self.models += [(t, *mujoco_model(m.description, g, dt, joint_losses, layout, own)) for t, m in plant.payloads]
+        if layout is not None:  # thrust (N) per unit control of each site motor, per unit rotor variable of each rotor
+            m = self.models[0][1]
+            self._per_ctrl = np.linalg.norm(m.actuator_gear[:, :3], axis=1) * m.actuator_gainprm[:, 0]
+            self._unit = np.array([r.unit for r in layout.rotors])
+        self.flight = FlightController(controller, period, actuators)
         tt = ca.SX.sym("t")
         self._wind = BufferedCall.of(ca.Function("wind", [tt], [plant.force(tt)]))
         self._record = None
@@ -199,7 +236,8 @@ class MujocoPlant:
         periods = (samples - 1) * every + 1  # control periods flown, one sample every ``every``
         noise = self.plant.noise_samples(periods) if loop.nnoise else np.zeros((periods, 0))
         X = loop.loop_state(x0)
-        own = slice(loop.layout["u"].start, loop.layout["obs"].stop)  # the controller's states (no motors here)
+        # the controller's states (u, u_dot) and (obs), the motors' state between them
+        lift, motors, obs = slice(loop.layout["u"].start, loop.layout["u_dot"].stop), loop.layout["v"], loop.layout["obs"]
         rec = np.empty((samples, len(loop.names)))
         sub, switch = round(self.period / self.dt), 1
         m, jq, jv = self.models[0][1:]
@@ -210,9 +248,16 @@ class MujocoPlant:
         d.qpos[:3], d.qpos[3:7], d.qpos[jq] = p0, quat, r
         d.qvel[:3], d.qvel[3:6], d.qvel[jv] = R @ xi[3:6], xi[0:3], xi[6:]
         flight.reset()
+        cmd, joints = np.zeros(4 + n + (0 if self.actuators is None else self.actuators.k)), (jq, jv)
         Rm, force, wall = np.empty(9), np.zeros(m.nv), time.perf_counter()
         # the recorder's input (X, t, law, ref) and the measurement's (x, noise), written in place
         nX, nx, nlaw = X.size, loop.nx, flight.law_vector.size
+        act, nv = self.actuators, loop.nv
+        if act is not None:
+            speed_based, v = act.layout.speed_based, X[motors].copy()  # the motors' state
+            if nv:  # their exact response over a step to a held command: decay, mean and mean square over the step
+                h = self.dt / act.time_constant
+                decay, mean1, mean2 = np.exp(-h), -np.expm1(-h) / h, -np.expm1(-2 * h) / (2 * h)
         rin = rec_fn.inp
         rin[:nX], rin[nX + 1 + nlaw :] = X, ref  # the loop state's flag and plant parameters stay
         x = rin[:nx]  # the plant state, a view of the recorder's input
@@ -226,11 +271,16 @@ class MujocoPlant:
                 if loop.nnoise:
                     self._measure.inp[:nx], self._measure.inp[nx:] = x, noise[k]
                     self._measure.call()
-                    state = State.from_vector(self._measure.out)
-                else:
-                    state = State(d.qpos[:3], d.qpos[3:7], d.qvel[:3], d.qvel[3:6], d.qpos[jq], d.qvel[jv])
-                cmd = flight.step(t, state)
-                rin[own] = flight.last_state
+                    c = flight.step(t, State.from_vector(self._measure.out))
+                    cmd[0], cmd[1:4], cmd[4 : 4 + n] = c.lift, c.torque, c.joint_torques
+                    if act is not None:
+                        cmd[4 + n :] = c.rotor_speeds
+                else:  # MuJoCo's state read in place, the command written in place
+                    flight.step_arrays(t, d.qpos, d.qvel, cmd, joints)
+                last = flight.last_state  # (u, u_dot, obs); the motors' state between them in the loop state
+                rin[lift], rin[obs] = last[:2], last[2:]
+                if nv:
+                    rin[motors] = v
                 if k % every == 0:
                     rin[nX], rin[nX + 1 : nX + 1 + nlaw] = t, flight.law_vector
                     rec_fn.call()
@@ -243,12 +293,23 @@ class MujocoPlant:
                         m, jq, jv = self.models[switch][1:]
                         d2 = mujoco.MjData(m)
                         d2.qpos[:], d2.qvel[:], d2.time = d.qpos, d.qvel, d.time
-                        d, force, switch = d2, np.zeros(m.nv), switch + 1
+                        d, force, switch, joints = d2, np.zeros(m.nv), switch + 1, (jq, jv)
                     mujoco.mju_quat2Mat(Rm, d.qpos[3:7])
                     self._wind.inp[0] = ts
                     self._wind.call()
-                    force[:3] = Rm.reshape(3, 3)[:, 2] * cmd.lift + self._wind.out  # world frame, at the base origin
-                    force[3:6], force[jv] = cmd.torque, cmd.joint_torques  # base frame; joints
+                    if act is None:
+                        force[:3] = Rm.reshape(3, 3)[:, 2] * cmd[0] + self._wind.out  # world frame, at the base origin
+                        force[3:6] = cmd[1:4]  # base frame
+                    else:  # the rotors' thrusts through the site motors, over the step
+                        force[:3], c = self._wind.out, cmd[4 + n :]
+                        if nv:
+                            e = v - c
+                            mean = c * c + 2 * c * e * mean1 + e * e * mean2 if speed_based else c + e * mean1
+                            v = c + e * decay
+                        else:
+                            mean = c * c if speed_based else c
+                        d.ctrl[:] = self._unit * mean / self._per_ctrl
+                    force[jv] = cmd[4 : 4 + n]
                     d.qfrc_applied[:] = force
                     mujoco.mj_step(m, d)
                     if warned:
