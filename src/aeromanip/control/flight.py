@@ -302,7 +302,7 @@ class FlightController:
         step_fn = step_function(controller, self.control_dt, layout)
         ins, at = step_layouts(controller, layout)
         # the step's input and output, evaluated by step() or step_arrays(), each compiled on first use
-        self._step_fn, self._ins, self._at, self._call, self._arrays, self._arrays_fns = step_fn, ins, at, None, None, {}
+        self._step_fn, self._at, self._call, self._arrays, self._arrays_fns = step_fn, at, None, None, {}
         self._inp, self._out = np.zeros(ins.size), np.zeros(at.size)
         inp, out = self._inp, self._out
         # State._packed; the controller's own states (u, u_dot, obs)
@@ -316,6 +316,7 @@ class FlightController:
         self._estimates, self._law = out[at["estimates"]], out[at["law"]]
         self._outputs = controller.outputs.split(self._law)
         self._last = np.zeros(self._ext.stop - self._ext.start)
+        self._ext_now, self._ext_next = inp[self._ext], out[self._next]  # views, made once: a step copies them
         self.reset()
 
     @classmethod
@@ -505,5 +506,5 @@ class FlightController:
 
     def _advance(self) -> None:
         """Advance the controller's states (u, u_dot, obs) by one period, from the evaluated step."""
-        self._last[:] = self._inp[self._ext]
-        self._inp[self._ext] = self._out[self._next]
+        self._last[:] = self._ext_now
+        self._ext_now[:] = self._ext_next

@@ -14,10 +14,15 @@ law knows none); with ``joint_losses`` the file's joint damping and ``frictionlo
 models them, else both are zero. Each payload gives one more compiled model, switched to at its
 time with the state carried over. MuJoCo steps with RK4 at ``dt``.
 
-Every control period the loop reads the state, adds the sensors' noise, asks
-:class:`aeromanip.FlightController` for the command and holds it over the period: the lift along
-the current base z at the base origin, the base torque, the joint torques, and the wind (world
-frame) at the base origin. The records are the compiled closed loop's channels
+Every control period the loop reads the state (in place, :meth:`FlightController.step_arrays`,
+unless the sensors add noise), asks :class:`aeromanip.FlightController` for the command and holds
+it over the period: the lift along the current base z at the base origin and the base torque, or
+with actuators the rotors' thrusts through site motors (each a force along its axis at its
+position and its drag torque about it: the MJCF file's own thrusters when the rotors were read
+from it, else a site added per rotor; a motor lag stepped exactly over each MuJoCo step, its mean
+thrust held over the step), the joint torques, and the wind (world frame) at the base origin.
+MuJoCo's automatic reset is off: a diverging state (``mjWARN_BADQACC`` and the like) stops the run
+with MuJoCo's message and the time. The records are the compiled closed loop's channels
 (:meth:`ClosedLoop.record`) at MuJoCo's state from the law's outputs the flight controller acted
 on, so both engines give the same :class:`Result`.
 """
