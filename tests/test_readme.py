@@ -8,7 +8,7 @@ A block is taken with the HTML comment on the line before its fence, if any
 * python, ``script``: run as ``__main__`` in a fresh interpreter (code that starts processes);
 * python, ``imports (reason)``: only its import lines run, the rest is compiled (code that needs
   a machine this one is not, named by the reason);
-* toml, no comment: a whole scenario, loaded by ``load_scenario``;
+* toml, no comment: a whole scenario, read by the TOML reader (``scenario_from_toml``);
 * toml, ``file PATH``: the same text as the shipped scenario file PATH, which is loaded;
 * toml, ``over PATH``: tables to merge over the scenario file PATH, loaded together;
 * bash, no comment: each ``aeromanip`` command line names a command and options that exist
@@ -118,42 +118,10 @@ def _shipped(path: str) -> Path:
     return p
 
 
-def _write_toml(data: dict, path: Path) -> None:
-    def value(v):
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-        if isinstance(v, list):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        if isinstance(v, dict):
-            return "{" + ", ".join(f'"{k}" = {value(x)}' for k, x in v.items()) + "}"
-        return repr(v)
-
-    lines = []
-
-    def table(prefix, d):
-        scalars = {k: v for k, v in d.items() if not isinstance(v, dict) and not (
-            isinstance(v, list) and v and all(isinstance(x, dict) for x in v))}
-        if prefix:
-            lines.append(f"[{prefix}]")
-        lines.extend(f'"{k}" = {value(v)}' for k, v in scalars.items())
-        for k, v in d.items():
-            name = f'{prefix}."{k}"' if prefix else f'"{k}"'
-            if isinstance(v, dict):
-                table(name, v)
-            elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-                for item in v:
-                    lines.append(f"[[{name}]]")
-                    lines.extend(f'"{a}" = {value(b)}' for a, b in item.items())
-
-    table("", data)
-    path.write_text("\n".join(lines) + "\n")
-
-
 @pytest.mark.parametrize("block", TOML, ids=[_id(b) for b in TOML])
 def test_toml_block_loads(block, tmp_path):
     from aeromanip import load_scenario
+    from aeromanip.experiment import scenario_from_toml
 
     line, _, how, code = block
     word, _, arg = how.partition(" ")
@@ -165,10 +133,10 @@ def test_toml_block_loads(block, tmp_path):
         load_scenario(shipped)
         return
     if word == "over":
-        data = _merge(tomllib.loads(_shipped(arg).read_text()), data)
-    path = tmp_path / "scenario.toml"
-    _write_toml(data, path)
-    load_scenario(path)
+        base = _shipped(arg)
+        scenario_from_toml(_merge(tomllib.loads(base.read_text()), data), f"README.md:{line}", str(base.parent))
+        return
+    scenario_from_toml(data, f"README.md:{line}", str(tmp_path))
 
 
 BASH = [b for b in BLOCKS if b[1] == "bash"]
